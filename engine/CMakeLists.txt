@@ -1,0 +1,25 @@
+# libdemea: the engine. Two static parts so that geometry work never waits on LibTorch:
+#   demea_core  meshes, IO, hierarchy, spirals, ED graph, skinning, metrics, datasets, containers
+#   demea_nn    networks, EDL, training, evaluation, bundles (the only code that includes torch)
+# demea_engine (top level) links both plus every declared plugin.
+file(GLOB DEMEA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
+add_library(demea_core STATIC ${DEMEA_CORE_SOURCES})
+target_include_directories(demea_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+find_package(OpenMesh REQUIRED)
+find_package(OpenMP REQUIRED)
+target_link_libraries(demea_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                                 PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX)
+target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
+                                             _USE_MATH_DEFINES)
+demea_strict_warnings(demea_core)
+
+file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp)
+if(DEMEA_NN_SOURCES)
+  find_package(Torch REQUIRED)
+  add_library(demea_nn STATIC ${DEMEA_NN_SOURCES})
+  target_include_directories(demea_nn PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  # Torch stays PRIVATE: nothing outside engine/src/nn ever sees its headers.
+  target_link_libraries(demea_nn PUBLIC demea_core PRIVATE ${TORCH_LIBRARIES})
+  demea_strict_warnings(demea_nn)
+endif()

@@ -1,0 +1,5 @@
+file(GLOB DEMEA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(demea ${DEMEA_CLI_SOURCES})
+target_link_libraries(demea PRIVATE demea_engine)
+demea_strict_warnings(demea)
+install(TARGETS demea RUNTIME DESTINATION bin)

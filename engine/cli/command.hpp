@@ -1,0 +1,46 @@
+#pragma once
+// Subcommands register themselves; main() dispatches on the first argument. Each command lives in
+// its own cmd_*.cpp so that adding one touches no other file.
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace demea::cli {
+
+using Args = std::vector<std::string>;  // arguments after the command name
+
+struct Command {
+  std::string name;     // may contain a space for two-word commands ("data check")
+  std::string usage;    // one line: "template MESH [--graph-nodes N] ..."
+  std::string summary;  // one line
+  std::function<int(const Args&)> run;
+};
+
+std::vector<Command>& registry();
+
+struct Registrar {
+  explicit Registrar(Command command) { registry().push_back(std::move(command)); }
+};
+
+// Small argument helpers. Each throws demea::Error with a usage message on bad input.
+class ArgParser {
+ public:
+  ArgParser(const Args& args, std::string usage);
+  // Options: "--name value" or "--name=value"; flags: "--name".
+  bool flag(const std::string& name);
+  std::string option(const std::string& name, const std::string& fallback = {});
+  std::vector<std::string> options(const std::string& name);  // repeatable option
+  bool has_option(const std::string& name) const;
+  int int_option(const std::string& name, int fallback);
+  double double_option(const std::string& name, double fallback);
+  // What remains after options and flags were taken; throws on unknown "--x" left over.
+  std::vector<std::string> positionals();
+  const std::string& usage() const { return usage_; }
+
+ private:
+  Args args_;
+  std::vector<bool> used_;
+  std::string usage_;
+};
+
+}  // namespace demea::cli

@@ -1,0 +1,84 @@
+// demea: the command line over libdemea.
+#include <malloc.h>
+
+#include <algorithm>
+#include <iostream>
+
+#include "command.hpp"
+#include "demea/error.hpp"
+
+namespace demea::cli {
+
+std::vector<Command>& registry() {
+  static std::vector<Command> commands;
+  return commands;
+}
+
+namespace {
+
+void print_help() {
+  std::cout << "demea " << DEMEA_VERSION << ": deep mesh autoencoders with embedded deformation\n\n"
+            << "usage: demea COMMAND [ARGS]\n\ncommands:\n";
+  auto commands = registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const Command& a, const Command& b) { return a.name < b.name; });
+  for (const auto& c : commands) std::cout << "  " << c.usage << "\n      " << c.summary << "\n";
+}
+
+}  // namespace
+}  // namespace demea::cli
+
+int main(int argc, char** argv) {
+  // Large tensors are freed and reallocated every step; glibc would otherwise trim and re-fault
+  // them each time (measured costly on this machine type).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+
+  using namespace demea::cli;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    print_help();
+    return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version") {
+    std::cout << "demea " << DEMEA_VERSION << "\n";
+    return 0;
+  }
+  // Two-word commands ("data check") win over one-word ones.
+  const Command* found = nullptr;
+  size_t consumed = 0;
+  for (const auto& c : registry()) {
+    if (args.size() >= 2 && c.name == args[0] + " " + args[1]) {
+      found = &c;
+      consumed = 2;
+      break;
+    }
+  }
+  if (!found) {
+    for (const auto& c : registry()) {
+      if (c.name == args[0]) {
+        found = &c;
+        consumed = 1;
+        break;
+      }
+    }
+  }
+  if (!found) {
+    std::cerr << "demea: unknown command '" << args[0] << "' (see demea --help)\n";
+    return 2;
+  }
+  Args rest(args.begin() + static_cast<long>(consumed), args.end());
+  if (std::find(rest.begin(), rest.end(), "--help") != rest.end()) {
+    std::cout << "usage: demea " << found->usage << "\n" << found->summary << "\n";
+    return 0;
+  }
+  try {
+    return found->run(rest);
+  } catch (const demea::Error& e) {
+    std::cerr << "demea " << found->name << ": " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "demea " << found->name << ": internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,57 @@
+#pragma once
+// The CoMA mesh hierarchy: repeated vertex-subset quadric edge collapses, with sampling matrices.
+#include <Eigen/SparseCore>
+#include <vector>
+
+#include "demea/mesh.hpp"
+
+namespace demea {
+
+using SparseMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+struct MeshHierarchy {
+  // levels[0] is the input mesh; levels[k+1] is levels[k] decimated. Each coarser level keeps a
+  // subset of the finer level's vertices at their exact positions, in increasing index order.
+  std::vector<TriMesh> levels;
+  // kept[k][j] = index in levels[k] of vertex j of levels[k+1].
+  std::vector<Eigen::VectorXi> kept;
+  // down[k]: levels[k+1].rows x levels[k].rows selection matrix (one 1 per row).
+  std::vector<SparseMatrix> down;
+  // up[k]: levels[k].rows x levels[k+1].rows; each row holds the barycentric coordinates of the
+  // closest point on the closest coarse triangle (non-negative, summing to 1). Kept vertices get
+  // a single 1 on themselves.
+  std::vector<SparseMatrix> up;
+
+  int num_levels() const { return static_cast<int>(levels.size()); }
+};
+
+struct HierarchyOptions {
+  // Level k+1 has at most ceil(|level k| / factors[k]) vertices. Five levels by default.
+  std::vector<int> factors = {4, 4, 4, 4};
+  // Vertex ids of the input mesh that must survive on levels 0..locked_down_to (inclusive); their
+  // collapse cost is infinite there, as in the paper for the ED-graph nodes.
+  std::vector<int> locked_vertices;
+  int locked_down_to = 0;
+  // When > 0: level `exact_level` has exactly this many vertices instead of ceil(prev / factor)
+  // (used to make the ED-graph level hold exactly the graph nodes).
+  int exact_level = -1;
+  int exact_count = 0;
+};
+
+// Builds the hierarchy with Garland-Heckbert plane quadrics summed per vertex (face-area
+// independent, as in CoMA), collapsing the edge whose cheaper endpoint position has the lowest
+// cost and keeping that endpoint. Deterministic: ties break on vertex ids.
+// Throws demea::Error when the mesh cannot be reduced to the requested count (for example when
+// every remaining vertex is locked).
+MeshHierarchy build_hierarchy(const TriMesh& mesh, const HierarchyOptions& options = {});
+
+// Closest point on triangle (a, b, c) to p, returned as barycentric coordinates (u, v, w) with
+// u, v, w >= 0 and u + v + w = 1.
+Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+// Upsampling matrix from `coarse` (vertices are fine[kept]) to `fine` as described above.
+SparseMatrix upsampling_matrix(const TriMesh& fine, const TriMesh& coarse,
+                               const Eigen::VectorXi& kept);
+
+}  // namespace demea

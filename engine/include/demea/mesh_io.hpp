@@ -1,0 +1,33 @@
+#pragma once
+// Mesh files in and out.
+#include <string>
+
+#include "demea/mesh.hpp"
+
+namespace demea {
+
+struct LoadOptions {
+  // Merge vertices that share a position exactly (after Assimp splits them at UV/normal seams).
+  bool weld = true;
+  // Positions closer than this (relative to the bounding-box diagonal) are the same vertex.
+  double weld_tolerance = 1e-7;
+};
+
+// Loads OBJ, PLY, OFF, STL, glTF/GLB, FBX, DAE, X (anything Assimp reads), triangulated, all
+// meshes of the scene merged in node order with node transforms applied. With weld, vertices are
+// merged by position and numbered in order of first appearance, so the same file always gives the
+// same order. Throws demea::Error(path, ...) for a missing or empty file, a file with no
+// triangles, NaN or infinite coordinates, or an index out of range.
+TriMesh load_mesh(const std::string& path, const LoadOptions& options = {});
+
+// Writes OBJ or PLY (binary little-endian) by the extension; written to a temporary file in the
+// same folder, then renamed, so an existing file is never left half-written.
+void save_mesh(const std::string& path, const TriMesh& mesh);
+void save_obj(const std::string& path, const TriMesh& mesh);
+void save_ply(const std::string& path, const TriMesh& mesh);
+
+// Merges vertices whose positions agree within tolerance (absolute), keeping first-appearance
+// order; drops faces that become degenerate. Returns the old-to-new vertex map in `remap`.
+TriMesh weld_vertices(const TriMesh& mesh, double tolerance, Eigen::VectorXi* remap = nullptr);
+
+}  // namespace demea

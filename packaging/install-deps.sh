@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package DEMEA Studio needs to build, test and run.
+# Idempotent: packages already present are skipped by apt. Runs as root or via sudo.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake ninja-build ccache pkg-config git
+  # geometry
+  libeigen3-dev libopenmesh-dev libassimp-dev assimp-testmodels
+  # learning
+  libtorch-dev libopenblas0-openmp
+  # data
+  nlohmann-json3-dev libhdf5-dev libbullet-dev
+  # GUI: Qt 6 and VTK 9.1 (VTK's own Qt modules are Qt5-only in Debian and are never used)
+  qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-charts-dev qt6-svg-dev
+  libvtk9-dev libgl-dev
+  # tests
+  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth mesa-utils libgl1-mesa-dri
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# demea_add_test(name SOURCES ... LIBS ... [XVFB]): one GoogleTest executable, tests discovered
+# by ctest. DEMEA_TEST_DATA_DIR points at tests/data; DEMEA_RESOURCE_DIR at resources/.
+function(demea_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE
+    DEMEA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    DEMEA_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}"
+    DEMEA_CLI_PATH="$<TARGET_FILE:demea>")
+  demea_strict_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# Geometry and data suites link only demea_core, so they never wait on LibTorch.
+file(GLOB core_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/core_*_test.cpp)
+foreach(src ${core_tests})
+  get_filename_component(stem ${src} NAME_WE)
+  demea_add_test(${stem} SOURCES ${src} support/test_meshes.cpp LIBS demea_core)
+endforeach()
+
+# Suites that need the whole engine (networks, bundles, plugins, CLI).
+file(GLOB engine_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/engine_*_test.cpp)
+foreach(src ${engine_tests})
+  get_filename_component(stem ${src} NAME_WE)
+  demea_add_test(${stem} SOURCES ${src} support/test_meshes.cpp LIBS demea_engine)
+endforeach()
+
+add_subdirectory(bench)
+if(DEMEA_BUILD_GUI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gui/CMakeLists.txt)
+  add_subdirectory(gui)
+endif()
