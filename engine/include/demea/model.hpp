@@ -1,0 +1,68 @@
+#pragma once
+// A trained model bundle (.demea) behind a plain C++ interface: Studio and the CLI use this, and
+// never see LibTorch. All positions are in the dataset's units.
+#include <Eigen/Core>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "demea/template.hpp"
+
+namespace demea {
+
+struct LatentStats {
+  std::vector<float> mean, std, min, max;  // per latent dimension over the training set
+};
+
+struct BundleInfo {
+  int format_version = 1;
+  std::string model;    // "demea", "ca", "mca", "fca", "fced"
+  std::string variant;  // "edl", "gl", "lp" (EDL models), "" otherwise
+  std::string conv;     // "spiral" or "spectral"
+  int latent = 0;
+  std::string units;    // dataset units: "m", "cm", "mm"
+  nlohmann::json architecture, hyper_parameters, normalisation, dataset, test_errors;
+  nlohmann::json training_curve;  // [{"epoch":1,"train_loss":..,"val_error":..}, ...]
+};
+
+struct NodeHandle {
+  int node = 0;             // ED-graph node index (or mesh vertex index for non-EDL models)
+  Eigen::Vector3d target;   // where the user dragged it to
+};
+
+class Model {
+ public:
+  // Loads and validates a bundle: sizes, index ranges, finite values, format version. Throws
+  // demea::Error(path, ...) on a truncated, corrupted or newer-version file.
+  static std::unique_ptr<Model> load(const std::string& path);
+  ~Model();
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+
+  const BundleInfo& info() const;
+  const MeshTemplate& mesh_template() const;
+  const LatentStats& latent_stats() const;
+  int latent_size() const;
+  bool has_ed_graph() const;  // DEMEA and FCED deform through the EDL
+
+  Vertices decode(const std::vector<float>& latent) const;
+  std::vector<Vertices> decode_batch(const std::vector<std::vector<float>>& latents) const;
+  std::vector<float> encode(const Vertices& mesh) const;
+  // Deformed ED-graph node positions g_l + t_l for a latent (EDL models only).
+  Vertices deformed_nodes(const std::vector<float>& latent) const;
+
+  // Handle editing: moves the latent so that the dragged nodes reach their targets, by gradient
+  // descent on sum |node(z) - target|^2 + regularisation * |z - z0|^2 through the differentiable
+  // decoder and EDL. Other nodes stay where the learned model puts them.
+  std::vector<float> solve_handles(const std::vector<float>& start,
+                                   const std::vector<NodeHandle>& handles, int iterations = 30,
+                                   double regularisation = 1e-3) const;
+
+ private:
+  Model();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace demea
