@@ -1,0 +1,63 @@
+#pragma once
+// Skinned assets (a rest mesh, a joint hierarchy, skin weights, optional animation clips) from any
+// format. Formats are adapters: Assimp's loader is built in, plugins under plugins/ add more (IQM)
+// by registering a SkinnedAssetSource.
+#include <Eigen/Geometry>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "demea/mesh.hpp"
+
+namespace demea {
+
+using Affine = Eigen::Transform<double, 3, Eigen::Affine>;
+
+struct Joint {
+  std::string name;
+  int parent = -1;            // index into joints, -1 for a root; parents come before children
+  Affine rest_local;          // rest pose relative to the parent
+  Affine inverse_bind;        // mesh space -> joint space at bind time
+};
+
+// One clip: per frame, per joint, the local transform (replacing rest_local).
+struct AnimationClip {
+  std::string name;
+  double frames_per_second = 30.0;
+  std::vector<std::vector<Affine>> frames;  // frames[f][joint]
+  // Joints the clip actually moves (some clips animate only part of the body).
+  std::vector<bool> animated;
+};
+
+struct SkinnedAsset {
+  TriMesh rest;                    // welded rest mesh, in mesh space
+  std::vector<Joint> joints;
+  // Sparse skin weights: per vertex up to 4-8 (joint, weight) pairs summing to 1.
+  std::vector<std::vector<std::pair<int, double>>> weights;
+  std::vector<AnimationClip> clips;
+  std::string source;              // file path, for messages
+};
+
+// Global (mesh-space) joint transforms for local transforms `local` (one per joint).
+std::vector<Affine> global_joint_transforms(const std::vector<Joint>& joints,
+                                            const std::vector<Affine>& local);
+
+// Linear blend skinning: v' = sum_j w_j G_j B_j v, with G_j the global transform for `local` and
+// B_j the inverse bind matrix.
+Vertices linear_blend_skinning(const SkinnedAsset& asset, const std::vector<Affine>& local);
+
+class SkinnedAssetSource {
+ public:
+  virtual ~SkinnedAssetSource() = default;
+  virtual std::string name() const = 0;                       // "assimp", "iqm"
+  virtual bool can_load(const std::string& path) const = 0;   // by extension / magic
+  virtual SkinnedAsset load(const std::string& path) const = 0;  // throws demea::Error(path, ...)
+};
+
+// Sources are tried in registration order, plugins first, Assimp last.
+void register_skinned_asset_source(std::shared_ptr<SkinnedAssetSource> source);
+const std::vector<std::shared_ptr<SkinnedAssetSource>>& skinned_asset_sources();
+SkinnedAsset load_skinned_asset(const std::string& path);  // throws if no source can load it
+
+}  // namespace demea
