@@ -1,0 +1,61 @@
+#include "demea/mesh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "demea/error.hpp"
+
+namespace demea {
+
+void validate_mesh(const TriMesh& mesh, const std::string& where) {
+  if (mesh.F.rows() == 0) throw Error(where, "mesh has no triangles");
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+    if (!mesh.V.row(i).allFinite())
+      throw Error(where, "vertex " + std::to_string(i) + " has a NaN or infinite coordinate");
+  }
+  const Eigen::Index n = mesh.V.rows();
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int index = mesh.F(f, k);
+      if (index < 0 || index >= n)
+        throw Error(where, "face " + std::to_string(f) + " uses vertex index " +
+                               std::to_string(index) + ", out of range for " + std::to_string(n) +
+                               " vertices");
+    }
+  }
+}
+
+double max_vertex_distance(const Vertices& V) {
+  const Eigen::Index n = V.rows();
+  double largest_squared = 0.0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(max : largest_squared)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = i + 1; j < n; ++j)
+      largest_squared = std::max(largest_squared, (V.row(i) - V.row(j)).squaredNorm());
+  }
+  return std::sqrt(largest_squared);
+}
+
+Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> unique_edges(const Faces& F) {
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(static_cast<size_t>(F.rows()) * 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> E(static_cast<Eigen::Index>(edges.size()), 2);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    E(static_cast<Eigen::Index>(e), 0) = edges[e].first;
+    E(static_cast<Eigen::Index>(e), 1) = edges[e].second;
+  }
+  return E;
+}
+
+}  // namespace demea
