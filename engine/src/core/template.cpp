@@ -1,0 +1,267 @@
+#include "demea/template.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "demea/error.hpp"
+#include "demea/laplacian.hpp"
+#include "demea/mesh_io.hpp"
+#include "demea/tensor_file.hpp"
+
+namespace demea {
+
+namespace {
+
+constexpr int kTemplateFormat = 1;
+// Above this many level-1 vertices the graph moves to level 2 (DFaust: 1723 -> 431 nodes), so
+// Table 1's bold levels come out for DFaust, CoMA, SynHand5M and Cloth alike.
+constexpr int kLargestLevelOneGraph = 1500;
+
+std::vector<int> natural_level_sizes(int vertices, const std::vector<int>& factors) {
+  std::vector<int> sizes = {vertices};
+  for (int f : factors) sizes.push_back((sizes.back() + f - 1) / f);
+  return sizes;
+}
+
+using IntMatrix = Eigen::Matrix<int, -1, -1, Eigen::RowMajor>;
+
+void put_sparse(TensorFile& file, const std::string& name, const SparseMatrix& m) {
+  IntMatrix index(m.nonZeros(), 2);
+  Eigen::Matrix<double, -1, -1, Eigen::RowMajor> values(m.nonZeros(), 1);
+  Eigen::Index n = 0;
+  for (int r = 0; r < m.outerSize(); ++r)
+    for (SparseMatrix::InnerIterator it(m, r); it; ++it, ++n) {
+      index(n, 0) = r;
+      index(n, 1) = static_cast<int>(it.col());
+      values(n, 0) = it.value();
+    }
+  file.put_int_matrix(name + ".indices", index);
+  file.put_matrix(name + ".values", values, DType::F64);
+}
+
+SparseMatrix get_sparse(const TensorFile& file, const std::string& name, int rows, int cols) {
+  const IntMatrix index = file.get_int_matrix(name + ".indices");
+  const auto values = file.get_matrix(name + ".values");
+  if (index.cols() != 2 || values.rows() != index.rows())
+    throw Error(file.source, "sparse tensor '" + name + "' has inconsistent shapes");
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(static_cast<size_t>(index.rows()));
+  for (Eigen::Index n = 0; n < index.rows(); ++n) {
+    if (index(n, 0) < 0 || index(n, 0) >= rows || index(n, 1) < 0 || index(n, 1) >= cols)
+      throw Error(file.source, "sparse tensor '" + name + "' has an index out of range");
+    triplets.emplace_back(index(n, 0), index(n, 1), values(n, 0));
+  }
+  SparseMatrix m(rows, cols);
+  m.setFromTriplets(triplets.begin(), triplets.end());
+  return m;
+}
+
+void check_faces(const Faces& F, int vertices, const std::string& source, const std::string& what) {
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= vertices))
+    throw Error(source, what + " has a vertex index out of range");
+}
+
+// Vertex ids (in the input mesh) of every vertex of each level.
+std::vector<Eigen::VectorXi> level_vertex_ids(const MeshHierarchy& h) {
+  std::vector<Eigen::VectorXi> ids = {Eigen::VectorXi::LinSpaced(h.levels[0].num_vertices(), 0,
+                                                                 h.levels[0].num_vertices() - 1)};
+  for (const auto& kept : h.kept) {
+    Eigen::VectorXi next(kept.size());
+    for (Eigen::Index j = 0; j < kept.size(); ++j) next[j] = ids.back()[kept[j]];
+    ids.push_back(next);
+  }
+  return ids;
+}
+
+}  // namespace
+
+std::vector<int> MeshTemplate::level_sizes() const {
+  std::vector<int> sizes;
+  for (const auto& level : hierarchy.levels) sizes.push_back(level.num_vertices());
+  return sizes;
+}
+
+std::vector<int> MeshTemplate::spiral_lengths() const {
+  std::vector<int> lengths;
+  for (const auto& s : spirals) lengths.push_back(static_cast<int>(s.cols()));
+  return lengths;
+}
+
+MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options) {
+  validate_mesh(mesh, "template mesh");
+  if (options.factors.size() < 2) throw Error("template: the hierarchy needs at least two coarser levels");
+  const std::vector<int> sizes = natural_level_sizes(mesh.num_vertices(), options.factors);
+
+  MeshTemplate t;
+  t.mesh = mesh;
+  int nodes = options.graph_nodes;
+  if (nodes == 0) {
+    t.graph_level = sizes[1] > kLargestLevelOneGraph ? 2 : 1;
+    nodes = sizes[static_cast<size_t>(t.graph_level)];
+  } else {
+    t.graph_level = std::abs(sizes[2] - nodes) < std::abs(sizes[1] - nodes) ? 2 : 1;
+  }
+  if (nodes < 4 || nodes >= sizes[static_cast<size_t>(t.graph_level) - 1])
+    throw Error("template: " + std::to_string(nodes) + " graph nodes do not fit a mesh of " +
+                std::to_string(mesh.num_vertices()) + " vertices");
+  t.graph = build_ed_graph(mesh, nodes);
+
+  HierarchyOptions h;
+  h.factors = options.factors;
+  h.locked_vertices.assign(t.graph.node_vertex.data(), t.graph.node_vertex.data() + t.graph.node_vertex.size());
+  h.locked_down_to = t.graph_level;
+  h.exact_level = t.graph_level;
+  h.exact_count = nodes;
+  t.hierarchy = build_hierarchy(mesh, h);
+  if (level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)] != t.graph.node_vertex)
+    throw Error("template: hierarchy level " + std::to_string(t.graph_level) +
+                " does not consist of exactly the graph nodes");
+
+  const int levels = t.hierarchy.num_levels();
+  if (!options.spiral_lengths.empty() && static_cast<int>(options.spiral_lengths.size()) != levels)
+    throw Error("template: " + std::to_string(options.spiral_lengths.size()) + " spiral lengths given for " +
+                std::to_string(levels) + " levels");
+  for (int k = 0; k < levels; ++k) {
+    const TriMesh& level = t.hierarchy.levels[static_cast<size_t>(k)];
+    const int length = options.spiral_lengths.empty() ? default_spiral_length(level)
+                                                      : options.spiral_lengths[static_cast<size_t>(k)];
+    t.spirals.push_back(compute_spirals(level, length, options.spiral_dilation));
+    t.laplacians.push_back(scaled_laplacian(level.F, level.num_vertices()));
+  }
+  t.skinning = compute_skinning(mesh.V, t.graph.positions, skinning_neighbours_for_level(t.graph_level));
+  return t;
+}
+
+void write_template(const MeshTemplate& t, TensorFile& file) {
+  file.put_matrix("template.vertices", t.mesh.V, DType::F64);
+  file.put_int_matrix("template.faces", t.mesh.F);
+  for (int k = 0; k < t.hierarchy.num_levels(); ++k) {
+    const std::string level = "template.level" + std::to_string(k);
+    if (k > 0) file.put_int_matrix(level + ".faces", t.hierarchy.levels[static_cast<size_t>(k)].F);
+    file.put_int_matrix(level + ".spirals", t.spirals[static_cast<size_t>(k)]);
+    if (k + 1 < t.hierarchy.num_levels()) {
+      file.put_int_matrix(level + ".kept", t.hierarchy.kept[static_cast<size_t>(k)]);
+      put_sparse(file, level + ".up", t.hierarchy.up[static_cast<size_t>(k)]);
+    }
+  }
+  file.put_int_matrix("template.graph.node_vertex", t.graph.node_vertex);
+  file.put_int_matrix("template.graph.edges", t.graph.edges);
+  file.put_int_matrix("template.skinning.nodes", t.skinning.nodes);
+  file.put_matrix("template.skinning.weights", t.skinning.weights, DType::F64);
+  file.metadata["template"] = {{"format", kTemplateFormat},
+                               {"levels", t.level_sizes()},
+                               {"graph_level", t.graph_level},
+                               {"skinning_sigma", t.skinning.sigma},
+                               {"spiral_lengths", t.spiral_lengths()}};
+}
+
+MeshTemplate read_template(const TensorFile& file) {
+  const std::string& src = file.source;
+  if (!file.metadata.contains("template") || !file.metadata["template"].is_object())
+    throw Error(src, "holds no template (metadata 'template' missing)");
+  const auto& meta = file.metadata["template"];
+  if (meta.value("format", 0) > kTemplateFormat)
+    throw Error(src, "template format " + std::to_string(meta.value("format", 0)) +
+                         " is newer than this program supports (" + std::to_string(kTemplateFormat) + ")");
+  MeshTemplate t;
+  std::vector<int> sizes;
+  try {
+    sizes = meta.at("levels").get<std::vector<int>>();
+    t.graph_level = meta.at("graph_level").get<int>();
+    t.skinning.sigma = meta.at("skinning_sigma").get<double>();
+  } catch (const std::exception& e) {
+    throw Error(src, std::string("template metadata is malformed: ") + e.what());
+  }
+  const int levels = static_cast<int>(sizes.size());
+  if (levels < 3 || t.graph_level < 1 || t.graph_level >= levels)
+    throw Error(src, "template metadata has an invalid level layout");
+
+  t.mesh.V = file.get_matrix("template.vertices");
+  t.mesh.F = file.get_int_matrix("template.faces");
+  if (t.mesh.V.cols() != 3 || t.mesh.F.cols() != 3 || t.mesh.V.rows() != sizes[0])
+    throw Error(src, "template mesh shape does not match the metadata");
+  check_faces(t.mesh.F, sizes[0], src, "template.faces");
+
+  t.hierarchy.levels.push_back(t.mesh);
+  for (int k = 0; k < levels; ++k) {
+    const std::string level = "template.level" + std::to_string(k);
+    const int n = sizes[static_cast<size_t>(k)];
+    if (k > 0) {
+      const Eigen::VectorXi kept = file.get_int_matrix("template.level" + std::to_string(k - 1) + ".kept");
+      const TriMesh& finer = t.hierarchy.levels.back();
+      if (kept.size() != n) throw Error(src, level + ": kept list has the wrong length");
+      for (Eigen::Index j = 0; j < kept.size(); ++j)
+        if (kept[j] < 0 || kept[j] >= finer.num_vertices() || (j > 0 && kept[j] <= kept[j - 1]))
+          throw Error(src, level + ": kept vertex indices are out of range or not increasing");
+      TriMesh coarse;
+      coarse.V.resize(n, 3);
+      for (int j = 0; j < n; ++j) coarse.V.row(j) = finer.V.row(kept[j]);
+      coarse.F = file.get_int_matrix(level + ".faces");
+      check_faces(coarse.F, n, src, level + ".faces");
+      SparseMatrix down(n, finer.num_vertices());
+      for (int j = 0; j < n; ++j) down.insert(j, kept[j]) = 1.0;
+      down.makeCompressed();
+      t.hierarchy.kept.push_back(kept);
+      t.hierarchy.down.push_back(down);
+      t.hierarchy.up.push_back(get_sparse(file, "template.level" + std::to_string(k - 1) + ".up",
+                                          finer.num_vertices(), n));
+      t.hierarchy.levels.push_back(coarse);
+    }
+    Spirals spirals = file.get_int_matrix(level + ".spirals");
+    if (spirals.rows() != n || spirals.size() == 0 || spirals.minCoeff() < 0 || spirals.maxCoeff() > n)
+      throw Error(src, level + ".spirals has the wrong shape or an index out of range");
+    t.spirals.push_back(std::move(spirals));
+    t.laplacians.push_back(scaled_laplacian(t.hierarchy.levels.back().F, n));
+  }
+
+  t.graph.node_vertex = file.get_int_matrix("template.graph.node_vertex");
+  if (level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)] != t.graph.node_vertex)
+    throw Error(src, "graph nodes do not match hierarchy level " + std::to_string(t.graph_level));
+  const int nodes = t.graph.num_nodes();
+  t.graph.positions.resize(nodes, 3);
+  for (int l = 0; l < nodes; ++l) t.graph.positions.row(l) = t.mesh.V.row(t.graph.node_vertex[l]);
+  t.graph.edges = file.get_int_matrix("template.graph.edges");
+  if (t.graph.edges.cols() != 2 || (t.graph.edges.size() > 0 && (t.graph.edges.minCoeff() < 0 || t.graph.edges.maxCoeff() >= nodes)))
+    throw Error(src, "template.graph.edges has the wrong shape or an index out of range");
+
+  t.skinning.nodes = file.get_int_matrix("template.skinning.nodes");
+  t.skinning.weights = file.get_matrix("template.skinning.weights");
+  if (t.skinning.nodes.rows() != sizes[0] || t.skinning.weights.rows() != sizes[0] ||
+      t.skinning.nodes.cols() != t.skinning.weights.cols() || t.skinning.nodes.minCoeff() < 0 ||
+      t.skinning.nodes.maxCoeff() >= nodes)
+    throw Error(src, "skinning tensors have the wrong shape or a node index out of range");
+  for (Eigen::Index i = 0; i < t.skinning.weights.rows(); ++i)
+    if (std::abs(t.skinning.weights.row(i).sum() - 1.0) > 1e-6 || t.skinning.weights.row(i).minCoeff() < 0)
+      throw Error(src, "skinning weights of vertex " + std::to_string(i) + " are not a partition of unity");
+  return t;
+}
+
+void save_template(const std::string& path, const MeshTemplate& t) {
+  TensorFile file;
+  write_template(t, file);
+  file.save(path);
+}
+
+MeshTemplate load_template(const std::string& path) { return read_template(TensorFile::load(path)); }
+
+MeshTemplate load_or_build_template(const std::string& path, const TemplateOptions& options) {
+  auto ends_with = [&](const std::string& suffix) {
+    return path.size() >= suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (ends_with(".demea-template") || ends_with(".demea")) return load_template(path);
+  return build_template(load_mesh(path), options);
+}
+
+nlohmann::json template_summary(const MeshTemplate& t) {
+  return {{"vertices", t.mesh.num_vertices()},
+          {"faces", t.mesh.num_faces()},
+          {"levels", t.level_sizes()},
+          {"graph_level", t.graph_level},
+          {"graph_nodes", t.graph.num_nodes()},
+          {"graph_edges", t.graph.edges.rows()},
+          {"spiral_lengths", t.spiral_lengths()},
+          {"skinning_neighbours", t.skinning.k()},
+          {"skinning_sigma", t.skinning.sigma}};
+}
+
+}  // namespace demea
