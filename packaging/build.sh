@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Configures and builds DEMEA with a CMake preset (default: release). Used by demo.sh and test.sh.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+preset="${1:-release}"
+cd "$root"
+# ccache keys on absolute paths; a base dir makes fresh clones (CI) hit the same cache.
+export CCACHE_BASEDIR="$root"
+export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-5G}"
+cmake --preset "$preset" >/dev/null
+cmake --build --preset "$preset" -j "$(nproc)"
