@@ -28,6 +28,13 @@ file(GLOB engine_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/engine
 foreach(src ${engine_tests})
   get_filename_component(stem ${src} NAME_WE)
   demea_add_test(${stem} SOURCES ${src} support/test_meshes.cpp LIBS demea_engine)
+  add_dependencies(${stem} demea)  # CLI contract tests run the real binary
+  # The network suites test demea_nn's private layers directly, so they see torch and engine/src.
+  if(stem MATCHES "^engine_nn_" AND TARGET demea_nn)
+    find_package(Torch REQUIRED)
+    target_include_directories(${stem} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+    target_link_libraries(${stem} PRIVATE ${TORCH_LIBRARIES})
+  endif()
 endforeach()
 
 add_subdirectory(bench)

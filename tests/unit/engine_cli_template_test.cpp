@@ -1,6 +1,7 @@
 // The `demea template` command line contract: JSON keys, exit codes, one-line errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
