@@ -1,0 +1,166 @@
+#include "demea/mesh_io.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <unordered_map>
+#include <vector>
+
+#include "demea/atomic_file.hpp"
+#include "demea/error.hpp"
+#include "mesh_io_formats.hpp"
+
+namespace demea {
+namespace {
+
+std::string lowercase_extension(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension;
+}
+
+std::string read_whole_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open file for reading");
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (content.rfind("\xFE\xFF", 0) == 0 || content.rfind("\xFF\xFE", 0) == 0)
+    throw Error(path, "UTF-16 text is not supported (save the file as UTF-8)");
+  if (content.rfind("\xEF\xBB\xBF", 0) == 0) content.erase(0, 3);
+  return content;
+}
+
+using Cell = std::array<double, 3>;
+
+struct CellHash {
+  size_t operator()(const Cell& cell) const {
+    size_t seed = 0;
+    for (double c : cell) seed ^= std::hash<double>()(c) + 0x9e3779b97f4a7c15ULL + (seed << 6) + (seed >> 2);
+    return seed;
+  }
+};
+
+Cell cell_of(const Eigen::RowVector3d& p, double tolerance) {
+  if (tolerance <= 0) return {p.x(), p.y(), p.z()};
+  return {std::floor(p.x() / tolerance), std::floor(p.y() / tolerance), std::floor(p.z() / tolerance)};
+}
+
+void append_shortest(std::string* out, double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out->append(buffer, result.ptr);
+}
+
+}  // namespace
+
+TriMesh weld_vertices(const TriMesh& mesh, double tolerance, Eigen::VectorXi* remap) {
+  const Eigen::Index n = mesh.V.rows();
+  Eigen::VectorXi old_to_new(n);
+  std::vector<Eigen::Index> kept;  // old index of each new vertex
+  std::unordered_map<Cell, std::vector<int>, CellHash> cells;
+  const double squared_tolerance = tolerance * tolerance;
+  const int reach = tolerance > 0 ? 1 : 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::RowVector3d p = mesh.V.row(i);
+    const Cell home = cell_of(p, tolerance);
+    int match = -1;  // smallest new index within tolerance: independent of hash order
+    for (int dx = -reach; dx <= reach; ++dx)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dz = -reach; dz <= reach; ++dz) {
+          const auto found = cells.find({home[0] + dx, home[1] + dy, home[2] + dz});
+          if (found == cells.end()) continue;
+          for (int candidate : found->second) {
+            if ((mesh.V.row(kept[static_cast<size_t>(candidate)]) - p).squaredNorm() <= squared_tolerance &&
+                (match < 0 || candidate < match))
+              match = candidate;
+          }
+        }
+    if (match < 0) {
+      match = static_cast<int>(kept.size());
+      kept.push_back(i);
+      cells[home].push_back(match);
+    }
+    old_to_new[i] = match;
+  }
+  TriMesh welded;
+  welded.V.resize(static_cast<Eigen::Index>(kept.size()), 3);
+  for (size_t k = 0; k < kept.size(); ++k) welded.V.row(static_cast<Eigen::Index>(k)) = mesh.V.row(kept[k]);
+  std::vector<Eigen::RowVector3i> faces;
+  faces.reserve(static_cast<size_t>(mesh.F.rows()));
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::RowVector3i t(old_to_new[mesh.F(f, 0)], old_to_new[mesh.F(f, 1)], old_to_new[mesh.F(f, 2)]);
+    if (t[0] != t[1] && t[1] != t[2] && t[2] != t[0]) faces.push_back(t);
+  }
+  welded.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f) welded.F.row(static_cast<Eigen::Index>(f)) = faces[f];
+  if (remap != nullptr) *remap = old_to_new;
+  return welded;
+}
+
+TriMesh load_mesh(const std::string& path, const LoadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path, "file not found");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "not a regular file");
+  if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "file is empty");
+
+  const std::string extension = lowercase_extension(path);
+  TriMesh mesh;
+  if (extension == ".obj") mesh = detail::read_obj(path, read_whole_file(path));
+  else if (extension == ".ply") mesh = detail::read_ply(path, read_whole_file(path));
+  else if (extension == ".off") mesh = detail::read_off(path, read_whole_file(path));
+  else mesh = detail::read_with_assimp(path);
+
+  if (mesh.F.rows() == 0) throw Error(path, "file has no triangles (only points or lines?)");
+  validate_mesh(mesh, path);
+  if (options.weld) {
+    const double diagonal = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
+    mesh = weld_vertices(mesh, options.weld_tolerance * diagonal);
+    if (mesh.F.rows() == 0) throw Error(path, "every triangle is degenerate");
+  }
+  return mesh;
+}
+
+void save_obj(const std::string& path, const TriMesh& mesh) {
+  validate_mesh(mesh, path);
+  write_file_atomically(path, [&](std::ostream& out) {
+    std::string text;
+    text.reserve(static_cast<size_t>(mesh.V.rows()) * 60 + static_cast<size_t>(mesh.F.rows()) * 24);
+    // Shortest representation that reads back to the same double.
+    for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+      text += "v";
+      for (int k = 0; k < 3; ++k) {
+        text += ' ';
+        append_shortest(&text, mesh.V(i, k));
+      }
+      text += '\n';
+    }
+    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+      text += "f";
+      for (int k = 0; k < 3; ++k) {
+        text += ' ';
+        text += std::to_string(mesh.F(f, k) + 1);
+      }
+      text += '\n';
+    }
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  });
+}
+
+void save_ply(const std::string& path, const TriMesh& mesh) {
+  validate_mesh(mesh, path);
+  write_file_atomically(path, [&](std::ostream& out) { detail::write_ply(out, mesh); });
+}
+
+void save_mesh(const std::string& path, const TriMesh& mesh) {
+  const std::string extension = lowercase_extension(path);
+  if (extension == ".obj") return save_obj(path, mesh);
+  if (extension == ".ply") return save_ply(path, mesh);
+  throw Error(path, "cannot write '" + extension + "' files (use .obj or .ply)");
+}
+
+}  // namespace demea
