@@ -1,0 +1,73 @@
+#include "demea/skinning.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "demea/error.hpp"
+
+namespace demea {
+namespace {
+
+void require_finite(const Vertices& points, const std::string& what) {
+  if (!points.allFinite()) throw Error("skinning", what + " contain a coordinate that is not finite");
+}
+
+}  // namespace
+
+int skinning_neighbours_for_level(int graph_level) {
+  if (graph_level == 1) return 6;
+  if (graph_level == 2) return 12;
+  throw Error("skinning", "the embedded graph must be on hierarchy level 1 or 2, got level " +
+                              std::to_string(graph_level));
+}
+
+Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int k) {
+  const int num_nodes = static_cast<int>(node_positions.rows());
+  const int num_vertices = static_cast<int>(V.rows());
+  if (num_nodes == 0) throw Error("skinning", "the embedded graph has no nodes");
+  if (num_vertices == 0) throw Error("skinning", "the mesh has no vertices");
+  if (k < 1) throw Error("skinning", "need at least one neighbour per vertex, got k = " + std::to_string(k));
+  require_finite(V, "mesh vertices");
+  require_finite(node_positions, "graph nodes");
+  k = std::min(k, num_nodes);
+
+  Skinning skinning;
+  skinning.sigma = (2.0 / 3.0) * max_vertex_distance(V) / std::sqrt(static_cast<double>(num_nodes));
+  skinning.nodes.resize(num_vertices, k);
+  skinning.weights.resize(num_vertices, k);
+  const double two_sigma_squared = 2.0 * skinning.sigma * skinning.sigma;
+
+#pragma omp parallel
+  {
+    std::vector<std::pair<double, int>> candidates(num_nodes);  // (squared distance, node)
+#pragma omp for schedule(static)
+    for (int v = 0; v < num_vertices; ++v) {
+      for (int l = 0; l < num_nodes; ++l) {
+        candidates[l] = {(node_positions.row(l) - V.row(v)).squaredNorm(), l};
+      }
+      // Pairs compare by distance, then by node index: ties go to the smaller index.
+      std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
+      double total = 0.0;
+      for (int j = 0; j < k; ++j) {
+        skinning.nodes(v, j) = candidates[j].second;
+        const double w = two_sigma_squared > 0.0 ? std::exp(-candidates[j].first / two_sigma_squared) : 0.0;
+        skinning.weights(v, j) = w;
+        total += w;
+      }
+      if (total > 0.0) {
+        skinning.weights.row(v) /= total;
+      } else {
+        // Every weight underflowed (vertex far from all nodes, or a zero-size mesh): the nearest
+        // node alone moves the vertex, which keeps the blend rigid.
+        skinning.weights.row(v).setZero();
+        skinning.weights(v, 0) = 1.0;
+      }
+    }
+  }
+  return skinning;
+}
+
+}  // namespace demea
