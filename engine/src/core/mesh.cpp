@@ -30,11 +30,17 @@ void validate_mesh(const TriMesh& mesh, const std::string& where) {
 
 double max_vertex_distance(const Vertices& V) {
   const Eigen::Index n = V.rows();
+  const double* xyz = V.data();  // row-major: plain loops stay fast in Debug builds too
   double largest_squared = 0.0;
 #pragma omp parallel for schedule(dynamic, 64) reduction(max : largest_squared)
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index j = i + 1; j < n; ++j)
-      largest_squared = std::max(largest_squared, (V.row(i) - V.row(j)).squaredNorm());
+    const double xi = xyz[3 * i], yi = xyz[3 * i + 1], zi = xyz[3 * i + 2];
+    double row_largest = 0.0;
+    for (Eigen::Index j = i + 1; j < n; ++j) {
+      const double dx = xyz[3 * j] - xi, dy = xyz[3 * j + 1] - yi, dz = xyz[3 * j + 2] - zi;
+      row_largest = std::max(row_largest, dx * dx + dy * dy + dz * dz);
+    }
+    largest_squared = std::max(largest_squared, row_largest);
   }
   return std::sqrt(largest_squared);
 }

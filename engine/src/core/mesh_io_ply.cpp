@@ -185,11 +185,12 @@ TriMesh read_ply(const std::string& path, std::string_view content) {
   std::vector<int> polygon;
   long long vertex_count = -1;
   for (const Element& element : header.elements) {
-    // Each item takes at least one byte (binary) or two characters (ascii) per property.
-    const size_t least_bytes = header.encoding == Encoding::Ascii ? 2 : 1;
-    if (!element.properties.empty() &&
-        static_cast<double>(element.count) * static_cast<double>(element.properties.size() * least_bytes) >
-            static_cast<double>(reader.remaining()))
+    // Smallest size of one item: its scalars and list counts (binary), two characters a value (ascii).
+    size_t least_bytes = 0;
+    for (const Property& p : element.properties)
+      least_bytes += header.encoding == Encoding::Ascii ? 2 : type_size(p.is_list ? p.count_type : p.type);
+    if (static_cast<double>(element.count) * static_cast<double>(least_bytes) >
+        static_cast<double>(reader.remaining()))
       throw Error(path, "header promises " + std::to_string(element.count) + " items of '" + element.name +
                             "', more than the file holds");
     const bool is_vertex = element.name == "vertex";

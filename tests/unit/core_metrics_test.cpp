@@ -1,0 +1,134 @@
+// Error metrics and mesh basics against hand-computed numbers.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "demea/error.hpp"
+#include "demea/mesh.hpp"
+#include "demea/metrics.hpp"
+#include "test_meshes.hpp"
+
+namespace {
+
+using demea::Faces;
+using demea::Vertices;
+
+Vertices rows(std::initializer_list<std::array<double, 3>> points) {
+  Vertices V(static_cast<Eigen::Index>(points.size()), 3);
+  Eigen::Index i = 0;
+  for (const auto& p : points) V.row(i++) << p[0], p[1], p[2];
+  return V;
+}
+
+TEST(Summarize, EvenCountUsesMeanOfMiddlePair) {
+  const demea::ErrorStats s = demea::summarize({4.0, 1.0, 3.0, 2.0});
+  EXPECT_EQ(s.count, 4);
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_DOUBLE_EQ(s.std, std::sqrt(1.25));  // population: (2.25+0.25+0.25+2.25)/4
+  EXPECT_DOUBLE_EQ(s.median, 2.5);
+  EXPECT_DOUBLE_EQ(s.max, 4.0);
+  EXPECT_DOUBLE_EQ(s.rms, std::sqrt(7.5));  // (1+4+9+16)/4
+}
+
+TEST(Summarize, OddCountAndConstantValues) {
+  const demea::ErrorStats odd = demea::summarize({5.0, 1.0, 2.0});
+  EXPECT_DOUBLE_EQ(odd.median, 2.0);
+  EXPECT_DOUBLE_EQ(odd.mean, 8.0 / 3.0);
+  const demea::ErrorStats constant = demea::summarize(std::vector<double>(7, 0.3));
+  EXPECT_DOUBLE_EQ(constant.std, 0.0);
+  EXPECT_DOUBLE_EQ(constant.median, 0.3);
+  EXPECT_DOUBLE_EQ(constant.rms, 0.3);
+}
+
+TEST(Summarize, EmptyGivesZeroCount) {
+  const demea::ErrorStats s = demea::summarize({});
+  EXPECT_EQ(s.count, 0);
+  EXPECT_EQ(s.mean, 0.0);
+  EXPECT_EQ(s.max, 0.0);
+}
+
+TEST(PerVertexError, EuclideanDistancePerRow) {
+  const Vertices a = rows({{0, 0, 0}, {1, 1, 1}, {1, 2, 3}});
+  const Vertices b = rows({{3, 4, 0}, {1, 1, 1}, {1, 2, 1}});
+  const Eigen::VectorXd e = demea::per_vertex_error(a, b);
+  ASSERT_EQ(e.size(), 3);
+  EXPECT_DOUBLE_EQ(e[0], 5.0);
+  EXPECT_DOUBLE_EQ(e[1], 0.0);
+  EXPECT_DOUBLE_EQ(e[2], 2.0);
+}
+
+TEST(PerVertexError, ShapeMismatchThrows) {
+  EXPECT_THROW(demea::per_vertex_error(rows({{0, 0, 0}}), rows({{0, 0, 0}, {1, 0, 0}})), demea::Error);
+}
+
+TEST(EdgeLengthDistortion, StretchedTriangle) {
+  const Vertices reference = rows({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+  const Vertices predicted = rows({{0, 0, 0}, {2, 0, 0}, {0, 1, 0}});
+  Faces F(1, 3);
+  F << 0, 1, 2;
+  const Eigen::VectorXd d = demea::edge_length_distortion(predicted, reference, F);
+  ASSERT_EQ(d.size(), 3);  // edges (0,1), (0,2), (1,2)
+  EXPECT_DOUBLE_EQ(d[0], 1.0);
+  EXPECT_DOUBLE_EQ(d[1], 0.0);
+  EXPECT_DOUBLE_EQ(d[2], (std::sqrt(5.0) - std::sqrt(2.0)) / std::sqrt(2.0));
+  EXPECT_THROW(demea::edge_length_distortion(predicted.topRows(2), reference, F), demea::Error);
+}
+
+TEST(EdgeLengthDistortion, OnePerUniqueEdgeAndZeroForIdentity) {
+  const demea::TriMesh sphere = demea::testing::icosphere(2);
+  const Eigen::VectorXd d = demea::edge_length_distortion(sphere.V, sphere.V, sphere.F);
+  EXPECT_EQ(d.size(), 3 * sphere.num_faces() / 2);
+  EXPECT_EQ(d.maxCoeff(), 0.0);
+  const Eigen::VectorXd scaled = demea::edge_length_distortion(1.5 * sphere.V, sphere.V, sphere.F);
+  EXPECT_NEAR(scaled.minCoeff(), 0.5, 1e-12);
+  EXPECT_NEAR(scaled.maxCoeff(), 0.5, 1e-12);
+}
+
+TEST(UniqueEdges, SortedAndShared) {
+  Faces F(2, 3);
+  F << 0, 1, 2, 2, 1, 3;
+  const auto E = demea::unique_edges(F);
+  ASSERT_EQ(E.rows(), 5);
+  const int expected[5][2] = {{0, 1}, {0, 2}, {1, 2}, {1, 3}, {2, 3}};
+  for (int e = 0; e < 5; ++e) {
+    EXPECT_EQ(E(e, 0), expected[e][0]);
+    EXPECT_EQ(E(e, 1), expected[e][1]);
+  }
+}
+
+TEST(MaxVertexDistance, KnownShapes) {
+  const Vertices cube = rows({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0},
+                              {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}});
+  EXPECT_DOUBLE_EQ(demea::max_vertex_distance(cube), std::sqrt(3.0));
+  EXPECT_NEAR(demea::max_vertex_distance(demea::testing::icosphere(3).V), 2.0, 1e-12);
+  EXPECT_EQ(demea::max_vertex_distance(rows({{1, 2, 3}})), 0.0);
+}
+
+TEST(ValidateMesh, RejectsBadIndicesNonFiniteAndEmpty) {
+  demea::TriMesh mesh = demea::testing::grid(2, 2);
+  EXPECT_NO_THROW(demea::validate_mesh(mesh, "grid"));
+  demea::TriMesh out_of_range = mesh;
+  out_of_range.F(3, 1) = mesh.num_vertices();
+  EXPECT_THROW(demea::validate_mesh(out_of_range, "grid"), demea::Error);
+  demea::TriMesh negative = mesh;
+  negative.F(0, 0) = -1;
+  EXPECT_THROW(demea::validate_mesh(negative, "grid"), demea::Error);
+  demea::TriMesh not_finite = mesh;
+  not_finite.V(4, 2) = std::nan("");
+  try {
+    demea::validate_mesh(not_finite, "grid.obj");
+    FAIL() << "NaN accepted";
+  } catch (const demea::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("grid.obj"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("vertex 4"), std::string::npos);
+  }
+  demea::TriMesh no_faces = mesh;
+  no_faces.F.resize(0, 3);
+  EXPECT_THROW(demea::validate_mesh(no_faces, "grid"), demea::Error);
+}
+
+}  // namespace
