@@ -75,7 +75,9 @@ struct DatasetMeta {
 
 class Dataset {
  public:
-  static Dataset open(const std::string& dir);  // throws demea::Error naming the bad file
+  // Throws demea::Error naming the bad file. A folder without meta.json (Neural 3DMM layout) gets
+  // `default_units` and labels "unknown" with frame = sample index.
+  static Dataset open(const std::string& dir, const std::string& default_units = "m");
 
   const std::string& dir() const { return dir_; }
   const TriMesh& template_mesh() const { return template_; }
@@ -100,6 +102,11 @@ void write_dataset_files(const std::string& dir, const TriMesh& template_mesh, c
 
 // Full validation: shapes against the template, all values finite, label counts matching the
 // sample counts. Returns a report with counts per split and identity; "ok" false with "errors".
+// Report keys: ok, errors, units, vertices, faces, has_meta, provenance, validation (+ samples),
+// train/test {samples, identities {name: count}, sequences}. Throws Cancelled when cancelled.
 nlohmann::json check_dataset(const std::string& dir, const Progress& progress = {});
+// The same for a folder without meta.json whose units are known to the caller.
+nlohmann::json check_dataset(const std::string& dir, const std::string& default_units,
+                             const Progress& progress = {});
 
 }  // namespace demea

@@ -1,0 +1,157 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+
+#include "demea/error.hpp"
+#include "demea/mesh_io.hpp"
+#include "demea/skinned_asset.hpp"
+#include "test_meshes.hpp"
+
+namespace {
+
+using namespace demea;
+
+const std::string kHand = std::string(DEMEA_RESOURCE_DIR) + "/hand/generic-hand-left.glb";
+
+std::vector<Affine> rest_locals(const SkinnedAsset& asset) {
+  std::vector<Affine> local;
+  for (const auto& joint : asset.joints) local.push_back(joint.rest_local);
+  return local;
+}
+
+TEST(SkinnedAsset, HandIsOneClosedManifoldWith25Joints) {
+  const SkinnedAsset hand = load_skinned_asset(kHand);
+  EXPECT_EQ(hand.rest.num_vertices(), 1159);
+  EXPECT_EQ(hand.joints.size(), 25u);
+  std::map<std::pair<int, int>, int> edge_faces;
+  for (int f = 0; f < hand.rest.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = hand.rest.F(f, k), b = hand.rest.F(f, (k + 1) % 3);
+      ++edge_faces[{std::min(a, b), std::max(a, b)}];
+    }
+  for (const auto& [edge, count] : edge_faces) ASSERT_EQ(count, 2) << "edge " << edge.first << "-" << edge.second;
+  // Euler characteristic of a sphere: one closed genus-0 component.
+  EXPECT_EQ(hand.rest.num_vertices() - int(edge_faces.size()) + hand.rest.num_faces(), 2);
+}
+
+TEST(SkinnedAsset, RestMeshIsWeldedLikeLoadMesh) {
+  const SkinnedAsset hand = load_skinned_asset(kHand);
+  const TriMesh plain = load_mesh(kHand);
+  ASSERT_EQ(plain.num_vertices(), hand.rest.num_vertices());
+  EXPECT_EQ(plain.V, hand.rest.V);
+  EXPECT_EQ(plain.F, hand.rest.F);
+}
+
+TEST(SkinnedAsset, WeightsAreSparseNormalisedAndValid) {
+  const SkinnedAsset hand = load_skinned_asset(kHand);
+  ASSERT_EQ(hand.weights.size(), size_t(hand.rest.num_vertices()));
+  for (const auto& list : hand.weights) {
+    ASSERT_FALSE(list.empty());
+    ASSERT_LE(list.size(), 8u);
+    double sum = 0;
+    for (const auto& [joint, weight] : list) {
+      ASSERT_GE(joint, 0);
+      ASSERT_LT(joint, int(hand.joints.size()));
+      ASSERT_GT(weight, 0);
+      sum += weight;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+}
+
+TEST(SkinnedAsset, RestPoseSkinsToRestMesh) {
+  const SkinnedAsset hand = load_skinned_asset(kHand);
+  const Vertices V = linear_blend_skinning(hand, rest_locals(hand));
+  EXPECT_LT((V - hand.rest.V).cwiseAbs().maxCoeff(), 1e-5);  // float inverse bind matrices
+}
+
+TEST(SkinnedAsset, GlobalTransformsComposeParentsFirst) {
+  std::vector<Joint> joints(3);
+  joints[0].parent = -1;
+  joints[1].parent = 0;
+  joints[2].parent = 1;
+  std::vector<Affine> local(3, Affine::Identity());
+  local[0] = Eigen::Translation3d(1, 0, 0) * Affine::Identity();
+  local[1] = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) * Affine::Identity();
+  local[2] = Eigen::Translation3d(1, 0, 0) * Affine::Identity();
+  const auto global = global_joint_transforms(joints, local);
+  EXPECT_TRUE(global[2].translation().isApprox(Eigen::Vector3d(1, 1, 0), 1e-12));
+  joints[1].parent = 2;  // child before parent
+  EXPECT_THROW(global_joint_transforms(joints, local), Error);
+  EXPECT_THROW(global_joint_transforms(joints, std::vector<Affine>(2, Affine::Identity())), Error);
+}
+
+TEST(SkinnedAsset, RotatingAJointMovesItsVerticesRigidly) {
+  const SkinnedAsset hand = load_skinned_asset(kHand);
+  int wrist = -1;
+  for (size_t j = 0; j < hand.joints.size(); ++j)
+    if (hand.joints[j].name == "wrist") wrist = int(j);
+  ASSERT_GE(wrist, 0);
+  std::vector<Affine> local = rest_locals(hand);
+  const Affine turn(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  local[size_t(wrist)] = local[size_t(wrist)] * turn;
+  const Vertices V = linear_blend_skinning(hand, local);
+  std::vector<int> rigid;
+  for (size_t v = 0; v < hand.weights.size(); ++v)
+    if (hand.weights[v].size() == 1 && hand.weights[v][0].first == wrist) rigid.push_back(int(v));
+  ASSERT_GT(rigid.size(), 10u);
+  for (size_t k = 1; k < rigid.size(); ++k) {
+    const double before = (hand.rest.V.row(rigid[k]) - hand.rest.V.row(rigid[0])).norm();
+    const double after = (V.row(rigid[k]) - V.row(rigid[0])).norm();
+    ASSERT_NEAR(before, after, 1e-6);
+  }
+  EXPECT_GT((V.row(rigid.back()) - hand.rest.V.row(rigid.back())).norm(), 1e-3);
+}
+
+TEST(SkinnedAsset, MeshWithoutBonesIsRejectedNamingTheFile) {
+  const std::string path = (std::filesystem::temp_directory_path() / "demea_unskinned.obj").string();
+  save_obj(path, demea::testing::icosphere(1));
+  try {
+    load_skinned_asset(path);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no bones"), std::string::npos);
+  }
+  std::filesystem::remove(path);
+  EXPECT_THROW(load_skinned_asset("/nonexistent/hand.glb"), Error);
+}
+
+TEST(SkinnedAsset, AnimatedFbxGivesClipsWithFramesForEveryJoint) {
+  const std::string path = "/usr/share/assimp/models/FBX/animation_with_skeleton.fbx";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const SkinnedAsset asset = load_skinned_asset(path);
+  ASSERT_FALSE(asset.clips.empty());
+  for (const auto& clip : asset.clips) {
+    ASSERT_FALSE(clip.frames.empty());
+    for (const auto& frame : clip.frames) ASSERT_EQ(frame.size(), asset.joints.size());
+    const Vertices V = linear_blend_skinning(asset, clip.frames.back());
+    EXPECT_TRUE(V.allFinite());
+  }
+}
+
+// A plugin source registered later is tried before the built-in Assimp source.
+class ExtensionSource : public SkinnedAssetSource {
+ public:
+  std::string name() const override { return "test-extension"; }
+  bool can_load(const std::string& path) const override { return path.size() > 6 && path.substr(path.size() - 6) == ".tjson"; }
+  SkinnedAsset load(const std::string& path) const override {
+    SkinnedAsset asset;
+    asset.source = path;
+    asset.rest = demea::testing::icosphere(0);
+    asset.joints.push_back({"root", -1, Affine::Identity(), Affine::Identity()});
+    asset.weights.assign(size_t(asset.rest.num_vertices()), {{0, 1.0}});
+    return asset;
+  }
+};
+
+TEST(SkinnedAsset, RegisteredSourcesComeBeforeAssimp) {
+  register_skinned_asset_source(std::make_shared<ExtensionSource>());
+  const auto& sources = skinned_asset_sources();
+  ASSERT_GE(sources.size(), 2u);
+  EXPECT_EQ(sources.back()->name(), "assimp");
+  EXPECT_EQ(load_skinned_asset("x.tjson").joints[0].name, "root");
+}
+
+}  // namespace
