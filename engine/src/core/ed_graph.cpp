@@ -1,0 +1,279 @@
+#include "demea/ed_graph.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/collapse_mesh.hpp"
+#include "core/collapse_queue.hpp"
+#include "core/quadric.hpp"
+#include "demea/error.hpp"
+
+namespace demea {
+namespace {
+
+using detail::CollapseCandidate;
+using detail::CollapseMesh;
+using detail::CollapseQueue;
+using detail::Quadric;
+
+// MeshLab's quality threshold: new triangles below it make a collapse more expensive (priority =
+// error / quality, as in VCG's TriEdgeCollapseQuadric) and, at the strictest level, are refused.
+constexpr double kQualityThreshold = 0.3;
+// Checks applied per strictness level; the decimation relaxes one level whenever no allowed
+// collapse is left, so the requested vertex count is always reached.
+enum Strictness : int {
+  kQualityAndNormals = 0,   // no flip past 90 degrees, new triangles >= min(0.3, worst before)
+  kLooseQuality = 1,        // no flip, new triangles >= min(0.05, worst before)
+  kNormalsOnly = 2,         // no flip, no degenerate triangle
+  kTopologyOnly = 3,        // link condition only
+  kUnchecked = 4,           // anything, as a last resort
+};
+constexpr std::array<double, 3> kQualityFloor = {kQualityThreshold, 0.05, 0.0};
+
+// 1 for an equilateral triangle, 0 for a degenerate one.
+double triangle_quality(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const double squared_sides = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+  if (squared_sides == 0.0) return 0.0;
+  return 2.0 * std::sqrt(3.0) * (b - a).cross(c - a).norm() / squared_sides;
+}
+
+class QuadricDecimation {
+ public:
+  explicit QuadricDecimation(const TriMesh& mesh)
+      : positions_(mesh.V),
+        topology_(mesh),
+        quadrics_(detail::vertex_quadrics(mesh.V, topology_, detail::PlaneWeight::area)),
+        queue_(mesh.num_vertices()) {
+    const double diagonal = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
+    error_floor_ = 1e-12 * std::pow(std::max(diagonal, 1e-300), 4);
+  }
+
+  TriMesh run(int target) {
+    for (int v = 0; v < topology_.num_vertices(); ++v)
+      for (int w : topology_.neighbors(v))
+        if (w > v) push(v, w);
+    while (topology_.num_alive_vertices() > target) {
+      CollapseCandidate next;
+      if (!queue_.pop(next)) {
+        relax_or_throw(target);
+        continue;
+      }
+      CollapseCandidate current;
+      if (!evaluate(next.a, next.b, current)) {
+        queue_.block(next.a, next.b);
+        continue;
+      }
+      // Neighbours moved since this entry was queued and made it worse: requeue it.
+      if (current.priority > next.priority) {
+        queue_.push(current);
+        continue;
+      }
+      collapse(current);
+    }
+    Eigen::VectorXi kept;
+    return topology_.compact(positions_, kept);
+  }
+
+ private:
+  Eigen::Vector3d position(int v) const { return positions_.row(v).transpose(); }
+
+  // Lowest-error position: the quadric's minimiser when its 3x3 system is well conditioned and
+  // the minimiser lies near the edge, else the best of the endpoints and the midpoint.
+  Eigen::Vector3d placement(const Quadric& q, int a, int b) const {
+    const Eigen::Vector3d pa = position(a), pb = position(b), middle = 0.5 * (pa + pb);
+    std::vector<Eigen::Vector3d> candidates;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(q.A);
+    const Eigen::Vector3d lambda = eigen.eigenvalues();
+    if (eigen.info() == Eigen::Success && lambda[2] > 0.0 && lambda[0] > 1e-6 * lambda[2]) {
+      const Eigen::Matrix3d& U = eigen.eigenvectors();
+      const Eigen::Vector3d optimum = U * (U.transpose() * -q.b).cwiseQuotient(lambda);
+      if ((optimum - middle).norm() <= (pb - pa).norm()) candidates.push_back(optimum);
+    }
+    candidates.insert(candidates.end(), {pa, pb, middle});
+    Eigen::Vector3d best = candidates.front();
+    double best_error = q(best);
+    for (const Eigen::Vector3d& x : candidates) {
+      const double error = q(x);
+      if (error < best_error) {
+        best_error = error;
+        best = x;
+      }
+    }
+    return best;
+  }
+
+  // Fills the candidate for collapsing (a, b) into the lower index; false if the current
+  // strictness forbids it.
+  bool evaluate(int a, int b, CollapseCandidate& out) const {
+    if (strictness_ < kUnchecked && !topology_.link_condition(a, b)) return false;
+    const Quadric merged = quadrics_[static_cast<size_t>(a)] + quadrics_[static_cast<size_t>(b)];
+    const Eigen::Vector3d x = placement(merged, a, b);
+
+    double worst_before = 1.0, worst_after = 1.0;
+    bool flips = false;
+    for (int v : {a, b}) {
+      for (int f : topology_.faces_of(v)) {
+        const std::array<int, 3>& tri = topology_.face(f);
+        std::array<Eigen::Vector3d, 3> before, after;
+        bool on_edge = false;
+        for (size_t k = 0; k < 3; ++k) {
+          before[k] = position(tri[k]);
+          const bool moves = tri[k] == a || tri[k] == b;
+          after[k] = moves ? x : before[k];
+          on_edge = on_edge || (tri[k] == (v == a ? b : a));
+        }
+        worst_before = std::min(worst_before, triangle_quality(before[0], before[1], before[2]));
+        if (on_edge) continue;  // this face disappears
+        worst_after = std::min(worst_after, triangle_quality(after[0], after[1], after[2]));
+        const Eigen::Vector3d normal_before = (before[1] - before[0]).cross(before[2] - before[0]);
+        const Eigen::Vector3d normal_after = (after[1] - after[0]).cross(after[2] - after[0]);
+        flips = flips || normal_before.dot(normal_after) < 0.0;
+      }
+    }
+    if (strictness_ <= kNormalsOnly) {
+      if (flips) return false;
+      const double floor = kQualityFloor[static_cast<size_t>(strictness_)];
+      if (worst_after < std::min(floor, worst_before) || worst_after == 0.0) return false;
+    }
+
+    out.a = a;
+    out.b = b;
+    out.kept = a;
+    out.position = x;
+    const double quality_weight = std::clamp(worst_after, 1e-3, kQualityThreshold);
+    out.priority = std::max(merged(x), error_floor_) / quality_weight;
+    return true;
+  }
+
+  void push(int a, int b) {
+    CollapseCandidate candidate;
+    if (evaluate(a, b, candidate))
+      queue_.push(candidate);
+    else
+      queue_.block(a, b);
+  }
+
+  void collapse(const CollapseCandidate& c) {
+    const int kept = c.a, removed = c.b;
+    topology_.collapse(removed, kept);
+    positions_.row(kept) = c.position.transpose();
+    quadrics_[static_cast<size_t>(kept)] += quadrics_[static_cast<size_t>(removed)];
+    queue_.touch(kept);
+    queue_.touch(removed);
+
+    const std::vector<int> around_kept = topology_.neighbors(kept);
+    // Edges parked on the moved vertex's 1-ring may be allowed now.
+    std::vector<CollapseQueue::Edge> released;
+    queue_.release(kept, released);
+    queue_.release(removed, released);
+    for (int w : around_kept) queue_.release(w, released);
+    for (const CollapseQueue::Edge& e : released) {
+      const bool re_pushed_below = e.first == kept || e.second == kept;
+      if (!re_pushed_below && topology_.alive(e.first) && topology_.alive(e.second) &&
+          topology_.faces_on_edge(e.first, e.second) > 0)
+        push(e.first, e.second);
+    }
+    for (int w : around_kept) push(std::min(w, kept), std::max(w, kept));
+  }
+
+  void relax_or_throw(int target) {
+    if (strictness_ < kUnchecked && queue_.has_blocked()) {
+      ++strictness_;
+      for (const CollapseQueue::Edge& e : queue_.release_all())
+        if (topology_.alive(e.first) && topology_.alive(e.second)) push(e.first, e.second);
+      return;
+    }
+    throw Error("decimate_quadric", "cannot reduce the mesh to " + std::to_string(target) +
+                                        " vertices: stuck at " +
+                                        std::to_string(topology_.num_alive_vertices()) +
+                                        " with no edge left to collapse");
+  }
+
+  Vertices positions_;
+  CollapseMesh topology_;
+  std::vector<Quadric> quadrics_;
+  CollapseQueue queue_;
+  double error_floor_ = 0.0;
+  int strictness_ = kQualityAndNormals;
+};
+
+}  // namespace
+
+TriMesh decimate_quadric(const TriMesh& mesh, int target_vertices) {
+  validate_mesh(mesh, "decimate_quadric");
+  if (target_vertices < 1 || target_vertices > mesh.num_vertices())
+    throw Error("decimate_quadric", "target of " + std::to_string(target_vertices) +
+                                        " vertices is not in 1.." + std::to_string(mesh.num_vertices()));
+  return QuadricDecimation(mesh).run(target_vertices);
+}
+
+EDGraph build_ed_graph(const TriMesh& mesh, int node_count) {
+  validate_mesh(mesh, "build_ed_graph");
+  if (node_count < 4 || node_count > mesh.num_vertices())
+    throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
+                                      std::to_string(mesh.num_vertices()) + " (the mesh's vertex count)");
+  const TriMesh decimated = decimate_quadric(mesh, node_count);
+
+  // Greedy unique assignment (supplement S.8): each decimated vertex in turn takes its closest
+  // mesh vertex that no earlier one took; ties go to the lower vertex index.
+  std::vector<char> taken(static_cast<size_t>(mesh.num_vertices()), 0);
+  std::vector<int> vertex_of_node(static_cast<size_t>(node_count));
+  for (int node = 0; node < node_count; ++node) {
+    const Eigen::RowVector3d p = decimated.V.row(node);
+    int best = -1;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      if (taken[static_cast<size_t>(v)]) continue;
+      const double d = (mesh.V.row(v) - p).squaredNorm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = v;
+      }
+    }
+    taken[static_cast<size_t>(best)] = 1;
+    vertex_of_node[static_cast<size_t>(node)] = best;
+  }
+
+  std::vector<int> order(static_cast<size_t>(node_count));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int l, int m) {
+    return vertex_of_node[static_cast<size_t>(l)] < vertex_of_node[static_cast<size_t>(m)];
+  });
+  std::vector<int> rank(static_cast<size_t>(node_count));
+  EDGraph graph;
+  graph.node_vertex.resize(node_count);
+  graph.positions.resize(node_count, 3);
+  for (int l = 0; l < node_count; ++l) {
+    const int node = order[static_cast<size_t>(l)];
+    rank[static_cast<size_t>(node)] = l;
+    graph.node_vertex(l) = vertex_of_node[static_cast<size_t>(node)];
+    graph.positions.row(l) = mesh.V.row(graph.node_vertex(l));
+  }
+
+  const auto decimated_edges = unique_edges(decimated.F);
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(static_cast<size_t>(decimated_edges.rows()));
+  for (Eigen::Index e = 0; e < decimated_edges.rows(); ++e) {
+    const int l = rank[static_cast<size_t>(decimated_edges(e, 0))];
+    const int m = rank[static_cast<size_t>(decimated_edges(e, 1))];
+    edges.emplace_back(std::min(l, m), std::max(l, m));
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  graph.edges.resize(static_cast<Eigen::Index>(edges.size()), 2);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    graph.edges(static_cast<Eigen::Index>(e), 0) = edges[e].first;
+    graph.edges(static_cast<Eigen::Index>(e), 1) = edges[e].second;
+  }
+  return graph;
+}
+
+}  // namespace demea
