@@ -13,15 +13,22 @@ struct LoadOptions {
   double weld_tolerance = 1e-7;
 };
 
-// Loads OBJ, PLY, OFF, STL, glTF/GLB, FBX, DAE, X (anything Assimp reads), triangulated, all
-// meshes of the scene merged in node order with node transforms applied. With weld, vertices are
-// merged by position and numbered in order of first appearance, so the same file always gives the
-// same order. Throws demea::Error(path, ...) for a missing or empty file, a file with no
-// triangles, NaN or infinite coordinates, or an index out of range.
+// Loads OBJ, PLY, OFF, STL, glTF/GLB, FBX, DAE, X, BLEND (anything Assimp reads), triangulated,
+// all meshes of the scene merged in node order with node transforms applied. OBJ, PLY and OFF are
+// parsed natively: coordinates keep full double precision and the file's own vertex order
+// (Assimp reads float and renumbers by face corner); polygons become triangle fans, points and
+// lines are skipped. With weld, vertices are merged by position and numbered in order of first
+// appearance, so the same file always gives the same order, and faces that collapse are dropped.
+// Throws demea::Error(path, ...) for a missing or empty file, an unreadable or unsupported file
+// (with Assimp's message), a file with no triangles, NaN or infinite coordinates, or an index out
+// of range.
 TriMesh load_mesh(const std::string& path, const LoadOptions& options = {});
 
-// Writes OBJ or PLY (binary little-endian) by the extension; written to a temporary file in the
-// same folder, then renamed, so an existing file is never left half-written.
+// Writes OBJ or PLY (binary little-endian, float64 x/y/z, int32 indices) by the extension; OBJ
+// coordinates use the shortest text that reads back to the same double, so both formats load back
+// bit-exactly in the same order. Written to a temporary file in the same folder, then renamed, so
+// an existing file is never left half-written. Throws demea::Error for other extensions or an
+// invalid mesh.
 void save_mesh(const std::string& path, const TriMesh& mesh);
 void save_obj(const std::string& path, const TriMesh& mesh);
 void save_ply(const std::string& path, const TriMesh& mesh);
