@@ -197,24 +197,32 @@ TEST(BuildHierarchy, RejectsBadOptions) {
   EXPECT_THROW(build_hierarchy(TriMesh{}), Error);
 }
 
-TEST(BuildHierarchy, LockedGraphNodesFormTheGraphLevelExactly) {
-  const TriMesh body = testing::body_like(6890);
-  const EDGraph graph = build_ed_graph(body, 431);
+// The DEMEA template: ED-graph nodes locked down to the graph level, which holds exactly them.
+void expect_graph_level(const TriMesh& mesh, int graph_level, int nodes,
+                        const std::vector<int>& expected_sizes) {
+  const EDGraph graph = build_ed_graph(mesh, nodes);
   HierarchyOptions options;
   options.locked_vertices.assign(graph.node_vertex.data(),
                                  graph.node_vertex.data() + graph.node_vertex.size());
-  options.locked_down_to = 2;
-  options.exact_level = 2;
+  options.locked_down_to = graph_level;
+  options.exact_level = graph_level;
   options.exact_count = graph.num_nodes();
-  const MeshHierarchy h = build_hierarchy(body, options);
-  EXPECT_EQ(level_sizes(h), (std::vector<int>{6890, 1723, 431, 108, 27}));
+  const MeshHierarchy h = build_hierarchy(mesh, options);
+  EXPECT_EQ(level_sizes(h), expected_sizes);
   expect_nested_levels(h);
-  const std::vector<int> level1 = input_ids(h, 1);
-  for (Eigen::Index l = 0; l < graph.node_vertex.size(); ++l)
-    EXPECT_TRUE(std::binary_search(level1.begin(), level1.end(), graph.node_vertex(l)));
-  const std::vector<int> level2 = input_ids(h, 2);
-  EXPECT_EQ(level2, std::vector<int>(graph.node_vertex.data(),
-                                     graph.node_vertex.data() + graph.node_vertex.size()));
+  for (int k = 1; k < graph_level; ++k) {
+    const std::vector<int> level = input_ids(h, k);
+    for (Eigen::Index l = 0; l < graph.node_vertex.size(); ++l)
+      EXPECT_TRUE(std::binary_search(level.begin(), level.end(), graph.node_vertex(l)));
+  }
+  EXPECT_EQ(input_ids(h, graph_level),
+            std::vector<int>(graph.node_vertex.data(),
+                             graph.node_vertex.data() + graph.node_vertex.size()));
+}
+
+TEST(BuildHierarchy, LockedGraphNodesFormTheGraphLevelExactly) {
+  expect_graph_level(testing::body_like(3000), 2, 188, {3000, 750, 188, 47, 12});
+  expect_graph_level(testing::lumpy_sphere(3), 1, 161, {642, 161, 41, 11, 3});
 }
 
 TEST(BuildHierarchy, ExactCountOverridesTheFactor) {
@@ -241,7 +249,7 @@ TEST(BuildHierarchy, IsDeterministic) {
 }
 
 TEST(UpsamplingMatrix, MatchesBruteForceClosestTriangle) {
-  const MeshHierarchy h = build_hierarchy(testing::body_like(2000));
+  const MeshHierarchy h = build_hierarchy(testing::lumpy_sphere(3));
   const TriMesh& fine = h.levels[0];
   const TriMesh& coarse = h.levels[1];
   const Vertices reproduced = h.up[0] * coarse.V;

@@ -50,8 +50,18 @@ int CollapseMesh::faces_on_edge(int a, int b) const {
 }
 
 bool CollapseMesh::is_boundary_vertex(int v) const {
-  for (int w : neighbors(v))
-    if (faces_on_edge(v, w) == 1) return true;
+  // Each face at v holds two edges at v; an edge listed once has one face.
+  std::vector<int> edge_ends;
+  edge_ends.reserve(2 * faces_of(v).size());
+  for (int f : faces_of(v))
+    for (int w : face(f))
+      if (w != v) edge_ends.push_back(w);
+  std::sort(edge_ends.begin(), edge_ends.end());
+  for (size_t i = 0; i < edge_ends.size(); ++i) {
+    const bool same_as_previous = i > 0 && edge_ends[i - 1] == edge_ends[i];
+    const bool same_as_next = i + 1 < edge_ends.size() && edge_ends[i + 1] == edge_ends[i];
+    if (!same_as_previous && !same_as_next) return true;
+  }
   return false;
 }
 

@@ -90,9 +90,10 @@ class QuadricDecimation {
   Eigen::Vector3d placement(const Quadric& q, int a, int b) const {
     const Eigen::Vector3d pa = position(a), pb = position(b), middle = 0.5 * (pa + pb);
     std::vector<Eigen::Vector3d> candidates;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(q.A);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+    eigen.computeDirect(q.A);
     const Eigen::Vector3d lambda = eigen.eigenvalues();
-    if (eigen.info() == Eigen::Success && lambda[2] > 0.0 && lambda[0] > 1e-6 * lambda[2]) {
+    if (lambda[2] > 0.0 && lambda[0] > 1e-6 * lambda[2]) {
       const Eigen::Matrix3d& U = eigen.eigenvectors();
       const Eigen::Vector3d optimum = U * (U.transpose() * -q.b).cwiseQuotient(lambda);
       if ((optimum - middle).norm() <= (pb - pa).norm()) candidates.push_back(optimum);
