@@ -8,10 +8,16 @@ target_include_directories(demea_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 find_package(OpenMesh REQUIRED)
 find_package(OpenMP REQUIRED)
+# Bullet soft bodies drive the cloth generator (single precision, Debian libbullet-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+find_package(HDF5 REQUIRED COMPONENTS C)  # DFaust registrations (data import-dfaust)
 target_link_libraries(demea_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                                 PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX)
+                                 PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX
+                                         PkgConfig::BULLET hdf5::hdf5)
 target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
-                                             _USE_MATH_DEFINES)
+                                             _USE_MATH_DEFINES
+                                      PRIVATE DEMEA_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}")
 demea_strict_warnings(demea_core)
 
 file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp)

@@ -1,0 +1,53 @@
+// demea data cloth: simulate a textureless-cloth-like dataset (31 x 31 sheet, Bullet soft bodies).
+#include <iostream>
+
+#include "command.hpp"
+#include "demea/error.hpp"
+#include "demea/generators.hpp"
+
+namespace demea::cli {
+namespace {
+
+const char* kUsage =
+    "data cloth --count N --out DIR [--seed S] [--test-fraction 0.18] [--seconds 3] "
+    "[--frames-per-sequence 24] [--max-edge-stretch 0.1]";
+
+int run_data_cloth(const Args& args) {
+  ArgParser parser(args, kUsage);
+  ClothOptions options;
+  options.count = parser.int_option("--count", options.count);
+  options.seed = static_cast<uint64_t>(parser.int_option("--seed", 1));
+  options.test_fraction = parser.double_option("--test-fraction", options.test_fraction);
+  options.seconds = parser.double_option("--seconds", options.seconds);
+  options.frames_per_sequence = parser.int_option("--frames-per-sequence", options.frames_per_sequence);
+  options.max_edge_stretch = parser.double_option("--max-edge-stretch", options.max_edge_stretch);
+  const std::string out = parser.option("--out");
+  if (out.empty()) throw Error("--out DIR is required; usage: demea " + std::string(kUsage));
+  if (!parser.positionals().empty()) throw Error("unexpected argument; usage: demea " + std::string(kUsage));
+
+  TerminalProgress bar("cloth");
+  ClothReport r;
+  try {
+    r = generate_cloth_dataset(out, options, bar.progress());
+  } catch (const Cancelled&) {
+    bar.finish("cancelled");
+    std::cerr << "demea data cloth: cancelled, nothing written\n";
+    return 130;
+  }
+  bar.finish();
+  std::cout << "cloth dataset " << out << "\n"
+            << "  sequences  " << r.sequences << " (" << r.train_sequences << " train, "
+            << r.test_sequences << " test)\n"
+            << "  frames     " << r.simulated_frames << " simulated, " << r.rejected_frames
+            << " rejected (edge stretch >= " << options.max_edge_stretch * 100 << "%)\n"
+            << "  meshes     " << r.train << " train, " << r.test << " test ("
+            << options.resolution * options.resolution << " vertices, mm)\n"
+            << "  time       " << r.seconds << " s (" << (r.train + r.test) / r.seconds
+            << " meshes/s)\n";
+  return 0;
+}
+
+Registrar reg({"data cloth", kUsage, "simulate a cloth dataset with Bullet soft bodies", run_data_cloth});
+
+}  // namespace
+}  // namespace demea::cli

@@ -1,0 +1,218 @@
+#pragma once
+// Synthetic dataset generators. Each writes a dataset folder (see dataset.hpp), is deterministic
+// for its seed (same options -> byte-identical files), reports progress and stops with Cancelled.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "demea/mesh.hpp"
+#include "demea/progress.hpp"
+#include "demea/skinned_asset.hpp"
+
+namespace demea {
+
+// ---------------------------------------------------------------------------------------------
+// Hands (like SynHand5M) and random poses of any skinned asset.
+// ---------------------------------------------------------------------------------------------
+
+// The WebXR generic left hand shipped in resources/hand/ (DEMEA_RESOURCE_DIR, or the environment
+// variable DEMEA_RESOURCE_DIR when set).
+std::string default_hand_asset_path();
+
+enum class Finger { thumb = 0, index, middle, ring, pinky };
+constexpr int kFingerCount = 5;
+
+// Joint angles of one finger in degrees. Fingers: base = MCP (flexion, spread), middle = PIP,
+// distal = DIP. Thumb: base = CMC (opposition towards the palm, adduction across the palm),
+// middle = MCP, distal = IP. Positive flexion curls towards the palm; positive spread moves towards
+// the little-finger side.
+struct FingerAngles {
+  double base_flexion = 0, base_spread = 0, middle_flexion = 0, distal_flexion = 0;
+};
+
+struct HandPose {
+  std::array<FingerAngles, kFingerCount> fingers{};
+  std::string kind;  // "open", "fist", "point", "victory", "pinch", "relaxed" or "random"
+};
+
+// Anatomical limits (degrees) that every sampled pose respects.
+struct FingerLimits {
+  double base_flexion[2], base_spread[2], middle_flexion[2], distal_flexion[2];
+};
+const FingerLimits& hand_limits(Finger finger);
+
+// One identity: size, palm length and width, and per-finger length, all as factors of the asset.
+struct HandShape {
+  double size = 1, palm_length = 1, palm_width = 1;
+  std::array<double, kFingerCount> finger_length{1, 1, 1, 1, 1};
+};
+
+// The hand rig: the skinned asset re-parented into finger chains (the GLB's joints are all
+// siblings), with flexion and spread axes found from the joint positions.
+class HandModel {
+ public:
+  static HandModel load(const std::string& path);  // throws demea::Error when a WebXR joint is missing
+
+  const SkinnedAsset& asset() const { return asset_; }
+  // The asset reshaped to an identity: joint offsets scaled, mesh following by skinning.
+  SkinnedAsset shaped(const HandShape& shape) const;
+  // Posed vertices of a shaped asset (mesh space, the asset's units). The wrist stays fixed.
+  Vertices pose(const SkinnedAsset& shaped_asset, const HandPose& pose) const;
+  // Mesh-space position of a finger's tip joint for a pose.
+  Eigen::Vector3d fingertip(const SkinnedAsset& shaped_asset, const HandPose& pose, Finger finger) const;
+  // Unit palm normal pointing out of the palm (the side fingers curl to), at rest.
+  const Eigen::Vector3d& palm_normal() const { return palm_normal_; }
+
+ private:
+  std::vector<Affine> pose_locals(const SkinnedAsset& shaped_asset, const HandPose& pose) const;
+  struct Chain {
+    int metacarpal = -1, base = -1, middle = -1, distal = -1, tip = -1;  // joint indices
+    // Rotation axes in the joint's local frame.
+    Eigen::Vector3d base_flexion_axis, base_spread_axis, middle_axis, distal_axis;
+  };
+  SkinnedAsset asset_;
+  std::array<Chain, kFingerCount> chains_;
+  int wrist_ = -1;
+  Eigen::Vector3d palm_normal_, palm_lateral_, palm_length_axis_;
+};
+
+// Deterministic samples for (seed, index).
+HandShape sample_hand_shape(uint64_t seed, int identity);
+HandPose sample_hand_pose(uint64_t seed, int64_t index);
+
+struct HandDatasetOptions {
+  int64_t count = 10000;
+  int identities = 5;
+  double test_fraction = 0.1;
+  uint64_t seed = 0;
+  std::string asset_path;  // empty: default_hand_asset_path()
+};
+
+// Writes a dataset in mm. Sample i has identity i % identities and a pose of its own; the last
+// round(count * test_fraction) samples form the test split (poses are independent, so this is a
+// random split over poses, as the paper's 90k/10k SynHand5M split; every identity is in both).
+void generate_hand_dataset(const std::string& out_dir, const HandDatasetOptions& options,
+                           const Progress& progress = {});
+
+struct PoseDatasetOptions {
+  int64_t count = 1000;
+  double scale = 1.0;            // multiplies max_degrees
+  double max_degrees = 30.0;     // per-axis rotation limit of every non-root joint
+  double test_fraction = 0.1;
+  uint64_t seed = 0;
+  std::string units = "m";       // the asset's units (recorded, not converted)
+};
+
+// Random poses of any skinned asset: each joint with a parent gets a local rotation
+// Rx(a) Ry(b) Rz(c), a, b, c uniform in +-max_degrees * scale; roots stay fixed. Same split rule
+// as the hand dataset; the template is the rest mesh.
+void generate_pose_dataset(const std::string& asset_path, const std::string& out_dir,
+                           const PoseDatasetOptions& options, const Progress& progress = {});
+
+// ---------------------------------------------------------------------------------------------
+// Cloth (like the textureless cloth set): a square sheet simulated with Bullet soft bodies.
+// ---------------------------------------------------------------------------------------------
+
+struct ClothOptions {
+  int count = 3861;                // accepted meshes in total (train + test)
+  uint64_t seed = 1;
+  double test_fraction = 0.18;     // share of whole sequences held out for testing
+  int resolution = 31;             // vertices per side (31 x 31 = 961)
+  double side_m = 0.5;             // simulated in metres, written in millimetres
+  double seconds = 3.0;            // simulated time per sequence
+  int steps_per_second = 120;      // frame step 1/steps_per_second
+  int substeps = 2;                // Bullet steps per frame step
+  int frames_per_sequence = 24;    // frames sampled evenly after the first 0.25 s
+  double max_edge_stretch = 0.10;  // keep a frame when every |l - l0| / l0 is below this
+};
+
+// The flat template: resolution x resolution vertices, vertex (ix, iy) at index iy * resolution +
+// ix with position ((ix / (r-1) - 0.5) * side, (iy / (r-1) - 0.5) * side, 0) in millimetres, two
+// triangles per cell, CCW seen from +z.
+TriMesh cloth_template(int resolution, double side_mm);
+
+// One simulated sequence in millimetres, y up, centred on its centroid per frame.
+struct ClothSequence {
+  std::vector<Vertices> frames;          // template vertex order
+  std::vector<double> max_edge_stretch;  // per frame, over every template edge (incl. diagonals)
+  std::vector<int> pinned;               // template indices held fixed
+  std::string setup;                     // "pins=corner wind=1.8m/s obstacles=sphere,box"
+};
+
+// Simulates sequence number `sequence` of the run seeded with options.seed (its own random stream,
+// so sequences do not depend on each other). Frames are returned before the stretch filter.
+ClothSequence simulate_cloth_sequence(const ClothOptions& options, int sequence);
+
+struct ClothReport {
+  int sequences = 0, train_sequences = 0, test_sequences = 0;
+  long long simulated_frames = 0, rejected_frames = 0, train = 0, test = 0;
+  double seconds = 0;
+};
+
+// Simulates sequences until options.count frames passed the stretch filter and writes the
+// dataset to out_dir (created), units mm. Sequence k is held out for testing when
+// floor((k+1) f) > floor(k f) for f = test_fraction, so whole sequences are train or test. Every
+// tenth training sequence forms the validation rule's held-out set.
+ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOptions& options,
+                                   const Progress& progress = {});
+
+// ---------------------------------------------------------------------------------------------
+// Body: the Red Eclipse player (Debian package redeclipse-data, CC-BY-SA-3.0).
+// ---------------------------------------------------------------------------------------------
+
+// Downloads redeclipse-data with `apt-get download` into download_dir (reused when the .deb or
+// the extracted files are already there) and extracts only the player actor files below it.
+// Returns the actors folder (".../data/actors/player"). Throws demea::Error when apt-get or
+// dpkg-deb fail.
+std::string fetch_redeclipse_actors(const std::string& download_dir, const Progress& progress = {});
+
+struct BodyOptions {
+  std::string actors_dir;           // folder holding male/, female/ and the clip *.iqm files
+  uint64_t seed = 1;
+  int extra_identities = 4;         // made from male and female by bone-length and girth scaling
+  int random_poses_per_identity = 300;
+  double random_pose_degrees = 12;  // standard deviation of the per-joint random rotation
+  double height_m = 1.80;           // male model height after conversion to metres
+};
+
+struct BodyIdentity {
+  std::string name;
+  SkinnedAsset asset;                     // rest mesh and skeleton in metres, y up
+  std::vector<double> translation_scale;  // per joint: clip translations are scaled by this
+};
+
+// The player models: male, female, then options.extra_identities derived ones (alternately from
+// male and female), all with the same topology; throws demea::Error when male and female differ
+// in topology or skeleton.
+std::vector<BodyIdentity> load_body_identities(const BodyOptions& options);
+
+// Scales bone j's length by bone_scale[j] (its children's offsets, a root's own offset, and along
+// the bone axis = the joint's local y the vertices it moves) and its girth by girth_scale[j]
+// (vertices move radially from the bone axis, blended by their skin weights). One entry per joint.
+SkinnedAsset scale_body(const SkinnedAsset& asset, const std::vector<double>& bone_scale,
+                        const std::vector<double>& girth_scale);
+
+// Reads every clip *.iqm in options.actors_dir (sorted by file name), checks its joints against
+// `skeleton` and converts it to the identities' frame (metres, y up).
+std::vector<AnimationClip> load_body_clips(const BodyOptions& options,
+                                           const std::vector<Joint>& skeleton);
+
+// Vertices of the identity in the pose `local` (clip translations retargeted to its bones).
+Vertices pose_body(const BodyIdentity& identity, const std::vector<Affine>& local);
+
+struct BodyReport {
+  int vertices = 0, joints = 0, clips = 0, clip_frames = 0, identities = 0;
+  std::vector<std::string> test_identities, test_clips;
+  long long train = 0, test = 0;
+  double seconds = 0;
+};
+
+// Every clip frame and options.random_poses_per_identity random poses on every identity, units m.
+// Test set: every sample of the held-out identities (the first derived from male and from female)
+// plus 10% of the moving clips on every identity (as the paper split DFaust); random poses start
+// from training-clip frames only.
+BodyReport generate_body_dataset(const std::string& out_dir, const BodyOptions& options,
+                                 const Progress& progress = {});
+
+}  // namespace demea

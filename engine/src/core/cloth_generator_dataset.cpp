@@ -1,0 +1,119 @@
+// Cloth dataset: simulated sequences filtered by edge stretch, split by whole sequences.
+#include <BulletSoftBody/btSoftBody.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "demea/dataset.hpp"
+#include "demea/error.hpp"
+#include "demea/generators.hpp"
+
+namespace demea {
+
+namespace {
+
+bool is_test_sequence(int k, double fraction) {
+  return std::floor((k + 1) * fraction) > std::floor(k * fraction);
+}
+
+std::string sequence_name(int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "seq_%05d", k);
+  return name;
+}
+
+nlohmann::json options_json(const ClothOptions& o) {
+  return {{"count", o.count},
+          {"seed", o.seed},
+          {"test_fraction", o.test_fraction},
+          {"resolution", o.resolution},
+          {"side_m", o.side_m},
+          {"seconds", o.seconds},
+          {"steps_per_second", o.steps_per_second},
+          {"substeps", o.substeps},
+          {"frames_per_sequence", o.frames_per_sequence},
+          {"max_edge_stretch", o.max_edge_stretch}};
+}
+
+}  // namespace
+
+ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOptions& options,
+                                   const Progress& progress) {
+  if (options.count < 1) throw Error(out_dir, "cloth: --count must be at least 1");
+  if (!(options.test_fraction >= 0 && options.test_fraction < 1))
+    throw Error(out_dir, "cloth: --test-fraction must be in [0, 1)");
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw Error(out_dir, "cannot create folder: " + ec.message());
+
+  const auto start = std::chrono::steady_clock::now();
+  const int n = options.resolution * options.resolution;
+  NpyWriter train(out_dir + "/train.npy", n), test(out_dir + "/test.npy", n);
+  DatasetMeta meta;
+  meta.units = "mm";
+  ClothReport report;
+  nlohmann::json validation_sequences = nlohmann::json::array();
+  std::vector<float> xyz(static_cast<size_t>(n) * 3);
+
+  // A run whose sequences keep failing the stretch rule would never finish; stop it early.
+  constexpr int kMaxSequencesWithoutFrames = 50;
+  while (report.train + report.test < options.count) {
+    if (report.sequences >= kMaxSequencesWithoutFrames && report.train + report.test == 0)
+      throw Error(out_dir, "cloth: no simulated frame passed the edge-stretch rule");
+    const int k = report.sequences++;
+    const bool held_out = is_test_sequence(k, options.test_fraction);
+    const ClothSequence sequence = simulate_cloth_sequence(options, k);
+    bool used = false;
+    for (size_t f = 0; f < sequence.frames.size(); ++f) {
+      ++report.simulated_frames;
+      if (!(sequence.max_edge_stretch[f] < options.max_edge_stretch)) {
+        ++report.rejected_frames;
+        continue;
+      }
+      if (report.train + report.test >= options.count) break;
+      const Vertices& V = sequence.frames[f];
+      for (int i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c) xyz[static_cast<size_t>(3 * i + c)] = static_cast<float>(V(i, c));
+      SampleLabel label{"sheet", sequence_name(k), static_cast<int>(f)};
+      if (held_out) {
+        test.append(xyz.data());
+        meta.test_labels.push_back(label);
+        ++report.test;
+      } else {
+        train.append(xyz.data());
+        meta.train_labels.push_back(label);
+        ++report.train;
+      }
+      used = true;
+    }
+    if (used) {
+      ++(held_out ? report.test_sequences : report.train_sequences);
+      if (!held_out && report.train_sequences % 10 == 0)
+        validation_sequences.push_back(sequence_name(k));
+    }
+    if (!progress.update(report.train + report.test, options.count,
+                         "seq " + std::to_string(k) + " " + sequence.setup))
+      throw Cancelled();
+  }
+
+  meta.validation = {{"kind", "sequences"}, {"values", validation_sequences}};
+  meta.provenance = {
+      {"generator", "demea data cloth"},
+      {"simulator", "Bullet " + std::to_string(btGetVersion()) + " soft bodies"},
+      {"options", options_json(options)},
+      {"edge_rule", "every template edge (incl. diagonals): |l - l0| / l0 < max_edge_stretch"},
+      {"split", "whole sequences: sequence k is test when floor((k+1) f) > floor(k f)"},
+      {"sequences", report.sequences},
+      {"simulated_frames", report.simulated_frames},
+      {"rejected_frames", report.rejected_frames}};
+  train.close();
+  test.close();
+  write_dataset_files(out_dir, cloth_template(options.resolution, options.side_m * 1000.0), meta);
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace demea
