@@ -18,7 +18,7 @@ std::string temp_path(const std::string& name) {
 }
 
 TEST(Template, DfaustSizedMeshPutsTheGraphOnLevelTwo) {
-  const MeshTemplate t = build_template(testing::body_like(6890));
+  const MeshTemplate t = build_template(demea::testing::body_like(6890));
   EXPECT_EQ(t.level_sizes(), (std::vector<int>{6890, 1723, 431, 108, 27}));
   EXPECT_EQ(t.graph_level, 2);
   EXPECT_EQ(t.graph.num_nodes(), 431);
@@ -28,7 +28,7 @@ TEST(Template, DfaustSizedMeshPutsTheGraphOnLevelTwo) {
 }
 
 TEST(Template, ComaSizedMeshPutsTheGraphOnLevelOne) {
-  const MeshTemplate t = build_template(testing::body_like(5023));
+  const MeshTemplate t = build_template(demea::testing::body_like(5023));
   EXPECT_EQ(t.level_sizes(), (std::vector<int>{5023, 1256, 314, 79, 20}));
   EXPECT_EQ(t.graph_level, 1);
   EXPECT_EQ(t.graph.num_nodes(), 1256);
@@ -38,24 +38,24 @@ TEST(Template, ComaSizedMeshPutsTheGraphOnLevelOne) {
 TEST(Template, RequestedNodeCountChoosesTheNearestLevel) {
   TemplateOptions options;
   options.graph_nodes = 100;
-  const MeshTemplate t = build_template(testing::lumpy_sphere(3), options);  // 642 vertices
+  const MeshTemplate t = build_template(demea::testing::lumpy_sphere(3), options);  // 642 vertices
   EXPECT_EQ(t.graph_level, 2);  // natural sizes 642, 161, 41: 100 is nearer 41 than 161
   EXPECT_EQ(t.level_sizes()[2], 100);
   EXPECT_EQ(t.graph.num_nodes(), 100);
 }
 
 TEST(Template, GraphNodesAreExactlyTheGraphLevelVertices) {
-  const MeshTemplate t = build_template(testing::lumpy_sphere(3));
+  const MeshTemplate t = build_template(demea::testing::lumpy_sphere(3));
   const TriMesh& level = t.hierarchy.levels[static_cast<size_t>(t.graph_level)];
   ASSERT_EQ(level.num_vertices(), t.graph.num_nodes());
   EXPECT_TRUE(level.V.isApprox(t.graph.positions, 0.0));
 }
 
 TEST(Template, RoundTripThroughAFileIsExactAndDeterministic) {
-  const MeshTemplate t = build_template(testing::lumpy_sphere(3));
+  const MeshTemplate t = build_template(demea::testing::lumpy_sphere(3));
   const std::string a = temp_path("a.demea-template"), b = temp_path("b.demea-template");
   save_template(a, t);
-  save_template(b, build_template(testing::lumpy_sphere(3)));
+  save_template(b, build_template(demea::testing::lumpy_sphere(3)));
   std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
   const std::string bytes_a((std::istreambuf_iterator<char>(fa)), {}), bytes_b((std::istreambuf_iterator<char>(fb)), {});
   EXPECT_EQ(bytes_a, bytes_b) << "the same input must give byte-identical files";
@@ -84,7 +84,7 @@ TEST(Template, RoundTripThroughAFileIsExactAndDeterministic) {
 }
 
 TEST(Template, CorruptedFilesAreRejectedWithTheirPath) {
-  const MeshTemplate t = build_template(testing::lumpy_sphere(2));
+  const MeshTemplate t = build_template(demea::testing::lumpy_sphere(3));
   TensorFile file;
   write_template(t, file);
   // An out-of-range spiral index.
