@@ -144,16 +144,16 @@ TEST(DecimateQuadric, IsDeterministic) {
   EXPECT_EQ(first.F, second.F);
 }
 
-TEST(BuildEDGraph, DFaustSizedGraphIsValidConnectedAndUniform) {
-  const TriMesh body = testing::body_like(6890);
-  const EDGraph graph = build_ed_graph(body, 431);
-  expect_valid_graph(body, graph, 431);
+TEST(BuildEDGraph, BodyGraphIsValidConnectedAndUniform) {
+  const TriMesh body = testing::body_like(3000);
+  const EDGraph graph = build_ed_graph(body, 188);
+  expect_valid_graph(body, graph, 188);
   EXPECT_TRUE(is_connected(graph.num_nodes(), graph.edges));
-  // Evenly spread nodes leave no vertex far from a node; the first 431 vertices (the top of the
+  // Evenly spread nodes leave no vertex far from a node; the first 188 vertices (the top of the
   // body) would leave the feet ~20 spacings away.
   const double radius = coverage_radius(body, graph.positions);
-  EXPECT_LT(radius, 2.0);  // 1.53 at the time of writing
-  EXPECT_GT(coverage_radius(body, body.V.topRows(431)), 5.0 * radius);
+  EXPECT_LT(radius, 2.0);
+  EXPECT_GT(coverage_radius(body, body.V.topRows(188)), 5.0 * radius);
 }
 
 TEST(BuildEDGraph, OpenAndMultiComponentMeshes) {
