@@ -1,0 +1,75 @@
+#pragma once
+// Training and evaluating the autoencoders (paper Sec. 3.4, 4.1, 4.2) without exposing LibTorch.
+// The CLI and Studio call these; the networks themselves live in engine/src/nn.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "demea/progress.hpp"
+#include "demea/template.hpp"
+
+namespace demea {
+
+// Architecture of one autoencoder. Encoder: one downsampling module (graph conv + ELU, then
+// downsample) per hierarchy level below the coarsest, flatten, FC + ELU to the latent. Decoder:
+// FC + ELU to the coarsest level, upsampling modules (upsample, conv + ELU), two refinement
+// convs + ELU, and a final conv without activation.
+struct NetworkConfig {
+  std::string model = "demea";   // "demea", "ca", "mca", "fca", "fced"
+  std::string variant = "edl";   // EDL models: "edl", "gl" or "lp"; "" for the others
+  std::string conv = "spiral";   // "spiral" or "spectral"
+  int latent = 32;
+  std::vector<int> encoder_widths = {16, 32, 64, 128};     // conv outputs on levels 0, 1, 2, 3
+  std::vector<int> decoder_widths = {128, 64, 32, 32, 16};  // coarsest FC features, then levels 3..0
+  int chebyshev_order = 6;         // spectral convs, except the last two layers:
+  int refine_chebyshev_order = 2;
+
+  bool uses_edl() const { return model == "demea" || model == "fced"; }
+  // Throws demea::Error when a name or size is not valid.
+  void validate() const;
+  nlohmann::json to_json() const;
+  static NetworkConfig from_json(const nlohmann::json& j, const std::string& source);
+};
+
+struct TrainOptions {
+  NetworkConfig network;
+  int epochs = 0;           // 0: the preset for the dataset (epoch_preset), else 50
+  int batch_size = 8;
+  double learning_rate = 1e-4, beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
+  unsigned long long seed = 1;
+  long long max_samples = 0;  // 0: all training samples
+  bool resume = false;        // continue from OUT and OUT.ckpt
+  std::string template_source;  // provenance only
+};
+
+// Paper epochs per dataset name found in the dataset's provenance or folder name: dfaust 50,
+// hand 30, coma 50, cloth 300; 0 when none matches.
+int epoch_preset(const std::string& dataset_name);
+
+struct TrainReport {
+  int epochs_run = 0, last_epoch = 0;
+  double final_train_loss = 0, final_val_error = 0;
+  nlohmann::json test_errors;
+};
+
+// Trains on the dataset in `data_dir` and writes the bundle `out` after every epoch (atomically),
+// the optimizer state beside it in `out + ".ckpt"` and the loss curve in `loss_curve_path(out)`.
+// With options.resume it continues after the last completed epoch. Deterministic for a seed and
+// thread count. Throws Cancelled when progress asks to stop (the last epoch's checkpoint remains).
+TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_template,
+                        const std::string& out, const TrainOptions& options,
+                        const Progress& progress = {});
+
+std::string checkpoint_path(const std::string& bundle_path);
+std::string loss_curve_path(const std::string& bundle_path);
+
+// Per-vertex Euclidean error over a dataset's test split in the dataset's units:
+// {"mean","std","median","max","rms","units","samples","edge_distortion_mean"}.
+nlohmann::json evaluate_model(const std::string& bundle_path, const std::string& data_dir,
+                              const Progress& progress = {});
+
+// Intra-op threads for LibTorch; <= 0 means the number of cores.
+void set_compute_threads(int threads);
+int compute_threads();
+
+}  // namespace demea

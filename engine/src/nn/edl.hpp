@@ -1,0 +1,45 @@
+#pragma once
+// The embedded deformation layer (paper Sec. 3.2) and local Procrustes rotations (Sec. 4.2).
+#include <ATen/ATen.h>
+#include <torch/nn/module.h>
+#include <torch/nn/pimpl.h>
+
+#include "demea/ed_graph.hpp"
+#include "demea/skinning.hpp"
+
+namespace demea::nn {
+
+// Rotation matrices from Euler angles (a, b, c) in radians: R = Rz(c) Ry(b) Rx(a), i.e. first
+// about x by a, then about y by b, then about z by c (fixed axes). angles [..., 3] -> [..., 3, 3].
+at::Tensor euler_to_rotation(const at::Tensor& angles);
+
+// vertex p -> sum_l w_l (R_l (p - g_l) + g_l + t_l). Since the weights sum to 1 this equals
+// p + sum_l w_l ((R_l - I)(p - g_l) + t_l), which is linear in q_l = (vec(R_l - I), t_l) (12 numbers
+// per node, R row-major): vec(V') = A q + vec(V). A (3N x 12L) is precomputed once; identity
+// parameters give q = 0 and hence the template exactly.
+class EmbeddedDeformationImpl : public torch::nn::Module {
+ public:
+  EmbeddedDeformationImpl(const Vertices& template_vertices, const EDGraph& graph,
+                          const Skinning& skinning);
+  // rotations [B, L, 3, 3], translations [B, L, 3] -> deformed vertices [B, N, 3].
+  at::Tensor forward(const at::Tensor& rotations, const at::Tensor& translations);
+  // Deformed node positions g_l + t_l: [B, L, 3].
+  at::Tensor deformed_nodes(const at::Tensor& translations) const;
+  // Per node the rotation that best maps its template 1-ring offsets (g_m - g_l) onto the given
+  // ones (x_m - x_l) in the least-squares sense (Kabsch, det = +1). No gradient flows through it.
+  // Nodes without neighbours get the identity. nodes [B, L, 3] -> [B, L, 3, 3].
+  at::Tensor local_procrustes(const at::Tensor& nodes) const;
+
+  int64_t num_nodes() const { return nodes_.size(0); }
+  const at::Tensor& node_positions() const { return nodes_; }
+
+ private:
+  at::Tensor matrix_;     // A, sparse [3N, 12L]
+  at::Tensor template_;   // [N, 3]
+  at::Tensor nodes_;      // g, [L, 3]
+  at::Tensor edge_from_, edge_to_;  // directed graph edges, both directions
+  at::Tensor isolated_;   // [L] bool
+};
+TORCH_MODULE(EmbeddedDeformation);
+
+}  // namespace demea::nn

@@ -1,0 +1,79 @@
+#pragma once
+// Graph layers on a mesh hierarchy (private to demea_nn). Features are [batch, vertices, channels].
+#include <ATen/ATen.h>
+#include <torch/nn/module.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/pimpl.h>
+
+#include "demea/hierarchy.hpp"
+#include "demea/mesh.hpp"
+#include "demea/spirals.hpp"
+
+namespace demea::nn {
+
+// Eigen sparse (double) -> coalesced torch COO sparse tensor of the given dtype.
+at::Tensor to_torch_sparse(const SparseMatrix& m, at::ScalarType dtype = at::kFloat);
+// N x 3 positions -> [N, 3] tensor of the given dtype, and back.
+at::Tensor to_tensor(const Vertices& v, at::ScalarType dtype = at::kFloat);
+Vertices to_vertices(const at::Tensor& t);  // t: [N, 3], any floating dtype
+// y = M x for a sparse M [rows, N] and batched x [B, N, F] -> [B, rows, F].
+at::Tensor sparse_apply(const at::Tensor& sparse, const at::Tensor& x);
+
+// Spiral convolution (Neural 3DMM): gathers the S spiral neighbours of every vertex (index N means
+// the zero dummy vertex, appended on the fly so it never carries a feature) and applies one Linear
+// of S*Fin -> Fout.
+class SpiralConvImpl : public torch::nn::Module {
+ public:
+  SpiralConvImpl(const Spirals& spirals, int in_features, int out_features);
+  at::Tensor forward(const at::Tensor& x);
+  int64_t num_vertices() const { return vertices_; }
+
+  torch::nn::Linear linear{nullptr};
+
+ private:
+  at::Tensor indices_;  // [N * S] int64
+  int64_t vertices_, length_;
+};
+TORCH_MODULE(SpiralConv);
+
+// Chebyshev spectral convolution of order K (Defferrard et al.) with the scaled Laplacian L~:
+// T0 = x, T1 = L~x, Tk = 2 L~ T(k-1) - T(k-2); y = Linear(concat(T0..T(K-1))).
+class ChebConvImpl : public torch::nn::Module {
+ public:
+  ChebConvImpl(const SparseMatrix& scaled_laplacian, int order, int in_features, int out_features);
+  at::Tensor forward(const at::Tensor& x);
+
+  torch::nn::Linear linear{nullptr};
+
+ private:
+  at::Tensor laplacian_;
+  int order_;
+};
+TORCH_MODULE(ChebConv);
+
+// A fixed sparse resampling (hierarchy down/up matrix), applied batched.
+class PoolImpl : public torch::nn::Module {
+ public:
+  explicit PoolImpl(const SparseMatrix& matrix);
+  at::Tensor forward(const at::Tensor& x) { return sparse_apply(matrix_, x); }
+
+ private:
+  at::Tensor matrix_;
+};
+TORCH_MODULE(Pool);
+
+// A graph convolution of either kind behind one interface (the architectures choose per layer).
+class GraphConvImpl : public torch::nn::Module {
+ public:
+  // order == 0 selects the spiral convolution, order >= 1 a Chebyshev convolution of that order.
+  GraphConvImpl(const Spirals& spirals, const SparseMatrix& laplacian, int order, int in_features,
+                int out_features);
+  at::Tensor forward(const at::Tensor& x);
+
+ private:
+  SpiralConv spiral_{nullptr};
+  ChebConv cheb_{nullptr};
+};
+TORCH_MODULE(GraphConv);
+
+}  // namespace demea::nn

@@ -1,0 +1,225 @@
+#include "nn/training_steps.hpp"
+
+#include <c10/util/Exception.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "demea/error.hpp"
+#include "demea/metrics.hpp"
+#include "demea/training.hpp"
+
+namespace demea::nn {
+
+AdamState::AdamState(torch::nn::Module& network) {
+  for (const auto& item : network.named_parameters()) {
+    names.push_back(item.key());
+    first_moment.push_back(at::zeros_like(item.value()));
+    second_moment.push_back(at::zeros_like(item.value()));
+  }
+}
+
+void AdamState::step(torch::nn::Module& network, const AdamSettings& s) {
+  at::NoGradGuard no_grad;
+  ++steps;
+  const double correction1 = 1 - std::pow(s.beta1, static_cast<double>(steps));
+  const double correction2 = 1 - std::pow(s.beta2, static_cast<double>(steps));
+  auto parameters = network.parameters();
+  for (size_t i = 0; i < parameters.size(); ++i) {
+    auto& p = parameters[i];
+    if (!p.grad().defined()) continue;
+    const auto& g = p.grad();
+    first_moment[i].mul_(s.beta1).add_(g, 1 - s.beta1);
+    second_moment[i].mul_(s.beta2).addcmul_(g, g, 1 - s.beta2);
+    auto denominator = (second_moment[i].sqrt() / std::sqrt(correction2)).add_(s.epsilon);
+    p.addcdiv_(first_moment[i], denominator, -s.learning_rate / correction1);
+  }
+}
+
+LatentAccumulator::LatentAccumulator(int size)
+    : size_(size),
+      sum_(static_cast<size_t>(size), 0.0),
+      squares_(static_cast<size_t>(size), 0.0),
+      min_(static_cast<size_t>(size), std::numeric_limits<float>::infinity()),
+      max_(static_cast<size_t>(size), -std::numeric_limits<float>::infinity()) {}
+
+void LatentAccumulator::add(const at::Tensor& latents) {
+  auto z = latents.detach().to(at::kDouble).contiguous();
+  const double* p = z.data_ptr<double>();
+  for (int64_t b = 0; b < z.size(0); ++b, ++count_)
+    for (int d = 0; d < size_; ++d) {
+      const double v = p[b * size_ + d];
+      sum_[static_cast<size_t>(d)] += v;
+      squares_[static_cast<size_t>(d)] += v * v;
+      min_[static_cast<size_t>(d)] = std::min(min_[static_cast<size_t>(d)], static_cast<float>(v));
+      max_[static_cast<size_t>(d)] = std::max(max_[static_cast<size_t>(d)], static_cast<float>(v));
+    }
+}
+
+LatentStats LatentAccumulator::stats() const {
+  LatentStats s;
+  const double n = static_cast<double>(std::max<int64_t>(1, count_));
+  for (int d = 0; d < size_; ++d) {
+    const double mean = sum_[static_cast<size_t>(d)] / n;
+    s.mean.push_back(static_cast<float>(mean));
+    s.std.push_back(static_cast<float>(std::sqrt(std::max(0.0, squares_[static_cast<size_t>(d)] / n - mean * mean))));
+    s.min.push_back(count_ ? min_[static_cast<size_t>(d)] : 0.0f);
+    s.max.push_back(count_ ? max_[static_cast<size_t>(d)] : 0.0f);
+  }
+  return s;
+}
+
+at::Tensor gather_samples(const NpyArray& samples, const std::vector<int64_t>& indices) {
+  const int64_t n = samples.vertices();
+  auto batch = at::empty({static_cast<int64_t>(indices.size()), n, 3}, at::kFloat);
+  float* out = batch.data_ptr<float>();
+  for (size_t b = 0; b < indices.size(); ++b)
+    std::copy(samples.sample(indices[b]), samples.sample(indices[b]) + n * 3, out + static_cast<int64_t>(b) * n * 3);
+  return batch;
+}
+
+double training_step(Autoencoder& network, AdamState& adam, const AdamSettings& settings,
+                     const at::Tensor& batch, LatentAccumulator* latents) {
+  auto z = network->encode(batch);
+  auto decoded = network->decode(z, true);
+  auto loss = network->loss(decoded, batch);
+  network->zero_grad();
+  loss.backward();
+  adam.step(*network, settings);
+  if (latents) latents->add(z);
+  return loss.item<double>();
+}
+
+at::Tensor reconstruct(Autoencoder& network, const at::Tensor& samples) {
+  at::NoGradGuard no_grad;
+  return network->decode(network->encode(samples)).vertices;
+}
+
+namespace {
+
+constexpr int64_t kEvalBatch = 16;
+
+template <typename Visit>
+void for_each_batch(const NpyArray& samples, const std::vector<int64_t>& indices, Visit visit) {
+  for (size_t start = 0; start < indices.size(); start += kEvalBatch) {
+    const size_t end = std::min(indices.size(), start + static_cast<size_t>(kEvalBatch));
+    const std::vector<int64_t> batch(indices.begin() + static_cast<long>(start), indices.begin() + static_cast<long>(end));
+    visit(batch, gather_samples(samples, batch));
+  }
+}
+
+}  // namespace
+
+double mean_vertex_error(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices) {
+  network->eval();
+  double sum = 0;
+  int64_t count = 0;
+  for_each_batch(samples, indices, [&](const std::vector<int64_t>&, const at::Tensor& x) {
+    auto recon = reconstruct(network, x);
+    for (int64_t b = 0; b < x.size(0); ++b) {
+      const auto errors = per_vertex_error(to_vertices(recon[b]), to_vertices(x[b]));
+      sum += errors.sum();
+      count += errors.size();
+    }
+  });
+  network->train();
+  return count ? sum / static_cast<double>(count) : 0.0;
+}
+
+LatentStats latent_statistics(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices) {
+  at::NoGradGuard no_grad;
+  LatentAccumulator accumulator(network->config().latent);
+  for_each_batch(samples, indices, [&](const std::vector<int64_t>&, const at::Tensor& x) {
+    accumulator.add(network->encode(x));
+  });
+  return accumulator.stats();
+}
+
+nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Faces& faces, const Progress& progress) {
+  network->eval();
+  std::vector<int64_t> indices(static_cast<size_t>(data.test().samples()));
+  for (size_t i = 0; i < indices.size(); ++i) indices[i] = static_cast<int64_t>(i);
+  std::vector<double> errors;
+  errors.reserve(indices.size() * static_cast<size_t>(data.test().vertices()));
+  double distortion_sum = 0;
+  int64_t distortion_count = 0;
+  long long done = 0;
+  for_each_batch(data.test(), indices, [&](const std::vector<int64_t>& batch, const at::Tensor& x) {
+    auto recon = reconstruct(network, x);
+    for (int64_t b = 0; b < x.size(0); ++b) {
+      const Vertices predicted = to_vertices(recon[b]), reference = to_vertices(x[b]);
+      const auto e = per_vertex_error(predicted, reference);
+      errors.insert(errors.end(), e.data(), e.data() + e.size());
+      const auto d = edge_length_distortion(predicted, reference, faces);
+      distortion_sum += d.sum();
+      distortion_count += d.size();
+    }
+    done += static_cast<long long>(batch.size());
+    if (!progress.update(done, static_cast<long long>(indices.size()))) throw Cancelled();
+  });
+  const ErrorStats s = summarize(errors);
+  return {{"mean", s.mean},
+          {"std", s.std},
+          {"median", s.median},
+          {"max", s.max},
+          {"rms", s.rms},
+          {"units", data.meta().units},
+          {"samples", indices.size()},
+          {"edge_distortion_mean", distortion_count ? distortion_sum / static_cast<double>(distortion_count) : 0.0}};
+}
+
+void save_checkpoint(const std::string& path, const TrainingState& state) {
+  TensorFile file = make_bundle_file(state.bundle.content, state.bundle.mesh_template, state.bundle.network);
+  for (size_t i = 0; i < state.adam.names.size(); ++i) {
+    for (const auto& [suffix, tensor] : {std::pair{".m", &state.adam.first_moment[i]}, std::pair{".v", &state.adam.second_moment[i]}}) {
+      auto t = tensor->detach().to(at::kFloat).contiguous();
+      file.put_floats("adam." + state.adam.names[i] + suffix, std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel()),
+                      t.sizes().vec());
+    }
+  }
+  file.metadata["checkpoint"] = {{"epoch", state.epoch}, {"adam_steps", state.adam.steps}};
+  file.save(path);
+}
+
+TrainingState load_checkpoint(const std::string& path) {
+  const TensorFile file = TensorFile::load(path);
+  TrainingState state;
+  state.bundle = read_bundle_file(file);
+  const auto& meta = file.metadata;
+  if (!meta.contains("checkpoint")) throw Error(path, "not a training checkpoint");
+  try {
+    state.epoch = meta["checkpoint"].at("epoch").get<int>();
+    state.adam.steps = meta["checkpoint"].at("adam_steps").get<int64_t>();
+  } catch (const nlohmann::json::exception&) {
+    throw Error(path, "invalid checkpoint metadata");
+  }
+  state.adam = AdamState(*state.bundle.network);
+  state.adam.steps = meta["checkpoint"]["adam_steps"].get<int64_t>();
+  for (size_t i = 0; i < state.adam.names.size(); ++i) {
+    for (const auto& [suffix, tensor] : {std::pair{".m", &state.adam.first_moment[i]}, std::pair{".v", &state.adam.second_moment[i]}}) {
+      const std::string name = "adam." + state.adam.names[i] + suffix;
+      auto values = file.get_floats(name);
+      if (static_cast<int64_t>(values.size()) != tensor->numel()) throw Error(path, "tensor " + name + " has the wrong size");
+      tensor->copy_(at::from_blob(values.data(), tensor->sizes(), at::kFloat));
+    }
+  }
+  state.bundle.network->train();
+  return state;
+}
+
+}  // namespace demea::nn
+
+namespace demea {
+
+nlohmann::json evaluate_model(const std::string& bundle_path, const std::string& data_dir, const Progress& progress) {
+  auto bundle = nn::load_bundle(bundle_path);
+  const Dataset data = Dataset::open(data_dir);
+  if (data.test().vertices() != bundle.mesh_template.mesh.num_vertices())
+    throw Error(data_dir, "the dataset's meshes have " + std::to_string(data.test().vertices()) +
+                              " vertices, the model's template " +
+                              std::to_string(bundle.mesh_template.mesh.num_vertices()));
+  return nn::test_errors(bundle.network, data, bundle.mesh_template.mesh.F, progress);
+}
+
+}  // namespace demea
