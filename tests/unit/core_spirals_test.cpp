@@ -297,7 +297,7 @@ TEST(Spirals, InconsistentWindingAndDegenerateFacesNeverFail) {
   TriMesh mesh = tm::grid(3, 3);
   mesh.F.row(4).reverseInPlace();  // one face wound the other way
   mesh.F.conservativeResize(mesh.num_faces() + 1, 3);
-  mesh.F.row(mesh.num_faces() - 1) << 5, 5, 10;  // degenerate
+  mesh.F.row(mesh.num_faces() - 1) << 5, 5, 15;  // degenerate, the only link between 5 and 15
   const int length = 12;
   expect_valid_spirals(mesh, demea::compute_spirals(mesh, length), length);
 }
