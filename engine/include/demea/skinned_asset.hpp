@@ -47,6 +47,15 @@ std::vector<Affine> global_joint_transforms(const std::vector<Joint>& joints,
 // B_j the inverse bind matrix.
 Vertices linear_blend_skinning(const SkinnedAsset& asset, const std::vector<Affine>& local);
 
+// The blend itself: v' = sum_j w_j M_j v for one mesh-space transform M_j per joint.
+Vertices blend_vertices(const SkinnedAsset& asset, const std::vector<Affine>& mesh_transforms);
+
+// The same asset with a new hierarchy: parents[j] is the new parent of joint j (an index into
+// asset.joints, or -1). Joints are reordered so that parents come first (weights follow), rest_local
+// is recomputed so that the rest pose and every inverse bind matrix stay as they were. Throws
+// demea::Error on a cycle or an out-of-range parent.
+SkinnedAsset reparent_joints(const SkinnedAsset& asset, const std::vector<int>& parents);
+
 class SkinnedAssetSource {
  public:
   virtual ~SkinnedAssetSource() = default;

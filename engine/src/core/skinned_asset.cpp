@@ -1,6 +1,8 @@
 // Joint transforms, linear blend skinning and the registry of skinned-asset sources.
 #include "demea/skinned_asset.hpp"
 
+#include <algorithm>
+
 #include "assimp_skinned_source.hpp"
 #include "demea/error.hpp"
 
@@ -20,21 +22,79 @@ std::vector<Affine> global_joint_transforms(const std::vector<Joint>& joints, co
   return global;
 }
 
-Vertices linear_blend_skinning(const SkinnedAsset& asset, const std::vector<Affine>& local) {
-  const std::vector<Affine> global = global_joint_transforms(asset.joints, local);
-  std::vector<Eigen::Matrix<double, 3, 4>> skinning(global.size());
-  for (size_t j = 0; j < global.size(); ++j) skinning[j] = (global[j] * asset.joints[j].inverse_bind).matrix().topRows<3>();
+Vertices blend_vertices(const SkinnedAsset& asset, const std::vector<Affine>& mesh_transforms) {
   const Eigen::Index n = asset.rest.V.rows();
   if (static_cast<Eigen::Index>(asset.weights.size()) != n)
     throw Error(asset.source, "skin weights for " + std::to_string(asset.weights.size()) + " vertices, mesh has " +
                                   std::to_string(n));
+  if (mesh_transforms.size() != asset.joints.size())
+    throw Error(asset.source, std::to_string(mesh_transforms.size()) + " transforms for " +
+                                  std::to_string(asset.joints.size()) + " joints");
+  std::vector<Eigen::Matrix<double, 3, 4>> matrices(mesh_transforms.size());
+  for (size_t j = 0; j < matrices.size(); ++j) matrices[j] = mesh_transforms[j].matrix().topRows<3>();
   Vertices V(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     Eigen::Matrix<double, 3, 4> blended = Eigen::Matrix<double, 3, 4>::Zero();
-    for (const auto& [joint, weight] : asset.weights[size_t(i)]) blended += weight * skinning[size_t(joint)];
+    for (const auto& [joint, weight] : asset.weights[size_t(i)]) blended += weight * matrices[size_t(joint)];
     V.row(i) = (blended.leftCols<3>() * asset.rest.V.row(i).transpose() + blended.col(3)).transpose();
   }
   return V;
+}
+
+Vertices linear_blend_skinning(const SkinnedAsset& asset, const std::vector<Affine>& local) {
+  std::vector<Affine> skinning = global_joint_transforms(asset.joints, local);
+  for (size_t j = 0; j < skinning.size(); ++j) skinning[j] = skinning[j] * asset.joints[j].inverse_bind;
+  return blend_vertices(asset, skinning);
+}
+
+SkinnedAsset reparent_joints(const SkinnedAsset& asset, const std::vector<int>& parents) {
+  const size_t count = asset.joints.size();
+  if (parents.size() != count) throw Error(asset.source, "reparent_joints: one parent per joint needed");
+  std::vector<Affine> rest;
+  for (const auto& joint : asset.joints) rest.push_back(joint.rest_local);
+  const std::vector<Affine> global = global_joint_transforms(asset.joints, rest);
+  std::vector<int> new_index(count, -1), order;
+  // Repeated sweeps place a joint once its parent is placed; a sweep placing nothing means a cycle.
+  while (order.size() < count) {
+    const size_t placed = order.size();
+    for (size_t j = 0; j < count; ++j) {
+      if (new_index[j] >= 0) continue;
+      const int parent = parents[j];
+      if (parent < -1 || parent >= int(count)) throw Error(asset.source, "reparent_joints: parent out of range");
+      if (parent == -1 || new_index[size_t(parent)] >= 0) {
+        new_index[j] = int(order.size());
+        order.push_back(int(j));
+      }
+    }
+    if (order.size() == placed) throw Error(asset.source, "reparent_joints: the new hierarchy has a cycle");
+  }
+  SkinnedAsset result = asset;
+  for (size_t k = 0; k < count; ++k) {
+    const size_t old = size_t(order[k]);
+    Joint joint = asset.joints[old];
+    const int parent = parents[old];
+    joint.parent = parent < 0 ? -1 : new_index[size_t(parent)];
+    joint.rest_local = parent < 0 ? global[old] : global[size_t(parent)].inverse() * global[old];
+    result.joints[k] = joint;
+  }
+  for (auto& list : result.weights) {
+    for (auto& entry : list) entry.first = new_index[size_t(entry.first)];
+    std::sort(list.begin(), list.end());
+  }
+  // Clip frames are re-expressed in the new hierarchy through their global transforms.
+  for (auto& clip : result.clips) {
+    const std::vector<bool> animated = clip.animated;
+    for (auto& frame : clip.frames) {
+      const std::vector<Affine> frame_global = global_joint_transforms(asset.joints, frame);
+      for (size_t k = 0; k < count; ++k) {
+        const size_t old = size_t(order[k]);
+        const int parent = parents[old];
+        frame[k] = parent < 0 ? frame_global[old] : frame_global[size_t(parent)].inverse() * frame_global[old];
+      }
+    }
+    for (size_t k = 0; k < count && k < animated.size(); ++k) clip.animated[k] = animated[size_t(order[k])];
+  }
+  return result;
 }
 
 namespace {

@@ -1,0 +1,34 @@
+#pragma once
+// Shared machinery of the generators: a portable deterministic random stream and a writer that
+// makes samples in parallel chunks and streams them, in order, into train.npy and test.npy.
+#include <cstdint>
+#include <functional>
+
+#include "demea/dataset.hpp"
+
+namespace demea::detail {
+
+// splitmix64 over (seed, stream): the same numbers on every platform and standard library.
+class RandomStream {
+ public:
+  RandomStream(uint64_t seed, uint64_t stream);
+  uint64_t next();
+  double uniform(double lo, double hi);  // [lo, hi)
+ private:
+  uint64_t state_;
+};
+
+// Fills xyz (vertices x 3 floats) for sample `index` and returns its label. Called concurrently
+// from several threads with different indices.
+using SampleMaker = std::function<SampleLabel(int64_t index, float* xyz)>;
+
+// Samples [0, count - test_count) go to train.npy, the rest to test.npy; meta's labels are filled
+// in. Creates `dir`. Throws Cancelled (leaving no partial files) when progress asks to stop.
+void write_generated_dataset(const std::string& dir, const TriMesh& template_mesh, DatasetMeta meta,
+                             int64_t count, int64_t test_count, const SampleMaker& make,
+                             const Progress& progress);
+
+// round(count * fraction), checked: fraction in [0, 1).
+int64_t test_count_for(int64_t count, double fraction);
+
+}  // namespace demea::detail
