@@ -38,6 +38,7 @@ foreach(src ${engine_tests})
 endforeach()
 
 add_subdirectory(bench)
+add_subdirectory(tools)
 if(DEMEA_BUILD_GUI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gui/CMakeLists.txt)
   add_subdirectory(gui)
 endif()

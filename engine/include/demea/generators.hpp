@@ -193,17 +193,19 @@ std::vector<BodyIdentity> load_body_identities(const BodyOptions& options);
 SkinnedAsset scale_body(const SkinnedAsset& asset, const std::vector<double>& bone_scale,
                         const std::vector<double>& girth_scale);
 
-// Reads every clip *.iqm in options.actors_dir (sorted by file name), checks its joints against
-// `skeleton` and converts it to the identities' frame (metres, y up).
+// Reads every clip *.iqm in options.actors_dir (sorted by file name) and converts it to the
+// identities' frame (metres, y up). Files whose joint hierarchy differs from `skeleton` (three
+// rocket clips parent two fingers differently) are left out and their names added to `skipped`.
 std::vector<AnimationClip> load_body_clips(const BodyOptions& options,
-                                           const std::vector<Joint>& skeleton);
+                                           const std::vector<Joint>& skeleton,
+                                           std::vector<std::string>* skipped = nullptr);
 
 // Vertices of the identity in the pose `local` (clip translations retargeted to its bones).
 Vertices pose_body(const BodyIdentity& identity, const std::vector<Affine>& local);
 
 struct BodyReport {
   int vertices = 0, joints = 0, clips = 0, clip_frames = 0, identities = 0;
-  std::vector<std::string> test_identities, test_clips;
+  std::vector<std::string> test_identities, test_clips, skipped_clips;
   long long train = 0, test = 0;
   double seconds = 0;
 };
