@@ -9,7 +9,7 @@ PACKAGES=(
   # geometry
   libeigen3-dev libopenmesh-dev libassimp-dev assimp-testmodels
   # learning
-  libtorch-dev libopenblas0-openmp
+  libtorch-dev libopenblas0-openmp python3-torch
   # data
   nlohmann-json3-dev libhdf5-dev libbullet-dev
   # GUI: Qt 6 and VTK 9.1 (VTK's own Qt modules are Qt5-only in Debian and are never used)

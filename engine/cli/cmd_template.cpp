@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "demea/error.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/template.hpp"
 

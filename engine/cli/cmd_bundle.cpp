@@ -1,0 +1,45 @@
+// demea bundle inspect: what a .demea bundle holds.
+#include <iostream>
+
+#include "command.hpp"
+#include "demea/error.hpp"
+#include "demea/model.hpp"
+
+namespace demea::cli {
+namespace {
+
+const char* kUsage = "bundle inspect FILE.demea [--json]";
+
+int run_inspect(const Args& args) {
+  ArgParser parser(args, kUsage);
+  const bool json = parser.flag("--json");
+  const auto positional = parser.positionals();
+  if (positional.size() != 1) throw Error("usage: demea " + std::string(kUsage));
+  const auto model = Model::load(positional[0]);
+  const BundleInfo& info = model->info();
+  nlohmann::json j = {{"format_version", info.format_version}, {"model", info.model},
+                      {"variant", info.variant},               {"conv", info.conv},
+                      {"latent", info.latent},                 {"units", info.units},
+                      {"architecture", info.architecture},     {"hyper_parameters", info.hyper_parameters},
+                      {"normalisation", info.normalisation},   {"dataset", info.dataset},
+                      {"test_errors", info.test_errors},       {"epochs_trained", info.training_curve.size()},
+                      {"template", template_summary(model->mesh_template())}};
+  j["latent_stats"] = {{"mean", model->latent_stats().mean}, {"std", model->latent_stats().std},
+                       {"min", model->latent_stats().min},   {"max", model->latent_stats().max}};
+  if (json) {
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << positional[0] << ": " << info.model << (info.variant.empty() ? "" : "/" + info.variant) << ", "
+            << info.conv << " convolutions, latent " << info.latent << ", units " << info.units << "\n"
+            << "  template   " << j["template"].dump() << "\n"
+            << "  trained    " << info.training_curve.size() << " epochs, " << info.hyper_parameters.dump() << "\n"
+            << "  test error " << info.test_errors.dump() << "\n"
+            << "  dataset    " << info.dataset.dump() << "\n";
+  return 0;
+}
+
+static Registrar reg({"bundle inspect", kUsage, "show the architecture, training and errors stored in a bundle", run_inspect});
+
+}  // namespace
+}  // namespace demea::cli

@@ -1,0 +1,52 @@
+// demea compare: one Markdown table of several bundles on the same test split (like Table 2).
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "command.hpp"
+#include "demea/error.hpp"
+#include "demea/model.hpp"
+#include "demea/training.hpp"
+
+namespace demea::cli {
+namespace {
+
+const char* kUsage = "compare FILE.demea... --data DIR [--threads T]";
+
+std::string method_name(const BundleInfo& info) {
+  std::string name = info.model == "demea" ? "DEMEA" : info.model;
+  if (info.model != "demea")
+    for (auto& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (!info.variant.empty() && info.variant != "edl") name += " w/ " + info.variant;
+  if (info.conv == "spectral" && info.model != "fca" && info.model != "fced") name += " (spectral)";
+  return name;
+}
+
+int run_compare(const Args& args) {
+  ArgParser parser(args, kUsage);
+  const std::string data = parser.option("--data");
+  set_compute_threads(parser.int_option("--threads", 0));
+  const auto bundles = parser.positionals();
+  if (bundles.empty() || data.empty()) throw Error("usage: demea " + std::string(kUsage));
+  std::ostringstream table;
+  table << std::fixed << std::setprecision(4);
+  std::string units;
+  table << "| method | latent | mean | std | median | max | edge distortion | bundle |\n"
+        << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& path : bundles) {
+    const auto model = Model::load(path);
+    const nlohmann::json e = evaluate_model(path, data);
+    units = e["units"].get<std::string>();
+    table << "| " << method_name(model->info()) << " | " << model->latent_size() << " | " << e["mean"].get<double>()
+          << " | " << e["std"].get<double>() << " | " << e["median"].get<double>() << " | " << e["max"].get<double>()
+          << " | " << e["edge_distortion_mean"].get<double>() << " | " << path << " |\n";
+  }
+  std::cout << "Average per-vertex errors on the test split of " << data << " (in " << units << ")\n\n"
+            << table.str();
+  return 0;
+}
+
+static Registrar reg({"compare", kUsage, "compare bundles on one dataset in a Markdown table", run_compare});
+
+}  // namespace
+}  // namespace demea::cli

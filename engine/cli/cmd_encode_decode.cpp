@@ -1,0 +1,63 @@
+// demea encode / demea decode: between meshes and latent codes of a bundle.
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "command.hpp"
+#include "demea/error.hpp"
+#include "demea/mesh_io.hpp"
+#include "demea/model.hpp"
+
+namespace demea::cli {
+namespace {
+
+const char* kEncodeUsage = "encode FILE.demea MESH";
+const char* kDecodeUsage = "decode FILE.demea --latent v1,v2,... --out MESH";
+
+int run_encode(const Args& args) {
+  ArgParser parser(args, kEncodeUsage);
+  const auto positional = parser.positionals();
+  if (positional.size() != 2) throw Error("usage: demea " + std::string(kEncodeUsage));
+  const auto model = Model::load(positional[0]);
+  LoadOptions options;
+  options.weld = false;  // the vertex order must stay the template's
+  const TriMesh mesh = load_mesh(positional[1], options);
+  const auto latent = model->encode(mesh.V);
+  std::cout << std::setprecision(9);
+  for (size_t i = 0; i < latent.size(); ++i) std::cout << (i ? "," : "") << latent[i];
+  std::cout << "\n";
+  return 0;
+}
+
+std::vector<float> parse_latent(const std::string& text) {
+  std::vector<float> values;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    char* end = nullptr;
+    const float v = std::strtof(item.c_str(), &end);
+    if (item.empty() || *end != '\0') throw Error("--latent: '" + item + "' is not a number");
+    values.push_back(v);
+  }
+  return values;
+}
+
+int run_decode(const Args& args) {
+  ArgParser parser(args, kDecodeUsage);
+  const std::string latent_text = parser.option("--latent"), out = parser.option("--out");
+  const auto positional = parser.positionals();
+  if (positional.size() != 1 || latent_text.empty() || out.empty()) throw Error("usage: demea " + std::string(kDecodeUsage));
+  const auto model = Model::load(positional[0]);
+  TriMesh mesh;
+  mesh.V = model->decode(parse_latent(latent_text));
+  mesh.F = model->mesh_template().mesh.F;
+  save_mesh(out, mesh);
+  std::cout << "wrote " << out << " (" << mesh.num_vertices() << " vertices)\n";
+  return 0;
+}
+
+static Registrar encode_reg({"encode", kEncodeUsage, "print the latent code of a mesh", run_encode});
+static Registrar decode_reg({"decode", kDecodeUsage, "decode a latent code to a mesh", run_decode});
+
+}  // namespace
+}  // namespace demea::cli

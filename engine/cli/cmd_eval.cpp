@@ -1,0 +1,43 @@
+// demea eval and demea compare: per-vertex errors of bundles on a dataset's test split.
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "command.hpp"
+#include "demea/error.hpp"
+#include "demea/model.hpp"
+#include "demea/training.hpp"
+
+namespace demea::cli {
+namespace {
+
+const char* kEvalUsage = "eval FILE.demea --data DIR [--json] [--threads T]";
+
+int run_eval(const Args& args) {
+  ArgParser parser(args, kEvalUsage);
+  const std::string data = parser.option("--data");
+  const bool json = parser.flag("--json");
+  set_compute_threads(parser.int_option("--threads", 0));
+  const auto positional = parser.positionals();
+  if (positional.size() != 1 || data.empty()) throw Error("usage: demea " + std::string(kEvalUsage));
+  TerminalProgress bar("eval");
+  nlohmann::json result = evaluate_model(positional[0], data, bar.progress());
+  bar.finish();
+  if (json) {
+    std::cout << result.dump() << "\n";
+    return 0;
+  }
+  const std::string units = result["units"].get<std::string>();
+  std::cout << std::setprecision(6) << positional[0] << " on " << data << " (" << result["samples"]
+            << " test samples)\n"
+            << "  per-vertex error mean " << result["mean"].get<double>() << " " << units << ", std "
+            << result["std"].get<double>() << ", median " << result["median"].get<double>() << ", max "
+            << result["max"].get<double>() << "\n"
+            << "  edge-length distortion mean " << result["edge_distortion_mean"].get<double>() << "\n";
+  return 0;
+}
+
+static Registrar eval_reg({"eval", kEvalUsage, "per-vertex error of a bundle on a dataset's test split", run_eval});
+
+}  // namespace
+}  // namespace demea::cli
