@@ -1,0 +1,56 @@
+# DEMEA Studio: Qt 6 widgets over the engine, VTK 9.1 for the 3D views. Debian's VTK ships its
+# Qt module for Qt 5 only, so Studio hosts VTK through its own bridge (vtkbridge/).
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Charts Svg)
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonColor CommonTransforms FiltersCore FiltersSources
+  FiltersGeneral RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
+  InteractionStyle InteractionWidgets IOImage)
+
+set(CMAKE_AUTOMOC ON)
+set(CMAKE_AUTORCC ON)
+
+add_library(demea_vtkbridge STATIC vtkbridge/vtk_gl_widget.cpp vtkbridge/vtk_gl_widget.hpp)
+target_include_directories(demea_vtkbridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vtkbridge)
+target_link_libraries(demea_vtkbridge PUBLIC Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets ${VTK_LIBRARIES})
+demea_strict_warnings(demea_vtkbridge)
+
+# The application as a library, so the GUI tests drive the very same widgets.
+file(GLOB STUDIO_SOURCES CONFIGURE_DEPENDS app/*.cpp app/*.hpp)
+list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
+# The model session is the only Studio code that calls demea::Model, which demea_nn implements;
+# a build whose demea_nn does not define Model::load yet opens mesh files only.
+set(STUDIO_WITH_MODEL OFF)
+if(TARGET demea_nn)
+  file(GLOB nn_sources ${PROJECT_SOURCE_DIR}/engine/src/nn/*.cpp)
+  foreach(src ${nn_sources})
+    file(READ ${src} text)
+    if(text MATCHES "Model::load")
+      set(STUDIO_WITH_MODEL ON)
+    endif()
+  endforeach()
+endif()
+if(NOT STUDIO_WITH_MODEL)
+  message(STATUS "Studio: demea_nn does not implement demea::Model yet; bundles cannot be opened")
+  list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/model_session.cpp)
+endif()
+add_library(demea_studio_app STATIC ${STUDIO_SOURCES} ${DEMEA_RESOURCE_DIR}/icons/icons.qrc)
+target_include_directories(demea_studio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+# Without the model library Studio needs only the geometry core, so it never waits on LibTorch.
+if(STUDIO_WITH_MODEL)
+  set(STUDIO_ENGINE demea_engine)
+else()
+  set(STUDIO_ENGINE demea_core)
+endif()
+target_link_libraries(demea_studio_app PUBLIC demea_vtkbridge ${STUDIO_ENGINE} Qt6::Charts Qt6::Svg)
+target_compile_definitions(demea_studio_app PUBLIC
+  DEMEA_STUDIO_WITH_MODEL=$<BOOL:${STUDIO_WITH_MODEL}>
+  DEMEA_STUDIO_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}")
+demea_strict_warnings(demea_studio_app)
+vtk_module_autoinit(TARGETS demea_studio_app MODULES ${VTK_LIBRARIES})
+
+add_executable(demea-studio app/main.cpp)
+target_link_libraries(demea-studio PRIVATE demea_studio_app)
+demea_strict_warnings(demea-studio)
+vtk_module_autoinit(TARGETS demea-studio MODULES ${VTK_LIBRARIES})
+install(TARGETS demea-studio RUNTIME DESTINATION bin)
+install(FILES ${CMAKE_SOURCE_DIR}/packaging/demea-studio.desktop DESTINATION share/applications)

@@ -1,0 +1,47 @@
+#pragma once
+// DecodeWorker: runs latent -> mesh decoding on one background thread with request coalescing.
+// request() never blocks: it replaces any request not yet started, so while the user drags a
+// slider only the newest latent is decoded. Results arrive on the GUI thread via `decoded`.
+#include <QObject>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "demea/mesh.hpp"
+
+namespace demea::studio {
+
+class DecodeWorker : public QObject {
+  Q_OBJECT
+ public:
+  using DecodeFunction = std::function<Vertices(const std::vector<float>&)>;
+  explicit DecodeWorker(DecodeFunction decode, QObject* parent = nullptr);
+  ~DecodeWorker() override;  // waits for the decode in flight, drops pending requests
+
+  // Queues a latent; a pending (not yet started) request is replaced. `tag` comes back with it.
+  void request(std::vector<float> latent, long long tag = 0);
+  bool busy() const;
+  long long decodesRun() const;       // decodes that actually ran
+  long long requestsDropped() const;  // requests replaced before they started
+
+ signals:
+  void decoded(const demea::Vertices& vertices, const std::vector<float>& latent, long long tag,
+               double milliseconds);
+  void failed(const QString& message);
+
+ private:
+  void loop();
+
+  DecodeFunction decode_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::optional<std::pair<std::vector<float>, long long>> pending_;
+  bool running_ = false, stop_ = false;
+  long long decodes_ = 0, dropped_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace demea::studio

@@ -1,0 +1,190 @@
+#include "heatmap_panel.hpp"
+
+#include <QBarCategoryAxis>
+#include <QStackedBarSeries>
+#include <QBarSet>
+#include <QChart>
+#include <QChartView>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QValueAxis>
+#include <QVBoxLayout>
+#include <algorithm>
+
+#include "demea/error.hpp"
+#include "mesh_view.hpp"
+
+namespace demea::studio {
+
+HeatmapPanel::HeatmapPanel(MeshView* view, QWidget* parent) : QWidget(parent), view_(view) {
+  auto* layout = new QVBoxLayout(this);
+  auto* load = new QPushButton(QIcon(":/icons/heatmap.svg"), tr("Load ground truth…"), this);
+  load->setObjectName("loadReference");
+  connect(load, &QPushButton::clicked, this, &HeatmapPanel::loadReferenceRequested);
+  layout->addWidget(load);
+  reference_label_ = new QLabel(tr("No ground truth loaded."), this);
+  reference_label_->setWordWrap(true);
+  layout->addWidget(reference_label_);
+
+  auto* form = new QFormLayout;
+  enabled_ = new QCheckBox(tr("Show heatmap"), this);
+  enabled_->setChecked(true);
+  connect(enabled_, &QCheckBox::toggled, this, &HeatmapPanel::refresh);
+  form->addRow(enabled_);
+  color_map_box_ = new QComboBox(this);
+  color_map_box_->setObjectName("colorMap");
+  color_map_box_->addItems(color_map_names());
+  connect(color_map_box_, &QComboBox::currentIndexChanged, this, &HeatmapPanel::refresh);
+  form->addRow(tr("Colour map"), color_map_box_);
+  range_box_ = new QComboBox(this);
+  range_box_->setObjectName("rangeMode");
+  range_box_->addItems({tr("Auto (0 … max)"), tr("Fixed"), tr("Shared")});
+  connect(range_box_, &QComboBox::currentIndexChanged, this, &HeatmapPanel::refresh);
+  form->addRow(tr("Range"), range_box_);
+  fixed_high_ = new QDoubleSpinBox(this);
+  fixed_high_->setObjectName("fixedHigh");
+  fixed_high_->setDecimals(5);
+  fixed_high_->setRange(1e-6, 1e6);
+  fixed_high_->setValue(0.01);
+  connect(fixed_high_, &QDoubleSpinBox::valueChanged, this, &HeatmapPanel::refresh);
+  form->addRow(tr("Fixed maximum"), fixed_high_);
+  layout->addLayout(form);
+
+  stats_label_ = new QLabel(this);
+  stats_label_->setObjectName("statistics");
+  stats_label_->setWordWrap(true);
+  stats_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  layout->addWidget(stats_label_);
+  readout_label_ = new QLabel(tr("Hover over the mesh for a vertex readout."), this);
+  readout_label_->setObjectName("readout");
+  layout->addWidget(readout_label_);
+
+  histogram_ = new QChartView(this);
+  histogram_->setMinimumHeight(170);
+  histogram_->setRenderHint(QPainter::Antialiasing);
+  histogram_->chart()->legend()->hide();
+  histogram_->chart()->setMargins(QMargins(2, 2, 2, 2));
+  layout->addWidget(histogram_, 1);
+  layout->addStretch();
+}
+
+void HeatmapPanel::setUnits(const QString& units) {
+  units_ = units.isEmpty() ? QString("m") : units;
+  refresh();
+}
+
+ColorMap HeatmapPanel::colorMap() const { return color_map_from_index(color_map_box_->currentIndex()); }
+RangeMode HeatmapPanel::rangeMode() const { return static_cast<RangeMode>(range_box_->currentIndex()); }
+
+void HeatmapPanel::setReference(const TriMesh& reference, const QString& name) {
+  if (!view_->hasMesh()) throw Error(name.toStdString(), "open a mesh or a model before loading a ground truth");
+  if (reference.num_vertices() != view_->vertexCount())
+    throw Error(name.toStdString(), "has " + std::to_string(reference.num_vertices()) +
+                                        " vertices, the shown mesh has " +
+                                        std::to_string(view_->vertexCount()) +
+                                        "; a heatmap needs the same topology");
+  reference_ = reference;
+  reference_name_ = name;
+  reference_label_->setText(tr("Ground truth: %1 (%2 vertices)").arg(name).arg(reference.num_vertices()));
+  refresh();
+}
+
+void HeatmapPanel::clearReference() {
+  reference_.reset();
+  errors_.resize(0);
+  stats_ = {};
+  reference_label_->setText(tr("No ground truth loaded."));
+  stats_label_->clear();
+  view_->clearScalars();
+  updateHistogram();
+}
+
+void HeatmapPanel::setSharedRange(double high) {
+  shared_high_ = high;
+  if (rangeMode() == RangeMode::Shared) refresh();
+}
+
+QString HeatmapPanel::statisticsLine() const {
+  if (!stats_.count) return {};
+  return tr("error %1 ± %2 %5, median %3, max %4 %5")
+      .arg(stats_.mean, 0, 'g', 4).arg(stats_.std, 0, 'g', 3).arg(stats_.median, 0, 'g', 4)
+      .arg(stats_.max, 0, 'g', 4).arg(units_);
+}
+
+void HeatmapPanel::refresh() {
+  if (!reference_ || view_->vertexCount() != reference_->num_vertices()) {
+    if (view_->hasScalars()) view_->clearScalars();
+    return;
+  }
+  errors_ = per_vertex_error(view_->positions(), reference_->V);
+  stats_ = summarize(std::vector<double>(errors_.data(), errors_.data() + errors_.size()));
+  switch (rangeMode()) {
+    case RangeMode::Auto: range_high_ = stats_.max; break;
+    case RangeMode::Fixed: range_high_ = fixed_high_->value(); break;
+    case RangeMode::Shared: range_high_ = shared_high_ > 0 ? shared_high_ : stats_.max; break;
+  }
+  if (!(range_high_ > 0)) range_high_ = 1e-9;
+  fixed_high_->setEnabled(rangeMode() == RangeMode::Fixed);
+  if (enabled_->isChecked())
+    view_->setScalars(errors_, 0.0, range_high_, colorMap(), tr("error [%1]").arg(units_));
+  else
+    view_->clearScalars();
+  stats_label_->setText(statisticsLine());
+  updateHistogram();
+  emit statisticsChanged(statisticsLine());
+}
+
+void HeatmapPanel::updateHistogram() {
+  QChart* chart = histogram_->chart();
+  chart->removeAllSeries();
+  for (QAbstractAxis* axis : chart->axes()) chart->removeAxis(axis);
+  if (errors_.size() == 0) return;
+  const int bins = 20;
+  std::vector<int> counts(bins, 0);
+  for (Eigen::Index i = 0; i < errors_.size(); ++i) {
+    const int bin = static_cast<int>(std::clamp(errors_(i) / range_high_, 0.0, 0.999999) * bins);
+    ++counts[static_cast<size_t>(bin)];
+  }
+  auto* series = new QStackedBarSeries;
+  series->setBarWidth(1.0);
+  QStringList categories;
+  int highest = 1;
+  for (int b = 0; b < bins; ++b) {
+    auto* set = new QBarSet(QString());
+    // One set per bin so that each bar takes its colour-map colour.
+    for (int k = 0; k < bins; ++k) *set << (k == b ? counts[static_cast<size_t>(b)] : 0);
+    set->setColor(color_map_sample(colorMap(), (b + 0.5) / bins));
+    set->setBorderColor(Qt::transparent);
+    series->append(set);
+    highest = std::max(highest, counts[static_cast<size_t>(b)]);
+    categories << (b % 5 == 0 ? QString::number(range_high_ * b / bins, 'g', 2) : QString(" ").repeated(b + 1));
+  }
+  chart->addSeries(series);
+  auto* x_axis = new QBarCategoryAxis;
+  x_axis->append(categories);
+  x_axis->setTitleText(tr("error [%1]").arg(units_));
+  auto* y_axis = new QValueAxis;
+  y_axis->setRange(0, highest);
+  y_axis->setLabelFormat("%d");
+  y_axis->setTitleText(tr("vertices"));
+  chart->addAxis(x_axis, Qt::AlignBottom);
+  chart->addAxis(y_axis, Qt::AlignLeft);
+  series->attachAxis(x_axis);
+  series->attachAxis(y_axis);
+}
+
+void HeatmapPanel::showVertex(int vertex) {
+  if (vertex < 0) {
+    readout_label_->setText(tr("Hover over the mesh for a vertex readout."));
+    return;
+  }
+  QString text = tr("vertex %1").arg(vertex);
+  if (errors_.size() > vertex) text += tr(": error %1 %2").arg(errors_(vertex), 0, 'g', 4).arg(units_);
+  readout_label_->setText(text);
+}
+
+}  // namespace demea::studio

@@ -1,0 +1,551 @@
+#include "main_window.hpp"
+
+#include <QAction>
+#include <QApplication>
+#include <QCheckBox>
+#include <QCloseEvent>
+#include <QDir>
+#include <QDockWidget>
+#include <QDragEnterEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QInputDialog>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QPointer>
+#include <QPushButton>
+#include <QSettings>
+#include <QSpinBox>
+#include <QStatusBar>
+#include <QTextBrowser>
+#include <QThread>
+#include <QToolBar>
+#include <QVBoxLayout>
+#include <iostream>
+
+#include "decode_worker.hpp"
+#include "demea/error.hpp"
+#include "demea/mesh_io.hpp"
+#include "heatmap_panel.hpp"
+#include "latent_panel.hpp"
+#include "mesh_view.hpp"
+#if DEMEA_STUDIO_WITH_MODEL
+#include "model_session.hpp"
+#endif
+
+namespace demea::studio {
+
+namespace {
+
+constexpr int kMaxRecentFiles = 8;
+const char* kMeshFilter = "Meshes (*.obj *.ply *.off *.stl *.glb *.gltf *.fbx *.dae);;All files (*)";
+
+bool is_bundle_path(const QString& path) { return path.endsWith(".demea", Qt::CaseInsensitive); }
+
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+  setWindowTitle("DEMEA Studio");
+  setWindowIcon(QIcon(":/icons/demea-studio.svg"));
+  setAcceptDrops(true);
+  setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks);
+  view_ = new MeshView(this);
+  view_->setObjectName("mainView");
+  setCentralWidget(view_);
+  buildDocks();
+  buildActions();
+  frame_label_ = new QLabel(this);
+  statusBar()->addPermanentWidget(frame_label_);
+  statusBar()->showMessage(tr("Open a model bundle or a mesh (Ctrl+O), or drop one here."));
+  connect(view_, &MeshView::vertexHovered, heatmap_, &HeatmapPanel::showVertex);
+  connect(view_, &MeshView::vertexClicked, this, [this](int vertex) {
+    heatmap_->showVertex(vertex);
+    if (vertex >= 0) {
+      QString text = tr("Vertex %1").arg(vertex);
+      if (heatmap_->errors().size() > vertex)
+        text += tr(": error %1").arg(heatmap_->errors()(vertex), 0, 'g', 4);
+      statusBar()->showMessage(text);
+    }
+  });
+  QSettings settings;
+  restoreGeometry(settings.value("window/geometry").toByteArray());
+  restoreState(settings.value("window/state").toByteArray());
+  if (!settings.contains("window/geometry")) resize(1400, 900);
+}
+
+MainWindow::~MainWindow() { worker_.reset(); }
+
+void MainWindow::buildDocks() {
+  auto add_dock = [this](const QString& name, const QString& title, QWidget* widget, Qt::DockWidgetArea area) {
+    auto* dock = new QDockWidget(title, this);
+    dock->setObjectName(name);
+    dock->setWidget(widget);
+    addDockWidget(area, dock);
+    return dock;
+  };
+  facts_ = new QTextBrowser(this);
+  facts_->setObjectName("facts");
+  facts_->setHtml(tr("<p>No model open.</p>"));
+  add_dock("factsDock", tr("Bundle facts"), facts_, Qt::LeftDockWidgetArea);
+
+  latent_ = new LatentPanel(this);
+  add_dock("latentDock", tr("Latent space"), latent_, Qt::LeftDockWidgetArea);
+  connect(latent_, &LatentPanel::latentChanged, this, &MainWindow::requestDecode);
+  connect(latent_, &LatentPanel::encodeFileRequested, this, &MainWindow::encodeMeshFile);
+  connect(latent_, &LatentPanel::encodeSampleRequested, this, &MainWindow::encodeTestSample);
+
+  heatmap_ = new HeatmapPanel(view_, this);
+  add_dock("heatmapDock", tr("Heatmap"), heatmap_, Qt::RightDockWidgetArea);
+  connect(heatmap_, &HeatmapPanel::loadReferenceRequested, this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Ground-truth mesh"), QString(), kMeshFilter);
+    if (!path.isEmpty()) loadReference(path);
+  });
+  connect(heatmap_, &HeatmapPanel::statisticsChanged, this, [this](const QString& line) {
+    statusBar()->showMessage(line);
+  });
+
+  auto* test_set = new QWidget(this);
+  auto* layout = new QVBoxLayout(test_set);
+  auto* open = new QPushButton(tr("Open dataset folder…"), test_set);
+  connect(open, &QPushButton::clicked, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, tr("Dataset folder"));
+    if (!dir.isEmpty()) openDataset(dir);
+  });
+  layout->addWidget(open);
+  sample_label_ = new QLabel(tr("No dataset open."), test_set);
+  sample_label_->setWordWrap(true);
+  layout->addWidget(sample_label_);
+  auto* row = new QHBoxLayout;
+  auto* previous = new QPushButton(tr("◀"), test_set);
+  sample_index_ = new QSpinBox(test_set);
+  sample_index_->setObjectName("testSampleIndex");
+  sample_index_->setRange(0, 0);
+  sample_index_->setEnabled(false);
+  auto* next = new QPushButton(tr("▶"), test_set);
+  row->addWidget(previous);
+  row->addWidget(sample_index_, 1);
+  row->addWidget(next);
+  layout->addLayout(row);
+  reconstruct_ = new QCheckBox(tr("Show the model's reconstruction"), test_set);
+  reconstruct_->setChecked(true);
+  layout->addWidget(reconstruct_);
+  layout->addStretch();
+  connect(previous, &QPushButton::clicked, sample_index_, &QSpinBox::stepDown);
+  connect(next, &QPushButton::clicked, sample_index_, &QSpinBox::stepUp);
+  connect(sample_index_, &QSpinBox::valueChanged, this, [this](int i) { showTestSample(i); });
+  connect(reconstruct_, &QCheckBox::toggled, this, [this] { showTestSample(sample_index_->value()); });
+  auto* dock = add_dock("testSetDock", tr("Test set"), test_set, Qt::RightDockWidgetArea);
+  tabifyDockWidget(dock, findChild<QDockWidget*>("heatmapDock"));
+  findChild<QDockWidget*>("heatmapDock")->raise();
+}
+
+void MainWindow::buildActions() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QToolBar* toolbar = addToolBar(tr("Main"));
+  toolbar->setObjectName("mainToolbar");
+  auto* open = file->addAction(QIcon(":/icons/open.svg"), tr("&Open…"), this, [this] {
+    const QString path = QFileDialog::getOpenFileName(
+        this, tr("Open model or mesh"), QString(),
+        tr("Models and meshes (*.demea *.obj *.ply *.off *.stl *.glb *.gltf *.fbx *.dae);;All files (*)"));
+    if (!path.isEmpty()) openFile(path);
+  });
+  open->setShortcut(QKeySequence::Open);
+  toolbar->addAction(open);
+  file->addAction(tr("Open &dataset folder…"), this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, tr("Dataset folder"));
+    if (!dir.isEmpty()) openDataset(dir);
+  });
+  file->addAction(QIcon(":/icons/heatmap.svg"), tr("Load &ground truth…"), this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Ground-truth mesh"), QString(), kMeshFilter);
+    if (!path.isEmpty()) loadReference(path);
+  })->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_G));
+  recent_menu_ = file->addMenu(tr("Open &recent"));
+  updateRecentMenu();
+  file->addSeparator();
+  auto* export_action = file->addAction(QIcon(":/icons/export.svg"), tr("&Export mesh…"), this,
+                                        &MainWindow::exportMeshDialog);
+  export_action->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+  auto* shot = file->addAction(QIcon(":/icons/screenshot.svg"), tr("Save &screenshot…"), this,
+                               &MainWindow::saveScreenshotDialog);
+  shot->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
+  toolbar->addAction(shot);
+  file->addSeparator();
+  file->addAction(tr("&Quit"), this, &QWidget::close)->setShortcut(QKeySequence::Quit);
+
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  toolbar->addSeparator();
+  wireframe_action_ = view->addAction(QIcon(":/icons/wireframe.svg"), tr("&Wireframe"));
+  wireframe_action_->setCheckable(true);
+  wireframe_action_->setShortcut(QKeySequence(Qt::Key_W));
+  connect(wireframe_action_, &QAction::toggled, view_, &MeshView::setWireframe);
+  graph_action_ = view->addAction(QIcon(":/icons/graph.svg"), tr("ED &graph"));
+  graph_action_->setCheckable(true);
+  graph_action_->setShortcut(QKeySequence(Qt::Key_G));
+  connect(graph_action_, &QAction::toggled, view_, &MeshView::setGraphVisible);
+  ghost_action_ = view->addAction(QIcon(":/icons/ghost.svg"), tr("Template g&host"));
+  ghost_action_->setCheckable(true);
+  ghost_action_->setShortcut(QKeySequence(Qt::Key_T));
+  connect(ghost_action_, &QAction::toggled, view_, &MeshView::setGhostVisible);
+  handles_action_ = view->addAction(tr("Drag ED &nodes"));
+  handles_action_->setCheckable(true);
+  handles_action_->setShortcut(QKeySequence(Qt::Key_H));
+  connect(handles_action_, &QAction::toggled, this, [this](bool on) {
+    view_->setHandleMode(on);
+    if (on) graph_action_->setChecked(true);
+  });
+  toolbar->addActions({wireframe_action_, graph_action_, ghost_action_});
+  view->addSeparator();
+  const std::pair<QString, CameraPreset> presets[] = {{tr("&Front"), CameraPreset::Front},
+                                                      {tr("&Side"), CameraPreset::Side},
+                                                      {tr("&Top"), CameraPreset::Top},
+                                                      {tr("&Isometric"), CameraPreset::Iso}};
+  int key = Qt::Key_1;
+  for (const auto& [name, preset] : presets) {
+    auto* action = view->addAction(QIcon(":/icons/camera.svg"), tr("Camera: %1").arg(name), this,
+                                   [this, p = preset] { view_->setCameraPreset(p); });
+    action->setShortcut(QKeySequence(key++));
+  }
+  view->addSeparator();
+  for (QDockWidget* dock : findChildren<QDockWidget*>()) view->addAction(dock->toggleViewAction());
+
+  QMenu* latent = menuBar()->addMenu(tr("&Latent"));
+  latent->addAction(QIcon(":/icons/reset.svg"), tr("&Reset all"), latent_, &LatentPanel::resetAll)
+      ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  auto* random = latent->addAction(QIcon(":/icons/random.svg"), tr("Random &sample"), latent_,
+                                   &LatentPanel::randomSample);
+  random->setShortcut(QKeySequence(Qt::Key_Space));
+  toolbar->addSeparator();
+  toolbar->addAction(random);
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  help->addAction(tr("&About DEMEA Studio"), this, [this] {
+    QMessageBox::about(this, tr("About DEMEA Studio"),
+                       tr("<b>DEMEA Studio %1</b><p>Explore deep mesh autoencoders with an embedded "
+                          "deformation layer (Tretschk et al., ECCV 2020).</p>")
+                           .arg(DEMEA_VERSION));
+  });
+}
+
+QDockWidget* MainWindow::dock(const QString& name) const { return findChild<QDockWidget*>(name); }
+
+void MainWindow::showError(const QString& title, const QString& message) {
+  last_error_ = message;
+  statusBar()->showMessage(title + ": " + message);
+  if (headless_)
+    std::cerr << title.toStdString() << ": " << message.toStdString() << "\n";
+  else
+    QMessageBox::warning(this, title, message);
+}
+
+bool MainWindow::openFile(const QString& path) {
+  return is_bundle_path(path) ? openBundle(path) : openMesh(path);
+}
+
+bool MainWindow::openMesh(const QString& path) {
+  TriMesh mesh;
+  try {
+    mesh = load_mesh(path.toStdString());
+  } catch (const std::exception& e) {
+    showError(tr("Cannot open mesh"), QString::fromStdString(e.what()));
+    return false;
+  }
+  worker_.reset();
+  session_.reset();
+  mesh_ = std::move(mesh);
+  document_path_ = path;
+  heatmap_->clearReference();
+  view_->setMesh(mesh_);
+  view_->setGhost(mesh_);
+  graph_action_->setChecked(false);
+  ghost_action_->setChecked(false);
+  latent_->setStats({});
+  latent_->setEnabled(false);
+  updateFacts();
+  setWindowTitle(tr("%1 — DEMEA Studio").arg(QFileInfo(path).fileName()));
+  statusBar()->showMessage(tr("Opened %1: %2 vertices, %3 triangles")
+                               .arg(path).arg(mesh_.num_vertices()).arg(mesh_.num_faces()));
+  addRecentFile(path);
+  return true;
+}
+
+bool MainWindow::openBundle(const QString& path) {
+#if DEMEA_STUDIO_WITH_MODEL
+  std::shared_ptr<ModelSession> session;
+  try {
+    session = ModelSession::open(path.toStdString());
+  } catch (const std::exception& e) {
+    showError(tr("Cannot open model"), QString::fromStdString(e.what()));
+    return false;
+  }
+  worker_.reset();
+  session_ = session;
+  worker_ = std::make_unique<DecodeWorker>([session](const std::vector<float>& z) { return session->decode(z); });
+  connect(worker_.get(), &DecodeWorker::decoded, this,
+          [this](const Vertices& V, const std::vector<float>&, long long, double ms) {
+            showDecoded(V);
+            frame_label_->setText(tr("decode %1 ms").arg(ms, 0, 'f', 1));
+          });
+  connect(worker_.get(), &DecodeWorker::failed, this,
+          [this](const QString& message) { showError(tr("Decoding failed"), message); });
+  const MeshTemplate& t = session->meshTemplate();
+  mesh_ = t.mesh;
+  document_path_ = path;
+  heatmap_->clearReference();
+  heatmap_->setUnits(QString::fromStdString(session->info().units));
+  view_->setMesh(TriMesh{session->decode(session->meanLatent()), t.mesh.F});
+  view_->setGhost(t.mesh);
+  if (session->hasGraph()) view_->setGraph(session->deformedNodes(session->meanLatent()), t.graph.edges);
+  else view_->setGraph(Vertices(0, 3), {});
+  latent_->setEnabled(true);
+  latent_->setStats(session->stats());
+  updateFacts();
+  setWindowTitle(tr("%1 — DEMEA Studio").arg(QFileInfo(path).fileName()));
+  statusBar()->showMessage(tr("Opened model %1 (%2)").arg(path, session->displayName()));
+  addRecentFile(path);
+  return true;
+#else
+  showError(tr("Cannot open model"),
+            tr("%1: this build of DEMEA Studio was made without the engine's model library "
+               "(demea_nn), so it opens mesh files only").arg(path));
+  return false;
+#endif
+}
+
+void MainWindow::requestDecode(const std::vector<float>& z) {
+  if (worker_) worker_->request(z);
+}
+
+void MainWindow::showDecoded(const Vertices& V) {
+  view_->setPositions(V);
+#if DEMEA_STUDIO_WITH_MODEL
+  if (session_ && session_->hasGraph() && view_->graphVisible())
+    view_->setGraph(session_->deformedNodes(latent_->latent()), session_->meshTemplate().graph.edges);
+#endif
+  heatmap_->refresh();
+}
+
+bool MainWindow::loadReference(const QString& path) {
+  try {
+    heatmap_->setReference(load_mesh(path.toStdString()), QFileInfo(path).fileName());
+  } catch (const std::exception& e) {
+    showError(tr("Cannot use ground truth"), QString::fromStdString(e.what()));
+    return false;
+  }
+  return true;
+}
+
+bool MainWindow::openDataset(const QString& dir) {
+  try {
+    dataset_.emplace(Dataset::open(dir.toStdString()));
+  } catch (const std::exception& e) {
+    showError(tr("Cannot open dataset"), QString::fromStdString(e.what()));
+    return false;
+  }
+  const auto samples = static_cast<int>(dataset_->test().samples());
+  sample_label_->setText(tr("%1: %2 test samples, %3 vertices, units %4")
+                             .arg(dir).arg(samples).arg(dataset_->test().vertices())
+                             .arg(QString::fromStdString(dataset_->meta().units)));
+  heatmap_->setUnits(QString::fromStdString(dataset_->meta().units));
+  sample_index_->setEnabled(samples > 0);
+  sample_index_->setRange(0, std::max(0, samples - 1));
+  if (!session_) {
+    mesh_ = dataset_->template_mesh();
+    view_->setMesh(mesh_);
+    view_->setGhost(mesh_);
+  }
+  if (samples > 0) showTestSample(sample_index_->value());
+  return true;
+}
+
+bool MainWindow::showTestSample(int index) {
+  if (!dataset_ || index < 0 || index >= dataset_->test().samples()) return false;
+  const Vertices truth = dataset_->test().sample_vertices(index);
+  const Faces& F = session_ ? mesh_.F : dataset_->template_mesh().F;
+  if (truth.rows() != view_->vertexCount()) {
+    showError(tr("Cannot show test sample"),
+              tr("the dataset's samples have %1 vertices, the open model has %2")
+                  .arg(truth.rows()).arg(view_->vertexCount()));
+    return false;
+  }
+  try {
+#if DEMEA_STUDIO_WITH_MODEL
+    if (session_ && reconstruct_->isChecked()) {
+      latent_->blockSignals(true);
+      latent_->setLatent(session_->encode(truth));
+      latent_->blockSignals(false);
+      view_->setPositions(session_->decode(latent_->latent()));
+    } else {
+      view_->setPositions(truth);
+    }
+#else
+    view_->setPositions(truth);
+#endif
+    heatmap_->setReference(TriMesh{truth, F}, tr("test sample %1").arg(index));
+  } catch (const std::exception& e) {
+    showError(tr("Cannot show test sample"), QString::fromStdString(e.what()));
+    return false;
+  }
+  const auto& labels = dataset_->meta().test_labels;
+  QString label = tr("Test sample %1").arg(index);
+  if (static_cast<size_t>(index) < labels.size())
+    label += QString(" (%1 / %2 / frame %3)")
+                 .arg(QString::fromStdString(labels[static_cast<size_t>(index)].identity),
+                      QString::fromStdString(labels[static_cast<size_t>(index)].sequence))
+                 .arg(labels[static_cast<size_t>(index)].frame);
+  statusBar()->showMessage(label + " — " + heatmap_->statisticsLine());
+  return true;
+}
+
+void MainWindow::encodeMeshFile() {
+#if DEMEA_STUDIO_WITH_MODEL
+  if (!session_) return;
+  const QString path = QFileDialog::getOpenFileName(this, tr("Mesh to encode"), QString(), kMeshFilter);
+  if (path.isEmpty()) return;
+  try {
+    const TriMesh mesh = load_mesh(path.toStdString());
+    if (mesh.num_vertices() != session_->meshTemplate().mesh.num_vertices())
+      throw Error(path.toStdString(), "has " + std::to_string(mesh.num_vertices()) +
+                                          " vertices, the model's template has " +
+                                          std::to_string(session_->meshTemplate().mesh.num_vertices()));
+    latent_->setLatent(session_->encode(mesh.V));
+    heatmap_->setReference(mesh, QFileInfo(path).fileName());
+  } catch (const std::exception& e) {
+    showError(tr("Cannot encode mesh"), QString::fromStdString(e.what()));
+  }
+#endif
+}
+
+void MainWindow::encodeTestSample() {
+  if (!dataset_) {
+    showError(tr("No test set"), tr("open a dataset folder first (File ▸ Open dataset folder)"));
+    return;
+  }
+  bool ok = false;
+  const int index = QInputDialog::getInt(this, tr("Encode test sample"), tr("Test sample index"),
+                                         sample_index_->value(), 0, sample_index_->maximum(), 1, &ok);
+  if (ok) sample_index_->setValue(index), showTestSample(index);
+}
+
+bool MainWindow::exportMesh(const QString& path) {
+  if (!view_->hasMesh()) return false;
+  try {
+    save_mesh(path.toStdString(), TriMesh{view_->positions(), mesh_.F});
+  } catch (const std::exception& e) {
+    showError(tr("Cannot export mesh"), QString::fromStdString(e.what()));
+    return false;
+  }
+  statusBar()->showMessage(tr("Saved %1").arg(path));
+  return true;
+}
+
+void MainWindow::exportMeshDialog() {
+  const QString path = QFileDialog::getSaveFileName(this, tr("Export mesh"), "mesh.obj",
+                                                    tr("Wavefront OBJ (*.obj);;PLY (*.ply)"));
+  if (!path.isEmpty()) exportMesh(path);
+}
+
+void MainWindow::saveScreenshotDialog() {
+  const QString path = QFileDialog::getSaveFileName(this, tr("Save screenshot"), "demea.png", tr("PNG (*.png)"));
+  if (path.isEmpty()) return;
+  if (!view_->saveScreenshot(path)) showError(tr("Cannot save screenshot"), tr("%1 could not be written").arg(path));
+}
+
+void MainWindow::updateFacts() {
+  QString html;
+#if DEMEA_STUDIO_WITH_MODEL
+  if (session_) {
+    const BundleInfo& info = session_->info();
+    auto row = [](const QString& key, const QString& value) {
+      return QString("<tr><td><b>%1</b></td><td>%2</td></tr>").arg(key, value.toHtmlEscaped());
+    };
+    html += "<table cellspacing='3'>";
+    html += row(tr("File"), QFileInfo(QString::fromStdString(session_->path())).fileName());
+    html += row(tr("Model"), QString::fromStdString(info.model + (info.variant.empty() ? "" : " / " + info.variant)));
+    html += row(tr("Convolution"), QString::fromStdString(info.conv));
+    html += row(tr("Latent size"), QString::number(info.latent));
+    html += row(tr("Units"), QString::fromStdString(info.units));
+    html += row(tr("Vertices"), QString::number(session_->meshTemplate().mesh.num_vertices()));
+    html += row(tr("ED nodes"), session_->hasGraph() ? QString::number(session_->meshTemplate().graph.num_nodes()) : "—");
+    if (info.dataset.is_object())
+      for (const auto& [key, value] : info.dataset.items())
+        html += row(tr("Dataset %1").arg(QString::fromStdString(key)),
+                    QString::fromStdString(value.is_string() ? value.get<std::string>() : value.dump()));
+    if (!info.test_errors.is_null())
+      for (const auto& [key, value] : info.test_errors.items())
+        html += row(tr("Test %1").arg(QString::fromStdString(key)),
+                    QString::fromStdString(value.is_string() ? value.get<std::string>() : value.dump()));
+    html += "</table>";
+  }
+#endif
+  if (html.isEmpty() && view_->hasMesh())
+    html = tr("<p><b>Mesh</b> %1<br>%2 vertices, %3 triangles</p><p>Open a model bundle (.demea) for "
+              "the latent space.</p>")
+               .arg(QFileInfo(document_path_).fileName().toHtmlEscaped())
+               .arg(mesh_.num_vertices()).arg(mesh_.num_faces());
+  if (html.isEmpty()) html = tr("<p>No model open.</p>");
+  facts_->setHtml(html);
+}
+
+QString MainWindow::demoModelPath() {
+  for (const QString& dir : {QCoreApplication::applicationDirPath() + "/../share/demea/models",
+                             QString(DEMEA_STUDIO_RESOURCE_DIR) + "/models"}) {
+    const QStringList found = QDir(dir).entryList({"*.demea"}, QDir::Files, QDir::Name);
+    if (!found.isEmpty()) return QDir(dir).filePath(found.first());
+  }
+  return {};
+}
+
+void MainWindow::openDefaultDocument() {
+  const QString demo = demoModelPath();
+  if (!demo.isEmpty() && openBundle(demo)) return;
+  view_->setCaption(tr("No demo model installed. Open a model bundle or a mesh with Ctrl+O, or drop one here."));
+}
+
+void MainWindow::addRecentFile(const QString& path) {
+  QSettings settings;
+  QStringList files = settings.value("recentFiles").toStringList();
+  const QString absolute = QFileInfo(path).absoluteFilePath();
+  files.removeAll(absolute);
+  files.prepend(absolute);
+  while (files.size() > kMaxRecentFiles) files.removeLast();
+  settings.setValue("recentFiles", files);
+  updateRecentMenu();
+  view_->setCaption({});
+}
+
+void MainWindow::updateRecentMenu() {
+  recent_menu_->clear();
+  const QStringList files = QSettings().value("recentFiles").toStringList();
+  for (int i = 0; i < files.size(); ++i) {
+    const QString path = files[i];
+    auto* action = recent_menu_->addAction(QString("&%1 %2").arg(i + 1).arg(QFileInfo(path).fileName()), this,
+                                           [this, path] { openFile(path); });
+    action->setToolTip(path);
+  }
+  recent_menu_->setEnabled(!files.isEmpty());
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+  if (event->mimeData()->hasUrls()) event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+  for (const QUrl& url : event->mimeData()->urls())
+    if (url.isLocalFile()) {
+      openFile(url.toLocalFile());
+      break;
+    }
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  QSettings settings;
+  settings.setValue("window/geometry", saveGeometry());
+  settings.setValue("window/state", saveState());
+  QMainWindow::closeEvent(event);
+}
+
+}  // namespace demea::studio

@@ -1,0 +1,98 @@
+#pragma once
+// The Studio main window: a central MeshView, dock panels (bundle facts, latent space, heatmap,
+// test set), menus, toolbar, status bar, recent files and persistent settings.
+#include <QMainWindow>
+#include <memory>
+#include <optional>
+
+#include "demea/dataset.hpp"
+#include "demea/mesh.hpp"
+
+class QAction;
+class QDockWidget;
+class QLabel;
+class QMenu;
+class QSpinBox;
+class QCheckBox;
+class QTextBrowser;
+
+namespace demea::studio {
+
+class DecodeWorker;
+class HeatmapPanel;
+class LatentPanel;
+class MeshView;
+class ModelSession;
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  // Opens a bundle (.demea) or a mesh file by extension. Shows a message box and returns false
+  // when the file cannot be opened; the previous document stays.
+  bool openFile(const QString& path);
+  bool openMesh(const QString& path);
+  bool openBundle(const QString& path);
+  bool openDataset(const QString& dir);
+  bool loadReference(const QString& path);
+  // Shows test sample `index` (reconstructed through the model when one is open) with the
+  // sample itself as the heatmap's ground truth.
+  bool showTestSample(int index);
+  bool exportMesh(const QString& path);
+  // Opens the shipped demo model, or shows a hint when none is installed.
+  void openDefaultDocument();
+
+  MeshView* view() const { return view_; }
+  HeatmapPanel* heatmapPanel() const { return heatmap_; }
+  LatentPanel* latentPanel() const { return latent_; }
+  DecodeWorker* decodeWorker() const { return worker_.get(); }
+  bool hasModel() const { return static_cast<bool>(session_); }
+  const std::optional<Dataset>& dataset() const { return dataset_; }
+  QDockWidget* dock(const QString& name) const;
+  // When set, errors are written to stderr instead of being shown in a modal dialog.
+  void setHeadless(bool headless) { headless_ = headless; }
+  // The last error shown (for tests and the self-test).
+  const QString& lastError() const { return last_error_; }
+  static QString demoModelPath();
+
+ protected:
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
+  void closeEvent(QCloseEvent* event) override;
+
+ private:
+  void buildActions();
+  void buildDocks();
+  void showError(const QString& title, const QString& message);
+  void addRecentFile(const QString& path);
+  void updateRecentMenu();
+  void updateFacts();
+  void showDecoded(const Vertices& V);
+  void requestDecode(const std::vector<float>& z);
+  void encodeMeshFile();
+  void encodeTestSample();
+  void saveScreenshotDialog();
+  void exportMeshDialog();
+
+  MeshView* view_ = nullptr;
+  HeatmapPanel* heatmap_ = nullptr;
+  LatentPanel* latent_ = nullptr;
+  QTextBrowser* facts_ = nullptr;
+  QSpinBox* sample_index_ = nullptr;
+  QCheckBox* reconstruct_ = nullptr;
+  QLabel* sample_label_ = nullptr;
+  QLabel* frame_label_ = nullptr;
+  QMenu* recent_menu_ = nullptr;
+  QAction *wireframe_action_ = nullptr, *graph_action_ = nullptr, *ghost_action_ = nullptr;
+  QAction* handles_action_ = nullptr;
+  std::shared_ptr<ModelSession> session_;
+  std::unique_ptr<DecodeWorker> worker_;
+  std::optional<Dataset> dataset_;
+  TriMesh mesh_;  // connectivity and positions of the plain mesh document
+  QString document_path_, last_error_;
+  bool headless_ = false;
+};
+
+}  // namespace demea::studio

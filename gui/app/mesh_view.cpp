@@ -1,0 +1,454 @@
+#include "mesh_view.hpp"
+
+#include <QMouseEvent>
+#include <vtkActor.h>
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellPicker.h>
+#include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkGlyph3DMapper.h>
+#include <vtkIdTypeArray.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkLookupTable.h>
+#include <vtkObjectFactory.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkSphereSource.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace demea::studio {
+
+namespace {
+
+// Trackball camera without VTK's single-letter shortcuts ('w', 's', 'e', 'q', '3', ...), which
+// would fight Studio's own actions; 'r' still resets the camera.
+class StudioInteractorStyle : public vtkInteractorStyleTrackballCamera {
+ public:
+  static StudioInteractorStyle* New();
+  vtkTypeMacro(StudioInteractorStyle, vtkInteractorStyleTrackballCamera)
+  void OnChar() override {
+    if (Interactor && (Interactor->GetKeyCode() == 'r' || Interactor->GetKeyCode() == 'R'))
+      vtkInteractorStyleTrackballCamera::OnChar();
+  }
+};
+vtkStandardNewMacro(StudioInteractorStyle);
+
+vtkSmartPointer<vtkPoints> to_points(const Vertices& V) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(V.rows());
+  std::copy(V.data(), V.data() + V.size(), static_cast<double*>(points->GetVoidPointer(0)));
+  return points;
+}
+
+vtkSmartPointer<vtkCellArray> to_triangles(const Faces& F) {
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  cells->AllocateExact(F.rows(), F.rows() * 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const vtkIdType ids[3] = {F(f, 0), F(f, 1), F(f, 2)};
+    cells->InsertNextCell(3, ids);
+  }
+  return cells;
+}
+
+// Area-weighted vertex normals (the cross product's length is twice the face area).
+vtkSmartPointer<vtkFloatArray> vertex_normals(const Vertices& V, const Faces& F) {
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n.transpose();
+  }
+  auto normals = vtkSmartPointer<vtkFloatArray>::New();
+  normals->SetName("Normals");
+  normals->SetNumberOfComponents(3);
+  normals->SetNumberOfTuples(V.rows());
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const double length = N.row(i).norm();
+    const Eigen::Vector3d n = length > 0 ? Eigen::Vector3d(N.row(i) / length) : Eigen::Vector3d(0, 0, 1);
+    normals->SetTuple3(i, n.x(), n.y(), n.z());
+  }
+  return normals;
+}
+
+}  // namespace
+
+MeshView::MeshView(QWidget* parent) : VtkGlWidget(parent) {
+  renderer_ = vtkSmartPointer<vtkRenderer>::New();
+  renderer_->SetBackground(0.93, 0.94, 0.96);
+  renderer_->SetBackground2(0.72, 0.76, 0.82);
+  renderer_->GradientBackgroundOn();
+  renderer_->UseFXAAOff();
+  renderWindow()->AddRenderer(renderer_);
+  vtkNew<StudioInteractorStyle> style;
+  interactor()->SetInteractorStyle(style);
+
+  surface_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPolyDataMapper> surface_mapper;
+  surface_mapper->SetInputData(surface_);
+  surface_mapper->ScalarVisibilityOff();
+  surface_mapper->SetResolveCoincidentTopologyToPolygonOffset();
+  surface_actor_ = vtkSmartPointer<vtkActor>::New();
+  surface_actor_->SetMapper(surface_mapper);
+  surface_actor_->GetProperty()->SetColor(0.80, 0.72, 0.62);
+  surface_actor_->GetProperty()->SetSpecular(0.15);
+  surface_actor_->GetProperty()->SetSpecularPower(20);
+  surface_actor_->GetProperty()->SetInterpolationToPhong();
+
+  vtkNew<vtkPolyDataMapper> wire_mapper;
+  wire_mapper->SetInputData(surface_);
+  wire_mapper->ScalarVisibilityOff();
+  wire_actor_ = vtkSmartPointer<vtkActor>::New();
+  wire_actor_->SetMapper(wire_mapper);
+  wire_actor_->GetProperty()->SetRepresentationToWireframe();
+  wire_actor_->GetProperty()->SetColor(0.15, 0.18, 0.22);
+  wire_actor_->GetProperty()->SetOpacity(0.6);
+  wire_actor_->GetProperty()->LightingOff();
+  wire_actor_->VisibilityOff();
+
+  graph_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetThetaResolution(10);
+  sphere->SetPhiResolution(8);
+  vtkNew<vtkGlyph3DMapper> node_mapper;
+  node_mapper->SetInputData(graph_);
+  node_mapper->SetSourceConnection(sphere->GetOutputPort());
+  node_mapper->ScalingOff();
+  node_mapper->ScalarVisibilityOff();
+  node_actor_ = vtkSmartPointer<vtkActor>::New();
+  node_actor_->SetMapper(node_mapper);
+  node_actor_->GetProperty()->SetColor(0.85, 0.20, 0.15);
+  node_actor_->VisibilityOff();
+  vtkNew<vtkPolyDataMapper> edge_mapper;
+  edge_mapper->SetInputData(graph_);
+  edge_mapper->ScalarVisibilityOff();
+  edge_actor_ = vtkSmartPointer<vtkActor>::New();
+  edge_actor_->SetMapper(edge_mapper);
+  edge_actor_->GetProperty()->SetColor(0.20, 0.25, 0.60);
+  edge_actor_->GetProperty()->SetLineWidth(1.5);
+  edge_actor_->GetProperty()->LightingOff();
+  edge_actor_->VisibilityOff();
+
+  ghost_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPolyDataMapper> ghost_mapper;
+  ghost_mapper->SetInputData(ghost_);
+  ghost_actor_ = vtkSmartPointer<vtkActor>::New();
+  ghost_actor_->SetMapper(ghost_mapper);
+  ghost_actor_->GetProperty()->SetColor(0.35, 0.55, 0.85);
+  ghost_actor_->GetProperty()->SetOpacity(0.18);
+  ghost_actor_->VisibilityOff();
+
+  scalar_bar_ = vtkSmartPointer<vtkScalarBarActor>::New();
+  scalar_bar_->SetNumberOfLabels(5);
+  scalar_bar_->SetLabelFormat("%.3g");
+  scalar_bar_->SetMaximumWidthInPixels(90);
+  scalar_bar_->SetBarRatio(0.25);
+  scalar_bar_->SetPosition(0.86, 0.08);
+  scalar_bar_->SetWidth(0.12);
+  scalar_bar_->SetHeight(0.8);
+  scalar_bar_->UnconstrainedFontSizeOn();
+  for (vtkTextProperty* text : {scalar_bar_->GetLabelTextProperty(), scalar_bar_->GetTitleTextProperty()}) {
+    text->SetColor(0.1, 0.1, 0.12);
+    text->ShadowOff();
+    text->ItalicOff();
+    text->SetFontSize(13);
+  }
+  scalar_bar_->VisibilityOff();
+
+  caption_ = vtkSmartPointer<vtkTextActor>::New();
+  caption_->GetTextProperty()->SetColor(0.1, 0.1, 0.12);
+  caption_->GetTextProperty()->SetFontSize(15);
+  caption_->GetTextProperty()->BoldOn();
+  caption_->GetTextProperty()->SetVerticalJustificationToTop();
+  caption_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  caption_->SetPosition(0.02, 0.97);
+  caption_->VisibilityOff();
+
+  for (vtkActor* actor : {surface_actor_.Get(), wire_actor_.Get(), node_actor_.Get(), edge_actor_.Get(),
+                          ghost_actor_.Get()})
+    renderer_->AddActor(actor);
+  renderer_->AddActor2D(scalar_bar_);
+  renderer_->AddActor2D(caption_);
+
+  picker_ = vtkSmartPointer<vtkCellPicker>::New();
+  picker_->SetTolerance(0.0005);
+  picker_->PickFromListOn();
+  picker_->AddPickList(surface_actor_);
+
+  shareCameraWith(nullptr);
+}
+
+MeshView::~MeshView() {
+  if (camera_observer_) renderer_->GetActiveCamera()->RemoveObserver(camera_observer_);
+}
+
+void MeshView::setMesh(const TriMesh& mesh) {
+  positions_ = mesh.V;
+  faces_ = mesh.F;
+  vertex_count_ = mesh.num_vertices();
+  surface_->SetPoints(to_points(mesh.V));
+  surface_->SetPolys(to_triangles(mesh.F));
+  updateNormals();
+  surface_->Modified();
+  updateGraphGlyphScale();
+  resetCamera();
+  update();
+}
+
+void MeshView::clearMesh() {
+  setMesh(TriMesh{});
+  vertex_count_ = 0;
+  clearScalars();
+  setGraphVisible(false);
+  setGhostVisible(false);
+}
+
+void MeshView::setPositions(const Vertices& V) {
+  if (V.rows() != vertex_count_) {
+    setMesh(TriMesh{V, faces_});
+    return;
+  }
+  positions_ = V;
+  vtkPoints* points = surface_->GetPoints();
+  std::copy(V.data(), V.data() + V.size(), static_cast<double*>(points->GetVoidPointer(0)));
+  points->Modified();
+  updateNormals();
+  surface_->Modified();
+  renderer_->ResetCameraClippingRange();
+  update();
+}
+
+void MeshView::updateNormals() {
+  surface_->GetPointData()->SetNormals(vertex_normals(positions_, faces_));
+}
+
+void MeshView::setScalars(const Eigen::VectorXd& values, double low, double high, ColorMap map,
+                          const QString& title) {
+  if (values.size() != vertex_count_) return;
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName("scalars");
+  array->SetNumberOfTuples(values.size());
+  std::copy(values.data(), values.data() + values.size(), array->GetPointer(0));
+  surface_->GetPointData()->SetScalars(array);
+  auto table = make_lookup_table(map, low, high);
+  auto* mapper = vtkPolyDataMapper::SafeDownCast(surface_actor_->GetMapper());
+  mapper->SetLookupTable(table);
+  mapper->UseLookupTableScalarRangeOn();
+  mapper->SetScalarModeToUsePointData();
+  mapper->ScalarVisibilityOn();
+  surface_actor_->GetProperty()->SetSpecular(0.05);
+  scalar_bar_->SetLookupTable(table);
+  const QByteArray utf8 = title.toUtf8();
+  scalar_bar_->SetTitle(utf8.constData());
+  scalar_bar_->VisibilityOn();
+  has_scalars_ = true;
+  update();
+}
+
+void MeshView::clearScalars() {
+  surface_->GetPointData()->SetScalars(nullptr);
+  vtkPolyDataMapper::SafeDownCast(surface_actor_->GetMapper())->ScalarVisibilityOff();
+  surface_actor_->GetProperty()->SetSpecular(0.15);
+  scalar_bar_->VisibilityOff();
+  has_scalars_ = false;
+  update();
+}
+
+void MeshView::setWireframe(bool on) {
+  wireframe_ = on;
+  wire_actor_->SetVisibility(on);
+  update();
+}
+
+void MeshView::setGraph(const Vertices& nodes,
+                        const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges) {
+  graph_nodes_ = nodes;
+  graph_->SetPoints(to_points(nodes));
+  vtkNew<vtkCellArray> lines;
+  for (Eigen::Index e = 0; e < edges.rows(); ++e) {
+    const vtkIdType ids[2] = {edges(e, 0), edges(e, 1)};
+    lines->InsertNextCell(2, ids);
+  }
+  graph_->SetLines(lines);
+  graph_->Modified();
+  updateGraphGlyphScale();
+  update();
+}
+
+void MeshView::updateGraphGlyphScale() {
+  if (!vertex_count_) return;
+  double bounds[6];
+  surface_->GetBounds(bounds);
+  const double diagonal = std::sqrt(std::pow(bounds[1] - bounds[0], 2) + std::pow(bounds[3] - bounds[2], 2) +
+                                    std::pow(bounds[5] - bounds[4], 2));
+  auto* mapper = vtkGlyph3DMapper::SafeDownCast(node_actor_->GetMapper());
+  mapper->SetScaleFactor(diagonal * 0.012);
+}
+
+void MeshView::setGraphVisible(bool on) {
+  graph_visible_ = on && graph_nodes_.rows() > 0;
+  node_actor_->SetVisibility(graph_visible_);
+  edge_actor_->SetVisibility(graph_visible_);
+  update();
+}
+
+void MeshView::setGhost(const TriMesh& mesh) {
+  ghost_->SetPoints(to_points(mesh.V));
+  ghost_->SetPolys(to_triangles(mesh.F));
+  ghost_->GetPointData()->SetNormals(vertex_normals(mesh.V, mesh.F));
+  ghost_->Modified();
+  update();
+}
+
+void MeshView::setGhostVisible(bool on) {
+  ghost_visible_ = on && ghost_->GetNumberOfPoints() > 0;
+  ghost_actor_->SetVisibility(ghost_visible_);
+  update();
+}
+
+void MeshView::setCaption(const QString& text) {
+  const QByteArray utf8 = text.toUtf8();
+  caption_->SetInput(utf8.constData());
+  caption_->SetVisibility(!text.isEmpty());
+  update();
+}
+
+void MeshView::setHandleMode(bool on) {
+  handle_mode_ = on;
+  if (on) setGraphVisible(true);
+}
+
+vtkCamera* MeshView::camera() const { return renderer_->GetActiveCamera(); }
+
+void MeshView::shareCameraWith(MeshView* other) {
+  if (camera_observer_) renderer_->GetActiveCamera()->RemoveObserver(camera_observer_);
+  if (other) renderer_->SetActiveCamera(other->camera());
+  vtkNew<vtkCallbackCommand> repaint;
+  repaint->SetClientData(this);
+  repaint->SetCallback([](vtkObject*, unsigned long, void* client, void*) {
+    static_cast<MeshView*>(client)->update();
+  });
+  camera_observer_ = renderer_->GetActiveCamera()->AddObserver(vtkCommand::ModifiedEvent, repaint);
+  update();
+}
+
+void MeshView::setCameraPreset(CameraPreset preset) {
+  vtkCamera* cam = camera();
+  cam->SetFocalPoint(0, 0, 0);
+  switch (preset) {
+    case CameraPreset::Front: cam->SetPosition(0, 0, 1); cam->SetViewUp(0, 1, 0); break;
+    case CameraPreset::Side: cam->SetPosition(1, 0, 0); cam->SetViewUp(0, 1, 0); break;
+    case CameraPreset::Top: cam->SetPosition(0, 1, 0); cam->SetViewUp(0, 0, -1); break;
+    case CameraPreset::Iso: cam->SetPosition(1, 0.8, 1); cam->SetViewUp(0, 1, 0); break;
+  }
+  renderer_->ResetCamera();
+  cam->Zoom(1.15);
+  renderer_->ResetCameraClippingRange();
+  update();
+}
+
+void MeshView::resetCamera() { setCameraPreset(CameraPreset::Front); }
+
+bool MeshView::saveScreenshot(const QString& path) {
+  const QImage image = grabFramebuffer();
+  return !image.isNull() && image.save(path, "PNG");
+}
+
+int MeshView::pickVertex(const QPoint& position) {
+  if (!vertex_count_) return -1;
+  const double ratio = devicePixelRatioF();
+  const int* size = renderWindow()->GetSize();
+  const double x = position.x() * ratio, y = size[1] - 1 - position.y() * ratio;
+  if (!picker_->Pick(x, y, 0, renderer_) || picker_->GetCellId() < 0) return -1;
+  const Eigen::Vector3d hit(picker_->GetPickPosition());
+  const auto face = faces_.row(picker_->GetCellId());
+  int best = face(0);
+  for (int k = 1; k < 3; ++k)
+    if ((positions_.row(face(k)).transpose() - hit).squaredNorm() <
+        (positions_.row(best).transpose() - hit).squaredNorm())
+      best = face(k);
+  return best;
+}
+
+int MeshView::nodeNear(const QPoint& position, double max_pixels) const {
+  const double ratio = devicePixelRatioF();
+  const int* size = renderWindow()->GetSize();
+  const double x = position.x() * ratio, y = size[1] - 1 - position.y() * ratio;
+  // Among the nodes within reach of the cursor, the one closest to the viewer wins.
+  int best = -1;
+  double nearest_depth = 2;
+  for (Eigen::Index l = 0; l < graph_nodes_.rows(); ++l) {
+    renderer_->SetWorldPoint(graph_nodes_(l, 0), graph_nodes_(l, 1), graph_nodes_(l, 2), 1.0);
+    renderer_->WorldToDisplay();
+    const double* d = renderer_->GetDisplayPoint();
+    if (std::hypot(d[0] - x, d[1] - y) <= max_pixels * ratio && d[2] < nearest_depth) {
+      best = static_cast<int>(l);
+      nearest_depth = d[2];
+    }
+  }
+  return best;
+}
+
+Eigen::Vector3d MeshView::worldAtDepthOf(const Eigen::Vector3d& anchor, const QPoint& position) const {
+  renderer_->SetWorldPoint(anchor.x(), anchor.y(), anchor.z(), 1.0);
+  renderer_->WorldToDisplay();
+  const double depth = renderer_->GetDisplayPoint()[2];
+  const double ratio = devicePixelRatioF();
+  const int* size = renderWindow()->GetSize();
+  renderer_->SetDisplayPoint(position.x() * ratio, size[1] - 1 - position.y() * ratio, depth);
+  renderer_->DisplayToWorld();
+  const double* w = renderer_->GetWorldPoint();
+  return Eigen::Vector3d(w[0], w[1], w[2]) / (w[3] != 0 ? w[3] : 1.0);
+}
+
+void MeshView::mousePressEvent(QMouseEvent* event) {
+  press_position_ = event->position().toPoint();
+  if (handle_mode_ && graph_visible_ && event->button() == Qt::LeftButton) {
+    dragged_node_ = nodeNear(press_position_, 14);
+    if (dragged_node_ >= 0) return;
+  }
+  VtkGlWidget::mousePressEvent(event);
+}
+
+void MeshView::mouseMoveEvent(QMouseEvent* event) {
+  const QPoint position = event->position().toPoint();
+  if (dragged_node_ >= 0) {
+    const Eigen::Vector3d target = worldAtDepthOf(graph_nodes_.row(dragged_node_).transpose(), position);
+    graph_nodes_.row(dragged_node_) = target.transpose();
+    graph_->GetPoints()->SetPoint(dragged_node_, target.data());
+    graph_->GetPoints()->Modified();
+    graph_->Modified();
+    update();
+    return;
+  }
+  VtkGlWidget::mouseMoveEvent(event);
+  if (event->buttons() == Qt::NoButton) emit vertexHovered(pickVertex(position));
+}
+
+void MeshView::mouseReleaseEvent(QMouseEvent* event) {
+  const QPoint position = event->position().toPoint();
+  if (dragged_node_ >= 0) {
+    const int node = dragged_node_;
+    dragged_node_ = -1;
+    emit handleDragged(node, graph_nodes_.row(node).transpose());
+    return;
+  }
+  VtkGlWidget::mouseReleaseEvent(event);
+  if (event->button() == Qt::LeftButton && (position - press_position_).manhattanLength() < 4)
+    emit vertexClicked(pickVertex(position));
+}
+
+}  // namespace demea::studio

@@ -1,0 +1,107 @@
+#pragma once
+// MeshView: one 3D view of a triangle mesh with the overlays Studio needs: smooth shading,
+// wireframe, per-vertex scalar colouring with a scalar bar, the ED graph (node spheres and edge
+// lines), a translucent template ghost, camera presets, hover/click picking and ED-node dragging.
+#include <Eigen/Core>
+#include <QString>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+
+#include "color_maps.hpp"
+#include "demea/mesh.hpp"
+#include "vtk_gl_widget.hpp"
+
+class vtkActor;
+class vtkCamera;
+class vtkCellPicker;
+class vtkPoints;
+class vtkPolyData;
+class vtkScalarBarActor;
+class vtkTextActor;
+
+namespace demea::studio {
+
+enum class CameraPreset { Front, Side, Top, Iso };
+
+class MeshView : public VtkGlWidget {
+  Q_OBJECT
+ public:
+  explicit MeshView(QWidget* parent = nullptr);
+  ~MeshView() override;
+
+  // A mesh with new connectivity: replaces what is shown and frames the camera on it.
+  void setMesh(const TriMesh& mesh);
+  // New positions for the current connectivity (the fast path used while decoding).
+  void setPositions(const Vertices& V);
+  bool hasMesh() const { return vertex_count_ > 0; }
+  int vertexCount() const { return vertex_count_; }
+  const Vertices& positions() const { return positions_; }
+  const Faces& faces() const { return faces_; }
+  void clearMesh();
+
+  // Per-vertex scalars coloured over [low, high] (clamped); title is shown on the scalar bar.
+  void setScalars(const Eigen::VectorXd& values, double low, double high, ColorMap map,
+                  const QString& title);
+  void clearScalars();
+  bool hasScalars() const { return has_scalars_; }
+
+  void setWireframe(bool on);
+  // ED graph overlay: node positions and undirected edges between node indices.
+  void setGraph(const Vertices& nodes, const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges);
+  void setGraphVisible(bool on);
+  bool graphVisible() const { return graph_visible_; }
+  void setGhost(const TriMesh& mesh);
+  void setGhostVisible(bool on);
+  // Caption in the top-left corner (e.g. the model name in a comparison grid).
+  void setCaption(const QString& text);
+  // Handle mode: left-dragging a graph node moves it in the view plane instead of the camera.
+  void setHandleMode(bool on);
+  bool handleMode() const { return handle_mode_; }
+
+  void setCameraPreset(CameraPreset preset);
+  void resetCamera();
+  vtkCamera* camera() const;
+  // Shares `other`'s camera: both views then always show the same viewpoint.
+  void shareCameraWith(MeshView* other);
+
+  // Renders the current frame and writes it as PNG; false if the image could not be written.
+  bool saveScreenshot(const QString& path);
+  vtkRenderer* renderer() const { return renderer_; }
+
+  // Vertex under a widget position (logical pixels), or -1.
+  int pickVertex(const QPoint& position);
+
+ signals:
+  void vertexHovered(int vertex);   // -1 when the cursor leaves the mesh
+  void vertexClicked(int vertex);
+  void handleDragged(int node, const Eigen::Vector3d& target);
+
+ protected:
+  void mousePressEvent(QMouseEvent* event) override;
+  void mouseMoveEvent(QMouseEvent* event) override;
+  void mouseReleaseEvent(QMouseEvent* event) override;
+
+ private:
+  int nodeNear(const QPoint& position, double max_pixels) const;
+  Eigen::Vector3d worldAtDepthOf(const Eigen::Vector3d& anchor, const QPoint& position) const;
+  void updateNormals();
+  void updateGraphGlyphScale();
+
+  vtkSmartPointer<vtkRenderer> renderer_;
+  vtkSmartPointer<vtkPolyData> surface_, graph_, ghost_;
+  vtkSmartPointer<vtkActor> surface_actor_, wire_actor_, node_actor_, edge_actor_, ghost_actor_;
+  vtkSmartPointer<vtkScalarBarActor> scalar_bar_;
+  vtkSmartPointer<vtkTextActor> caption_;
+  vtkSmartPointer<vtkCellPicker> picker_;
+  Vertices positions_;
+  Faces faces_;
+  Vertices graph_nodes_;
+  int vertex_count_ = 0;
+  bool has_scalars_ = false, graph_visible_ = false, ghost_visible_ = false, wireframe_ = false;
+  bool handle_mode_ = false;
+  int dragged_node_ = -1;
+  QPoint press_position_;
+  unsigned long camera_observer_ = 0;
+};
+
+}  // namespace demea::studio

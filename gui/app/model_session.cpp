@@ -1,0 +1,18 @@
+#include "model_session.hpp"
+
+namespace demea::studio {
+
+std::shared_ptr<ModelSession> ModelSession::open(const std::string& path) {
+  auto session = std::make_shared<ModelSession>();
+  session->model_ = Model::load(path);
+  session->path_ = path;
+  return session;
+}
+
+QString ModelSession::displayName() const {
+  QString name = QString::fromStdString(info().model);
+  if (!info().variant.empty()) name += "/" + QString::fromStdString(info().variant);
+  return name + QString(" z=%1").arg(latentSize());
+}
+
+}  // namespace demea::studio

@@ -1,0 +1,45 @@
+#pragma once
+// ModelSession: the one place in Studio that talks to demea::Model (a trained .demea bundle).
+// Thread-safe for concurrent const calls, so the decode worker and the UI share one session.
+// Only built when the engine's model library is (DEMEA_STUDIO_WITH_MODEL).
+#include <QString>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "demea/model.hpp"
+
+namespace demea::studio {
+
+class ModelSession {
+ public:
+  // Throws demea::Error(path, ...) for a file that is not a valid bundle.
+  static std::shared_ptr<ModelSession> open(const std::string& path);
+
+  const std::string& path() const { return path_; }
+  const BundleInfo& info() const { return model_->info(); }
+  const LatentStats& stats() const { return model_->latent_stats(); }
+  const MeshTemplate& meshTemplate() const { return model_->mesh_template(); }
+  int latentSize() const { return model_->latent_size(); }
+  bool hasGraph() const { return model_->has_ed_graph(); }
+
+  Vertices decode(const std::vector<float>& z) const { return model_->decode(z); }
+  std::vector<Vertices> decodeBatch(const std::vector<std::vector<float>>& zs) const {
+    return model_->decode_batch(zs);
+  }
+  std::vector<float> encode(const Vertices& V) const { return model_->encode(V); }
+  Vertices deformedNodes(const std::vector<float>& z) const { return model_->deformed_nodes(z); }
+  std::vector<float> solveHandles(const std::vector<float>& z, const std::vector<NodeHandle>& handles) const {
+    return model_->solve_handles(z, handles);
+  }
+  // Mean latent of the training distribution.
+  std::vector<float> meanLatent() const { return stats().mean; }
+  // Display name: model kind, variant and latent size, e.g. "demea/edl z=32".
+  QString displayName() const;
+
+ private:
+  std::string path_;
+  std::unique_ptr<Model> model_;
+};
+
+}  // namespace demea::studio

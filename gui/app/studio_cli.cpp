@@ -1,0 +1,47 @@
+#include "studio_cli.hpp"
+
+#include <QCommandLineParser>
+#include <QFileInfo>
+#include <QIcon>
+#include <QTimer>
+
+#include "main_window.hpp"
+
+// The icons live in the static Studio library; their resource must be registered explicitly.
+static void register_studio_resources() { Q_INIT_RESOURCE(icons); }
+
+namespace demea::studio {
+
+void init_studio_resources() { register_studio_resources(); }
+
+int run_studio(QApplication& app) {
+  init_studio_resources();
+  QApplication::setApplicationName("demea-studio");
+  QApplication::setOrganizationName("DEMEA");
+  QApplication::setApplicationVersion(DEMEA_VERSION);
+  QApplication::setWindowIcon(QIcon(":/icons/demea-studio.svg"));
+  QCommandLineParser parser;
+  parser.setApplicationDescription("DEMEA Studio: explore deep mesh autoencoders with embedded deformation");
+  parser.addHelpOption();
+  parser.addVersionOption();
+  QCommandLineOption selftest("selftest", "Exercise every panel, write screenshots to DIR, exit.", "DIR");
+  QCommandLineOption bench("bench", "Measure slider-to-frame latency and event-loop stalls, exit.");
+  parser.addOption(selftest);
+  parser.addOption(bench);
+  parser.addPositionalArgument("file", "A model bundle (.demea) or a mesh file to open.", "[FILE]");
+  parser.process(app);
+  const QString file = parser.positionalArguments().value(0);
+  if (parser.isSet(selftest)) return run_selftest(parser.value(selftest), file);
+  if (parser.isSet(bench)) return run_bench(file);
+
+  MainWindow window;
+  window.show();
+  // Open after the event loop starts, so that a failure dialog has a visible parent.
+  QTimer::singleShot(0, &window, [&window, file] {
+    if (file.isEmpty()) window.openDefaultDocument();
+    else window.openFile(file);
+  });
+  return app.exec();
+}
+
+}  // namespace demea::studio

@@ -1,0 +1,21 @@
+# Studio GUI tests: real widgets driven with QTest under a virtual X server (VTK needs GLX; Qt's
+# offscreen platform cannot host a QOpenGLWidget). Rendered images are compared with baselines
+# in baselines/; DEMEA_UPDATE_BASELINES=1 rewrites them.
+find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
+find_program(XVFB_RUN xvfb-run REQUIRED)
+add_executable(gui_studio_test studio_test.cpp image_compare.cpp ${CMAKE_SOURCE_DIR}/tests/support/test_meshes.cpp)
+set_target_properties(gui_studio_test PROPERTIES AUTOMOC ON)
+target_include_directories(gui_studio_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_link_libraries(gui_studio_test PRIVATE demea_studio_app Qt6::Test)
+target_compile_definitions(gui_studio_test PRIVATE
+  DEMEA_GUI_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines")
+demea_strict_warnings(gui_studio_test)
+vtk_module_autoinit(TARGETS gui_studio_test MODULES ${VTK_LIBRARIES})
+add_test(NAME gui_studio_test
+         COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_studio_test>)
+set_tests_properties(gui_studio_test PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+
+add_test(NAME gui_studio_selftest
+         COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio>
+                 --selftest ${CMAKE_CURRENT_BINARY_DIR}/selftest)
+set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")

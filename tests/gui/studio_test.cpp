@@ -1,0 +1,205 @@
+// DEMEA Studio under a virtual X server: real widgets, real rendering, real engine calls.
+#include <QAction>
+#include <QApplication>
+#include <QSignalSpy>
+#include <QSlider>
+#include <QStandardPaths>
+#include <QSurfaceFormat>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "decode_worker.hpp"
+#include "demea/mesh_io.hpp"
+#include "demea/metrics.hpp"
+#include "heatmap_panel.hpp"
+#include "image_compare.hpp"
+#include "latent_panel.hpp"
+#include "main_window.hpp"
+#include "mesh_view.hpp"
+#include "studio_cli.hpp"
+#include "test_meshes.hpp"
+
+using namespace demea;
+using namespace demea::studio;
+namespace meshes = demea::testing;
+namespace images = demea::studio::testing;
+
+namespace {
+
+TriMesh scaled(const TriMesh& mesh, double factor) {
+  TriMesh out = mesh;
+  out.V *= factor;
+  return out;
+}
+
+QImage render(MeshView& view) {
+  QTest::qWait(50);
+  return view.grabFramebuffer();
+}
+
+}  // namespace
+
+class StudioTest : public QObject {
+  Q_OBJECT
+ private:
+  QTemporaryDir dir_;
+  QString write_mesh(const QString& name, const TriMesh& mesh) {
+    const QString path = dir_.filePath(name);
+    save_mesh(path.toStdString(), mesh);
+    return path;
+  }
+
+ private slots:
+  void initTestCase() {
+    QStandardPaths::setTestModeEnabled(true);
+    QVERIFY(dir_.isValid());
+  }
+
+  void viewRendersShadedMeshLikeBaseline() {
+    MeshView view;
+    view.resize(480, 360);
+    view.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    view.setMesh(meshes::lumpy_sphere(3));
+    const QImage image = render(view);
+    QCOMPARE(image.size(), QSize(480, 360) * view.devicePixelRatio());
+    const QString problem = images::check_against_baseline(image, "shaded-sphere");
+    QVERIFY2(problem.isEmpty(), qPrintable(problem));
+  }
+
+  void wireframeAndCameraPresetsChangeTheImage() {
+    MeshView view;
+    view.resize(480, 360);
+    view.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    view.setMesh(meshes::lumpy_sphere(2));
+    const QImage plain = render(view);
+    view.setWireframe(true);
+    const QImage wire = render(view);
+    const double wire_change = images::compare_images(plain, wire).changed_fraction;
+    QVERIFY2(wire_change > 0.01, qPrintable(QString::number(wire_change)));
+    view.setWireframe(false);
+    QVERIFY(images::compare_images(plain, render(view)).changed_fraction < 0.001);
+    view.setCameraPreset(CameraPreset::Top);
+    QVERIFY(images::compare_images(plain, render(view)).changed_fraction > 0.02);
+  }
+
+  void heatmapMatchesEngineErrorsAndBaseline() {
+    MeshView view;
+    view.resize(480, 360);
+    view.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    const TriMesh sphere = meshes::lumpy_sphere(3);
+    view.setMesh(sphere);
+    HeatmapPanel panel(&view);
+    panel.setUnits("mm");
+    TriMesh truth = sphere;
+    for (Eigen::Index i = 0; i < truth.V.rows(); ++i) truth.V(i, 1) += 0.05 * std::max(0.0, truth.V(i, 0));
+    panel.setReference(truth, "sheared");
+    const Eigen::VectorXd expected = per_vertex_error(sphere.V, truth.V);
+    QCOMPARE(panel.errors().size(), expected.size());
+    QVERIFY((panel.errors() - expected).cwiseAbs().maxCoeff() < 1e-12);
+    QVERIFY(std::abs(panel.stats().max - expected.maxCoeff()) < 1e-12);
+    QVERIFY(panel.statisticsLine().contains("mm"));
+    QVERIFY(view.hasScalars());
+    const QString problem = images::check_against_baseline(render(view), "heatmap-sphere");
+    QVERIFY2(problem.isEmpty(), qPrintable(problem));
+
+    // Another topology is refused and the previous ground truth stays.
+    bool refused = false;
+    try {
+      panel.setReference(meshes::icosphere(1), "small");
+    } catch (const std::exception&) {
+      refused = true;
+    }
+    QVERIFY(refused);
+    QVERIFY(std::abs(panel.stats().max - expected.maxCoeff()) < 1e-12);
+  }
+
+  void mainWindowOpensMeshesAndRefusesBadInput() {
+    MainWindow window;
+    window.setHeadless(true);
+    window.resize(1200, 800);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    const TriMesh sphere = meshes::lumpy_sphere(2);
+    QVERIFY(window.openFile(write_mesh("sphere.obj", sphere)));
+    QCOMPARE(window.view()->vertexCount(), sphere.num_vertices());
+
+    QVERIFY(!window.openFile(dir_.filePath("does-not-exist.ply")));
+    QVERIFY(window.lastError().contains("does-not-exist.ply"));
+    QCOMPARE(window.view()->vertexCount(), sphere.num_vertices());
+
+    const QString not_a_bundle = write_mesh("fake.obj", sphere);
+    QFile::rename(not_a_bundle, dir_.filePath("fake.demea"));
+    QVERIFY(!window.openFile(dir_.filePath("fake.demea")));
+    QVERIFY(!window.lastError().isEmpty());
+    QCOMPARE(window.view()->vertexCount(), sphere.num_vertices());
+
+    QVERIFY(window.loadReference(write_mesh("truth.ply", scaled(sphere, 1.1))));
+    QVERIFY(window.heatmapPanel()->stats().max > 0);
+    QVERIFY(!window.loadReference(write_mesh("other.obj", meshes::icosphere(1))));
+    QVERIFY(window.lastError().contains("same topology"));
+
+    const QString exported = dir_.filePath("exported.ply");
+    QVERIFY(window.exportMesh(exported));
+    QCOMPARE(load_mesh(exported.toStdString()).num_vertices(), sphere.num_vertices());
+  }
+
+  void latentPanelSlidersSpanThreeStdAndWiden() {
+    LatentPanel panel;
+    LatentStats stats;
+    stats.mean = {0.5f, -1.0f};
+    stats.std = {0.25f, 2.0f};
+    stats.min = {0, -5};
+    stats.max = {1, 3};
+    panel.setStats(stats);
+    QCOMPARE(panel.size(), 2);
+    QVERIFY(std::abs(panel.range(0).first - (0.5 - 0.75)) < 1e-6);
+    QVERIFY(std::abs(panel.range(1).second - (-1.0 + 6.0)) < 1e-6);
+    QSignalSpy spy(&panel, &LatentPanel::latentChanged);
+    panel.slider(0)->setValue(panel.slider(0)->maximum());
+    QCOMPARE(spy.count(), 1);
+    QVERIFY(std::abs(panel.latent()[0] - 1.25f) < 1e-5);
+    panel.setValue(1, 20.0f);
+    QVERIFY(panel.range(1).second >= 20.0);
+    panel.resetAll();
+    QCOMPARE(panel.latent(), stats.mean);
+  }
+
+  void decodeWorkerCoalescesAndKeepsTheEventLoopFree() {
+    const TriMesh sphere = meshes::icosphere(2);
+    std::atomic<int> calls{0};
+    // A slow decoder: the latent scales the sphere.
+    DecodeWorker worker([&](const std::vector<float>& z) {
+      ++calls;
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+      return Vertices(sphere.V * static_cast<double>(z[0]));
+    });
+    std::vector<float> last;
+    QObject::connect(&worker, &DecodeWorker::decoded, &worker,
+                     [&](const Vertices&, const std::vector<float>& z, long long, double) { last = z; });
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 1; i <= 40; ++i) worker.request({static_cast<float>(i)});
+    const double request_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    QVERIFY(request_ms < 20);  // requests never wait for a decode
+    QTRY_VERIFY_WITH_TIMEOUT(!worker.busy() && !last.empty() && last[0] == 40.0f, 5000);
+    QVERIFY(calls.load() < 10);
+    QCOMPARE(worker.decodesRun() + worker.requestsDropped(), 40);
+  }
+};
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
+  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
+  QApplication app(argc, argv);
+  init_studio_resources();
+  StudioTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "studio_test.moc"
