@@ -71,6 +71,27 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       statusBar()->showMessage(text);
     }
   });
+#if DEMEA_STUDIO_WITH_MODEL
+  // Handle solving runs gradient descent through the decoder: off the UI thread.
+  connect(view_, &MeshView::handleDragged, this, [this](int node, const Eigen::Vector3d& target) {
+    if (!session_ || !session_->hasGraph()) return;
+    statusBar()->showMessage(tr("Solving for node %1…").arg(node));
+    QPointer<MainWindow> self(this);
+    auto session = session_;
+    const std::vector<float> start = latent_->latent();
+    QThread* thread = QThread::create([self, session, start, node, target] {
+      try {
+        const std::vector<float> z = session->solveHandles(start, {NodeHandle{node, target}});
+        QMetaObject::invokeMethod(qApp, [self, z] { if (self) self->latent_->setLatent(z); });
+      } catch (const std::exception& e) {
+        const QString message = QString::fromStdString(e.what());
+        QMetaObject::invokeMethod(qApp, [self, message] { if (self) self->showError(tr("Handle solve failed"), message); });
+      }
+    });
+    connect(thread, &QThread::finished, thread, &QObject::deleteLater);
+    thread->start();
+  });
+#endif
   QSettings settings;
   restoreGeometry(settings.value("window/geometry").toByteArray());
   restoreState(settings.value("window/state").toByteArray());
