@@ -1,4 +1,4 @@
-// --selftest and --bench modes of demea-studio.
+// --selftest mode of demea-studio.
 #include <QApplication>
 #include <QAction>
 #include <QDir>
@@ -139,7 +139,5 @@ int run_selftest(const QString& out_dir, const QString& file) {
   std::cout << (t.failures == 0 ? "selftest passed\n" : "selftest FAILED\n");
   return t.failures == 0 ? 0 : 1;
 }
-
-int run_bench(const QString&) { return 0; }
 
 }  // namespace demea::studio

@@ -25,14 +25,11 @@ int run_studio(QApplication& app) {
   parser.addHelpOption();
   parser.addVersionOption();
   QCommandLineOption selftest("selftest", "Exercise every panel, write screenshots to DIR, exit.", "DIR");
-  QCommandLineOption bench("bench", "Measure slider-to-frame latency and event-loop stalls, exit.");
   parser.addOption(selftest);
-  parser.addOption(bench);
   parser.addPositionalArgument("file", "A model bundle (.demea) or a mesh file to open.", "[FILE]");
   parser.process(app);
   const QString file = parser.positionalArguments().value(0);
   if (parser.isSet(selftest)) return run_selftest(parser.value(selftest), file);
-  if (parser.isSet(bench)) return run_bench(file);
 
   MainWindow window;
   window.show();

@@ -1,5 +1,5 @@
 #pragma once
-// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench`.
+// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`.
 #include <QApplication>
 
 namespace demea::studio {
@@ -12,8 +12,5 @@ int run_studio(QApplication& app);
 // Opens the demo model (or `file`), exercises every panel, writes one screenshot per panel to
 // `dir`; returns 0 only if every step worked.
 int run_selftest(const QString& dir, const QString& file);
-
-// Measures slider-move-to-frame latency and event-loop stalls while decoding; prints figures.
-int run_bench(const QString& file);
 
 }  // namespace demea::studio
