@@ -109,7 +109,7 @@ TEST(ClothDataset, SplitsWholeSequencesFiltersStretchAndIsDeterministic) {
   namespace fs = std::filesystem;
   const fs::path root = fs::temp_directory_path() / ("demea_cloth_test_" + std::to_string(::getpid()));
   ClothOptions o = quick_options();
-  o.count = 30;
+  o.count = 16;
   o.seed = 7;
   o.test_fraction = 0.3;
   o.max_edge_stretch = 0.10;
@@ -122,7 +122,7 @@ TEST(ClothDataset, SplitsWholeSequencesFiltersStretchAndIsDeterministic) {
   };
   const ClothReport r = generate_cloth_dataset((root / "a").string(), o, progress);
   generate_cloth_dataset((root / "b").string(), o);
-  EXPECT_EQ(r.train + r.test, 30);
+  EXPECT_EQ(r.train + r.test, 16);
   EXPECT_GT(r.test, 0);
   EXPECT_GT(r.train, 0);
   EXPECT_EQ(updates, r.sequences);

@@ -63,15 +63,18 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
     if (report.sequences >= kMaxSequencesWithoutFrames && report.train + report.test == 0)
       throw Error(out_dir, "cloth: no simulated frame passed the edge-stretch rule");
     const int k = report.sequences++;
-    const bool held_out = is_test_sequence(k, options.test_fraction);
     const ClothSequence sequence = simulate_cloth_sequence(options, k);
+    std::vector<size_t> kept;
+    for (size_t f = 0; f < sequence.frames.size(); ++f)
+      if (sequence.max_edge_stretch[f] < options.max_edge_stretch) kept.push_back(f);
+    report.simulated_frames += static_cast<long long>(sequence.frames.size());
+    report.rejected_frames += static_cast<long long>(sequence.frames.size() - kept.size());
+    // Split slots go to sequences that contribute frames, so rejected sequences never shift
+    // the share of test sequences.
+    const int slot = report.train_sequences + report.test_sequences;
+    const bool held_out = is_test_sequence(slot, options.test_fraction);
     bool used = false;
-    for (size_t f = 0; f < sequence.frames.size(); ++f) {
-      ++report.simulated_frames;
-      if (!(sequence.max_edge_stretch[f] < options.max_edge_stretch)) {
-        ++report.rejected_frames;
-        continue;
-      }
+    for (size_t f : kept) {
       if (report.train + report.test >= options.count) break;
       const Vertices& V = sequence.frames[f];
       for (int i = 0; i < n; ++i)
@@ -104,7 +107,7 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
       {"simulator", "Bullet " + std::to_string(btGetVersion()) + " soft bodies"},
       {"options", options_json(options)},
       {"edge_rule", "every template edge (incl. diagonals): |l - l0| / l0 < max_edge_stretch"},
-      {"split", "whole sequences: sequence k is test when floor((k+1) f) > floor(k f)"},
+      {"split", "whole sequences: the k-th sequence with kept frames is test when floor((k+1) f) > floor(k f)"},
       {"sequences", report.sequences},
       {"simulated_frames", report.simulated_frames},
       {"rejected_frames", report.rejected_frames}};
