@@ -62,7 +62,9 @@ bool TerminalProgress::draw(long long done, long long total, const std::string& 
   last_total_ = total;
   const auto now = std::chrono::steady_clock::now();
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  if (!force && (!terminal || now - last_draw_ < std::chrono::milliseconds(100))) return !g_interrupted;
+  // A log file (no terminal) gets one line every 10 s instead of a redrawn bar.
+  const auto interval = terminal ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000);
+  if (!force && now - last_draw_ < interval) return !g_interrupted;
   last_draw_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? done / elapsed : 0.0;

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Regenerates the shipped demo models exactly: the hand and cloth datasets from their seeds, then
+# each bundle. Usage: bash resources/models/regenerate.sh [BUILD_DIR] [WORK_DIR] [MODEL...]
+# Training runs on one thread (deterministic, and the GUI/other jobs keep the second core).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="${1:-$root/build/release}"
+work="${2:-/tmp/demea-demo-data}"
+shift $(( $# > 2 ? 2 : $# ))
+demea="$build/engine/cli/demea"
+out="$root/resources/models"
+mkdir -p "$work"
+
+make_dataset() {
+  [ -f "$work/$1/test.npy" ] && return
+  case "$1" in
+    hand10k) "$demea" data hand --count 10000 --seed 1 --out "$work/hand10k" ;;
+    cloth) "$demea" data cloth --count 3000 --seed 1 --out "$work/cloth" ;;
+  esac
+}
+
+# name: dataset model latent epochs
+models=(
+  "hand-demea-8:hand10k:demea:8:10"
+  "hand-ca-8:hand10k:ca:8:10"
+  "hand-fca-8:hand10k:fca:8:10"
+  "hand-demea-32:hand10k:demea:32:10"
+  "hand-ca-32:hand10k:ca:32:10"
+  "hand-fca-32:hand10k:fca:32:10"
+  "cloth-demea-8:cloth:demea:8:30"
+)
+for spec in "${models[@]}"; do
+  IFS=: read -r name data model latent epochs <<<"$spec"
+  if [ $# -gt 0 ] && [[ ! " $* " =~ " $name " ]]; then continue; fi
+  make_dataset "$data"
+  "$demea" train --data "$work/$data" --template "$work/$data/template.ply" --model "$model" \
+    --latent "$latent" --epochs "$epochs" --seed 1 --threads 1 --out "$out/$name.demea"
+  rm -f "$out/$name.demea.ckpt"
+done
