@@ -152,7 +152,7 @@ struct ClothReport {
 
 // Simulates sequences until options.count frames passed the stretch filter and writes the
 // dataset to out_dir (created), units mm. The k-th sequence that keeps any frame is held out for
-// testing when floor((k+1) f) > floor(k f) for f = test_fraction, so whole sequences are train or
+// testing when floor((k+1) f + 1/2) > floor(k f + 1/2) for f = test_fraction, so whole sequences are train or
 // test and sequences rejected entirely do not shift the split. Every
 // tenth training sequence forms the validation rule's held-out set.
 ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOptions& options,

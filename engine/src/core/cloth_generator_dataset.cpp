@@ -15,7 +15,8 @@ namespace demea {
 namespace {
 
 bool is_test_sequence(int k, double fraction) {
-  return std::floor((k + 1) * fraction) > std::floor(k * fraction);
+  // Rounded rather than floored, so that even a short run gets its first test sequence early.
+  return std::floor((k + 1) * fraction + 0.5) > std::floor(k * fraction + 0.5);
 }
 
 std::string sequence_name(int k) {
@@ -107,7 +108,7 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
       {"simulator", "Bullet " + std::to_string(btGetVersion()) + " soft bodies"},
       {"options", options_json(options)},
       {"edge_rule", "every template edge (incl. diagonals): |l - l0| / l0 < max_edge_stretch"},
-      {"split", "whole sequences: the k-th sequence with kept frames is test when floor((k+1) f) > floor(k f)"},
+      {"split", "whole sequences: the k-th sequence with kept frames is test when floor((k+1) f + 1/2) > floor(k f + 1/2)"},
       {"sequences", report.sequences},
       {"simulated_frames", report.simulated_frames},
       {"rejected_frames", report.rejected_frames}};
