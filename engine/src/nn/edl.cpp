@@ -91,11 +91,13 @@ at::Tensor EmbeddedDeformationImpl::local_procrustes(const at::Tensor& nodes) co
   at::NoGradGuard no_grad;
   auto x = nodes.detach();
   const auto batch = x.size(0), count = x.size(1);
+  // Module::to(dtype) converts integer buffers too; index with int64 whatever happened.
+  const auto from = edge_from_.to(at::kLong), to = edge_to_.to(at::kLong);
   auto g = nodes_.to(x.scalar_type());
-  auto before = g.index_select(0, edge_to_) - g.index_select(0, edge_from_);               // [E, 3]
-  auto after = x.index_select(1, edge_to_) - x.index_select(1, edge_from_);                // [B, E, 3]
+  auto before = g.index_select(0, to) - g.index_select(0, from);               // [E, 3]
+  auto after = x.index_select(1, to) - x.index_select(1, from);                // [B, E, 3]
   auto outer = before.unsqueeze(0).unsqueeze(-1) * after.unsqueeze(-2);                   // [B, E, 3, 3]
-  auto covariance = at::zeros({batch, count, 3, 3}, x.options()).index_add_(1, edge_from_, outer);
+  auto covariance = at::zeros({batch, count, 3, 3}, x.options()).index_add_(1, from, outer);
   auto [u, s, vh] = at::linalg_svd(covariance);
   auto v = vh.transpose(-1, -2);
   auto det = at::linalg_det(at::matmul(v, u.transpose(-1, -2)));
@@ -104,7 +106,7 @@ at::Tensor EmbeddedDeformationImpl::local_procrustes(const at::Tensor& nodes) co
   correction.select(-1, 2).copy_(d);
   auto rotation = at::matmul(v * correction.unsqueeze(-2), u.transpose(-1, -2));
   auto identity = at::eye(3, x.options()).expand({batch, count, 3, 3});
-  return at::where(isolated_.view({1, count, 1, 1}), identity, rotation);
+  return at::where(isolated_.to(at::kBool).view({1, count, 1, 1}), identity, rotation);
 }
 
 }  // namespace demea::nn

@@ -61,7 +61,7 @@ SpiralConvImpl::SpiralConvImpl(const Spirals& spirals, int in_features, int out_
 at::Tensor SpiralConvImpl::forward(const at::Tensor& x) {
   const auto batch = x.size(0), features = x.size(2);
   auto padded = at::cat({x, at::zeros({batch, 1, features}, x.options())}, 1);
-  auto gathered = padded.index_select(1, indices_).view({batch, vertices_, length_ * features});
+  auto gathered = padded.index_select(1, indices_.to(at::kLong)).view({batch, vertices_, length_ * features});
   return linear->forward(gathered);
 }
 

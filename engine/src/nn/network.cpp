@@ -172,7 +172,7 @@ at::Tensor AutoencoderImpl::decode_nodes(const at::Tensor& latent) {
 
 at::Tensor AutoencoderImpl::loss(const Decoded& decoded, const at::Tensor& target) const {
   if (config_.variant == "gl" && config_.uses_edl())
-    return per_vertex_l1(decoded.nodes, target.index_select(1, node_vertex_));
+    return per_vertex_l1(decoded.nodes, target.index_select(1, node_vertex_.to(at::kLong)));
   return per_vertex_l1(decoded.vertices, target);
 }
 
