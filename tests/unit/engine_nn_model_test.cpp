@@ -1,0 +1,267 @@
+// Autoencoders, training, bundles and demea::Model on a small icosphere template.
+#include <gtest/gtest.h>
+
+#include <ATen/ATen.h>
+#include <torch/utils.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "demea/dataset.hpp"
+#include "demea/error.hpp"
+#include "demea/model.hpp"
+#include "demea/training.hpp"
+#include "nn/bundle.hpp"
+#include "nn/training_steps.hpp"
+#include "test_meshes.hpp"
+
+namespace {
+
+using namespace demea;
+namespace fs = std::filesystem;
+
+const MeshTemplate& small_template() {
+  static const MeshTemplate t = [] {
+    TemplateOptions options;
+    options.factors = {2, 2, 2, 2};
+    return build_template(demea::testing::icosphere(2), options);
+  }();
+  return t;
+}
+
+NetworkConfig small_config(const std::string& model, const std::string& variant = "edl",
+                           const std::string& conv = "spiral") {
+  NetworkConfig c;
+  c.model = model;
+  c.variant = c.uses_edl() ? variant : "";
+  c.conv = conv;
+  c.latent = 4;
+  c.encoder_widths = {8, 8, 8, 8};
+  c.decoder_widths = {8, 8, 8, 8, 8};
+  return c;
+}
+
+// Sample k: the sphere stretched along x and bent, deterministic.
+Vertices shape(int k) {
+  Vertices V = small_template().mesh.V;
+  for (int i = 0; i < V.rows(); ++i) {
+    V(i, 0) *= 1.0 + 0.15 * k;
+    V(i, 2) += 0.2 * std::sin(0.7 * k + 2 * V(i, 0));
+  }
+  return V;
+}
+
+at::Tensor batch_of(const std::vector<int>& ks) {
+  std::vector<at::Tensor> rows;
+  for (int k : ks) rows.push_back(nn::to_tensor(shape(k)));
+  return at::stack(rows);
+}
+
+nn::Autoencoder make_network(const NetworkConfig& c) {
+  torch::manual_seed(11);
+  return nn::Autoencoder(small_template(), c, small_template().mesh.V, 0.5);
+}
+
+TEST(Autoencoder, EveryModelDecodesMeshesOfTheTemplateSize) {
+  const auto n = small_template().mesh.num_vertices();
+  for (const auto& c : {small_config("demea"), small_config("demea", "gl"), small_config("demea", "lp"),
+                        small_config("demea", "edl", "spectral"), small_config("ca"), small_config("mca"),
+                        small_config("fca"), small_config("fced"), small_config("ca", "", "spectral")}) {
+    auto net = make_network(c);
+    auto z = net->encode(batch_of({0, 1, 2}));
+    ASSERT_EQ(z.sizes(), (std::vector<int64_t>{3, 4})) << c.model;
+    auto decoded = net->decode(z);
+    ASSERT_EQ(decoded.vertices.sizes(), (std::vector<int64_t>{3, n, 3})) << c.model << "/" << c.variant;
+    if (c.uses_edl()) {
+      EXPECT_EQ(decoded.nodes.size(1), small_template().graph.num_nodes());
+    }
+  }
+}
+
+TEST(Autoencoder, TinyDemeaOverfitsFourSamples) {
+  auto net = make_network(small_config("demea"));
+  nn::AdamState adam(*net);
+  const nn::AdamSettings settings{1e-3, 0.9, 0.999, 1e-8};
+  auto x = batch_of({0, 1, 2, 3});
+  double first = 0, last = 0;
+  for (int step = 0; step < 100; ++step) {
+    last = nn::training_step(net, adam, settings, x, nullptr);
+    if (step == 0) first = last;
+  }
+  EXPECT_LT(last, 0.25 * first) << "first " << first << " last " << last;
+}
+
+TEST(Autoencoder, GraphLossVariantTrainsOnNodes) {
+  auto net = make_network(small_config("demea", "gl"));
+  auto x = batch_of({0, 1});
+  auto decoded = net->decode(net->encode(x), true);
+  EXPECT_FALSE(decoded.vertices.defined());  // GL trains without the EDL
+  auto loss = net->loss(decoded, x);
+  auto manual = (decoded.nodes - x.index_select(1, at::tensor(std::vector<int64_t>(
+                                                            small_template().graph.node_vertex.data(),
+                                                            small_template().graph.node_vertex.data() +
+                                                                small_template().graph.num_nodes()))))
+                    .abs().sum(-1).mean();
+  EXPECT_NEAR(loss.item<double>(), manual.item<double>(), 1e-6);
+}
+
+// --- bundles ---------------------------------------------------------------------------------
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("demea_nn_test_" + std::to_string(::getpid()) + "_" +
+                                        std::to_string(counter()++));
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  static int& counter() {
+    static int c = 0;
+    return c;
+  }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+std::string write_bundle(const TempDir& dir, const NetworkConfig& c) {
+  auto net = make_network(c);
+  nn::BundleContent content;
+  content.network = c;
+  content.info.units = "m";
+  content.normalisation = {small_template().mesh.V, 0.5};
+  content.latent = {{0, 0, 0, 0}, {1, 1, 1, 1}, {-1, -1, -1, -1}, {1, 1, 1, 1}};
+  const std::string path = dir / "model.demea";
+  nn::make_bundle_file(content, small_template(), net).save(path);
+  return path;
+}
+
+std::vector<uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<long>(bytes.size()));
+}
+
+TEST(Bundle, RoundTripDecodesIdentically) {
+  TempDir dir;
+  const auto c = small_config("demea");
+  const std::string path = write_bundle(dir, c);
+  auto net = make_network(c);
+  const std::vector<float> z = {0.3f, -0.2f, 0.5f, 0.1f};
+  at::NoGradGuard no_grad;
+  const Vertices direct = nn::to_vertices(net->decode(at::tensor(z).unsqueeze(0)).vertices[0]);
+  const auto model = Model::load(path);
+  EXPECT_EQ(model->latent_size(), 4);
+  EXPECT_TRUE(model->has_ed_graph());
+  EXPECT_EQ(model->info().model, "demea");
+  const Vertices loaded = model->decode(z);
+  EXPECT_EQ((loaded - direct).cwiseAbs().maxCoeff(), 0.0);
+  const auto encoded = model->encode(shape(1));
+  EXPECT_EQ(encoded.size(), 4u);
+  EXPECT_EQ(model->deformed_nodes(z).rows(), small_template().graph.num_nodes());
+}
+
+TEST(Bundle, RejectsNewerVersionTruncationAndNonFiniteWeights) {
+  TempDir dir;
+  const std::string path = write_bundle(dir, small_config("fca"));
+  {
+    TensorFile file = TensorFile::load(path);
+    file.metadata["format_version"] = 2;
+    file.save(dir / "newer.demea");
+    try {
+      Model::load(dir / "newer.demea");
+      FAIL() << "a newer bundle loaded";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("newer"), std::string::npos) << e.what();
+    }
+  }
+  {
+    auto bytes = read_bytes(path);
+    bytes.resize(bytes.size() / 2);
+    write_bytes(dir / "truncated.demea", bytes);
+    EXPECT_THROW(Model::load(dir / "truncated.demea"), Error);
+  }
+  {
+    TensorFile file = TensorFile::load(path);
+    auto weights = file.get_floats("weights.decoder_fc.bias");
+    weights[0] = std::nanf("");
+    file.put_floats("weights.decoder_fc.bias", weights, {static_cast<int64_t>(weights.size())});
+    file.save(dir / "nan.demea");
+    EXPECT_THROW(Model::load(dir / "nan.demea"), Error);
+  }
+  {
+    TensorFile file = TensorFile::load(path);
+    file.put_floats("weights.decoder_fc.bias", {1.0f, 2.0f}, {2});
+    file.save(dir / "shape.demea");
+    EXPECT_THROW(Model::load(dir / "shape.demea"), Error);
+  }
+}
+
+TEST(Model, SolveHandlesMovesTheDraggedNodeTowardsItsTarget) {
+  TempDir dir;
+  const auto model = Model::load(write_bundle(dir, small_config("demea")));
+  const std::vector<float> start = {0.1f, 0.2f, 0.3f, 0.4f};
+  const Vertices before = model->deformed_nodes(start);
+  NodeHandle handle{5, before.row(5).transpose() + Eigen::Vector3d(0.05, 0.0, 0.0)};
+  // An untrained 4-dimensional decoder cannot reach every target; it must get clearly closer.
+  const auto solved = model->solve_handles(start, {handle}, 30, 1e-9);
+  const Vertices after = model->deformed_nodes(solved);
+  EXPECT_LT((after.row(5).transpose() - handle.target).norm(), 0.8 * (before.row(5).transpose() - handle.target).norm());
+}
+
+// --- training --------------------------------------------------------------------------------
+
+std::string write_dataset(const TempDir& dir) {
+  const std::string data = dir / "data";
+  fs::create_directories(data);
+  DatasetMeta meta;
+  meta.units = "m";
+  meta.validation = {{"kind", "every_nth"}, {"n", 4}};
+  meta.provenance = {{"generator", "unit test"}};
+  {
+    NpyWriter train(data + "/train.npy", small_template().mesh.num_vertices());
+    for (int k = 0; k < 12; ++k) {
+      train.append(shape(k % 6));
+      meta.train_labels.push_back({"a", "s", k});
+    }
+    train.close();
+    NpyWriter test(data + "/test.npy", small_template().mesh.num_vertices());
+    for (int k = 0; k < 3; ++k) {
+      test.append(shape(k + 1));
+      meta.test_labels.push_back({"a", "t", k});
+    }
+    test.close();
+  }
+  write_dataset_files(data, small_template().mesh, meta);
+  return data;
+}
+
+TEST(Training, ResumeContinuesTheLossCurveExactly) {
+  TempDir dir;
+  const std::string data = write_dataset(dir);
+  TrainOptions options;
+  options.network = small_config("demea");
+  options.learning_rate = 1e-3;
+  options.epochs = 3;
+  const auto full = train_model(data, small_template(), dir / "full.demea", options);
+  EXPECT_EQ(full.epochs_run, 3);
+  options.epochs = 2;
+  train_model(data, small_template(), dir / "part.demea", options);
+  options.epochs = 3;
+  options.resume = true;
+  const auto resumed = train_model(data, small_template(), dir / "part.demea", options);
+  EXPECT_EQ(resumed.epochs_run, 1);
+  const auto a = Model::load(dir / "full.demea"), b = Model::load(dir / "part.demea");
+  ASSERT_EQ(a->info().training_curve.size(), 3u);
+  EXPECT_EQ(a->info().training_curve, b->info().training_curve);
+  EXPECT_EQ(a->info().test_errors, b->info().test_errors);
+  EXPECT_TRUE(fs::exists(loss_curve_path(dir / "full.demea")));
+  EXPECT_TRUE(fs::exists(checkpoint_path(dir / "full.demea")));
+  const auto evaluated = evaluate_model(dir / "full.demea", data);
+  EXPECT_NEAR(evaluated["mean"].get<double>(), a->info().test_errors["mean"].get<double>(), 1e-12);
+  EXPECT_EQ(evaluated["samples"].get<int>(), 3);
+  EXPECT_EQ(evaluated["units"].get<std::string>(), "m");
+}
+
+}  // namespace
