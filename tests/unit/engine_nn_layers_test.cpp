@@ -1,0 +1,263 @@
+// Graph layers and the embedded deformation layer on small hand-made inputs.
+#include <gtest/gtest.h>
+
+#include <ATen/ATen.h>
+#include <torch/nn/module.h>
+#include <torch/utils.h>
+
+#include <cmath>
+
+#include "demea/error.hpp"
+#include "nn/edl.hpp"
+#include "nn/layers.hpp"
+#include "test_meshes.hpp"
+
+namespace {
+
+using namespace demea;
+
+// A 4-vertex path graph 0-1-2-3 with hand-written spirals of length 3 (padding index 4).
+Spirals path_spirals() {
+  Spirals s(4, 3);
+  s << 0, 1, 4,  //
+      1, 0, 2,   //
+      2, 1, 3,   //
+      3, 2, 4;
+  return s;
+}
+
+SparseMatrix dense_to_sparse(const Eigen::MatrixXd& d) { return d.sparseView().cast<double>(); }
+
+TEST(SpiralConv, ShapesAndPaddingContributesNothing) {
+  torch::manual_seed(3);
+  nn::SpiralConv conv(path_spirals(), 2, 5);
+  auto x = at::randn({7, 4, 2});
+  auto y = conv->forward(x);
+  EXPECT_EQ(y.sizes(), (std::vector<int64_t>{7, 4, 5}));
+  // Changing the weights that read the third spiral entry must not change vertex 0 or 3, whose
+  // third entry is the dummy vertex, but must change vertex 1.
+  auto before = y.detach().clone();
+  {
+    at::NoGradGuard guard;
+    conv->linear->weight.narrow(1, 4, 2).add_(1.0);
+  }
+  auto after = conv->forward(x).detach();
+  EXPECT_TRUE(at::allclose(before.select(1, 0), after.select(1, 0)));
+  EXPECT_TRUE(at::allclose(before.select(1, 3), after.select(1, 3)));
+  EXPECT_FALSE(at::allclose(before.select(1, 1), after.select(1, 1)));
+}
+
+TEST(SpiralConv, MatchesExplicitSum) {
+  torch::manual_seed(4);
+  const Spirals s = path_spirals();
+  nn::SpiralConv conv(s, 2, 3);
+  auto x = at::randn({1, 4, 2});
+  auto y = conv->forward(x);
+  auto w = conv->linear->weight, b = conv->linear->bias;
+  for (int i = 0; i < 4; ++i) {
+    auto expected = b.clone();
+    for (int k = 0; k < 3; ++k)
+      if (s(i, k) < 4) expected += at::mv(w.narrow(1, 2 * k, 2), x[0][s(i, k)]);
+    EXPECT_TRUE(at::allclose(y[0][i], expected, 1e-5, 1e-6)) << "vertex " << i;
+  }
+}
+
+TEST(SpiralConv, RejectsOutOfRangeIndex) {
+  Spirals s = path_spirals();
+  s(2, 1) = 5;
+  EXPECT_THROW(nn::SpiralConv(s, 1, 1), demea::Error);
+}
+
+TEST(ChebConv, MatchesDenseChebyshevReference) {
+  torch::manual_seed(5);
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(5, 5);
+  for (int i = 0; i + 1 < 5; ++i) L(i, i + 1) = L(i + 1, i) = -0.4 + 0.1 * i;
+  const int K = 4;
+  nn::ChebConv conv(dense_to_sparse(L), K, 3, 2);
+  auto x = at::randn({2, 5, 3});
+  auto y = conv->forward(x);
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, 5, 2}));
+  // Dense polynomials T_k(L) built independently, then y = sum_k T_k(L) x W_k + b.
+  std::vector<Eigen::MatrixXd> T{Eigen::MatrixXd::Identity(5, 5), L};
+  for (int k = 2; k < K; ++k) T.push_back(2 * L * T[k - 1] - T[k - 2]);
+  auto w = conv->linear->weight.to(at::kDouble), b = conv->linear->bias.to(at::kDouble);
+  for (int batch = 0; batch < 2; ++batch) {
+    auto xb = x[batch].to(at::kDouble);
+    auto expected = b.expand({5, 2}).clone();
+    for (int k = 0; k < K; ++k) {
+      auto Tk = at::from_blob(T[k].data(), {5, 5}, at::kDouble).t();  // column-major -> row-major
+      expected += at::mm(at::mm(Tk, xb), w.narrow(1, 3 * k, 3).t());
+    }
+    EXPECT_TRUE(at::allclose(y[batch].to(at::kDouble), expected, 1e-5, 1e-5));
+  }
+}
+
+TEST(Pool, AppliesSparseMatrixPerBatch) {
+  Eigen::MatrixXd M(2, 3);
+  M << 1, 0, 0,  //
+      0, 0.25, 0.75;
+  nn::Pool pool(dense_to_sparse(M));
+  auto x = at::randn({3, 3, 4});
+  auto y = pool->forward(x);
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{3, 2, 4}));
+  EXPECT_TRUE(at::allclose(y.select(1, 0), x.select(1, 0)));
+  EXPECT_TRUE(at::allclose(y.select(1, 1), 0.25 * x.select(1, 1) + 0.75 * x.select(1, 2)));
+}
+
+// --- embedded deformation -------------------------------------------------------------------
+
+struct SmallDeformation {
+  Vertices V;
+  EDGraph graph;
+  Skinning skinning;
+};
+
+// An icosphere(1) (42 vertices) with every 4th vertex as a node, k = 3 nearest nodes with
+// normalised Gaussian weights: a hand-made stand-in for build_template's graph and skinning.
+SmallDeformation small_deformation() {
+  SmallDeformation d;
+  const TriMesh mesh = demea::testing::icosphere(1);
+  d.V = mesh.V;
+  const int nodes = 11;
+  d.graph.node_vertex.resize(nodes);
+  d.graph.positions.resize(nodes, 3);
+  for (int l = 0; l < nodes; ++l) {
+    d.graph.node_vertex(l) = 4 * l;
+    d.graph.positions.row(l) = d.V.row(4 * l);
+  }
+  std::vector<std::pair<int, int>> edges;
+  for (int l = 0; l < nodes; ++l)
+    for (int m = l + 1; m < nodes; ++m)
+      if ((d.graph.positions.row(l) - d.graph.positions.row(m)).norm() < 1.5) edges.emplace_back(l, m);
+  d.graph.edges.resize(static_cast<int>(edges.size()), 2);
+  for (size_t e = 0; e < edges.size(); ++e) d.graph.edges.row(static_cast<int>(e)) << edges[e].first, edges[e].second;
+  const int k = 3;
+  d.skinning.nodes.resize(d.V.rows(), k);
+  d.skinning.weights.resize(d.V.rows(), k);
+  for (int i = 0; i < d.V.rows(); ++i) {
+    std::vector<std::pair<double, int>> by_distance;
+    for (int l = 0; l < nodes; ++l) by_distance.emplace_back((d.V.row(i) - d.graph.positions.row(l)).squaredNorm(), l);
+    std::sort(by_distance.begin(), by_distance.end());
+    double sum = 0;
+    for (int j = 0; j < k; ++j) sum += std::exp(-by_distance[j].first / 0.5);
+    for (int j = 0; j < k; ++j) {
+      d.skinning.nodes(i, j) = by_distance[j].second;
+      d.skinning.weights(i, j) = std::exp(-by_distance[j].first / 0.5) / sum;
+    }
+  }
+  return d;
+}
+
+// The EDL written out per vertex and neighbour (the reference the sparse form must match).
+at::Tensor deform_by_gather(const SmallDeformation& d, const at::Tensor& R, const at::Tensor& t) {
+  auto V = nn::to_tensor(d.V, R.scalar_type());
+  auto g = nn::to_tensor(d.graph.positions, R.scalar_type());
+  auto out = at::zeros({R.size(0), V.size(0), 3}, R.options());
+  for (int i = 0; i < V.size(0); ++i)
+    for (int j = 0; j < d.skinning.k(); ++j) {
+      const int l = d.skinning.nodes(i, j);
+      auto local = at::matmul(R.select(1, l), (V[i] - g[l]).unsqueeze(-1)).squeeze(-1) + g[l] + t.select(1, l);
+      out.select(1, i) += d.skinning.weights(i, j) * local;
+    }
+  return out;
+}
+
+nn::EmbeddedDeformation make_edl(const SmallDeformation& d) {
+  return nn::EmbeddedDeformation(d.V, d.graph, d.skinning);
+}
+
+TEST(EulerRotation, IsOrthonormalAndFollowsZYXConvention) {
+  auto angles = at::tensor({0.3, -0.7, 1.1}, at::kDouble);
+  auto R = nn::euler_to_rotation(angles);
+  EXPECT_TRUE(at::allclose(at::mm(R, R.t()), at::eye(3, at::kDouble), 1e-12, 1e-12));
+  EXPECT_NEAR(at::linalg_det(R).item<double>(), 1.0, 1e-12);
+  auto axis = [](int which, double a) {
+    auto r = nn::euler_to_rotation(at::tensor({which == 0 ? a : 0, which == 1 ? a : 0, which == 2 ? a : 0}, at::kDouble));
+    return r;
+  };
+  EXPECT_TRUE(at::allclose(R, at::mm(at::mm(axis(2, 1.1), axis(1, -0.7)), axis(0, 0.3)), 1e-12, 1e-12));
+  // Rx(a) rotates y towards z.
+  auto y = at::mv(axis(0, M_PI / 2), at::tensor({0.0, 1.0, 0.0}, at::kDouble));
+  EXPECT_TRUE(at::allclose(y, at::tensor({0.0, 0.0, 1.0}, at::kDouble), 1e-12, 1e-12));
+}
+
+TEST(EmbeddedDeformation, SparseFormMatchesGatherReference) {
+  torch::manual_seed(6);
+  const auto d = small_deformation();
+  auto edl = make_edl(d);
+  const int64_t L = d.graph.num_nodes();
+  auto R = nn::euler_to_rotation(at::randn({2, L, 3}));
+  auto t = 0.1 * at::randn({2, L, 3});
+  auto sparse = edl->forward(R, t);
+  auto gather = deform_by_gather(d, R, t);
+  EXPECT_LT((sparse - gather).abs().max().item<float>(), 1e-6);
+}
+
+TEST(EmbeddedDeformation, IdentityReproducesTemplateExactly) {
+  const auto d = small_deformation();
+  auto edl = make_edl(d);
+  const int64_t L = d.graph.num_nodes();
+  auto R = at::eye(3).expand({1, L, 3, 3});
+  auto out = edl->forward(R, at::zeros({1, L, 3}));
+  EXPECT_TRUE(at::equal(out[0], nn::to_tensor(d.V)));
+}
+
+TEST(EmbeddedDeformation, RigidMotionOfAllNodesMovesMeshRigidly) {
+  const auto d = small_deformation();
+  auto edl = make_edl(d);
+  edl->to(at::kDouble);
+  const int64_t L = d.graph.num_nodes();
+  auto Q = nn::euler_to_rotation(at::tensor({0.4, 0.2, -0.9}, at::kDouble));
+  auto shift = at::tensor({0.5, -1.0, 2.0}, at::kDouble);
+  auto g = nn::to_tensor(d.graph.positions, at::kDouble);
+  // Node l moves to Q g_l + shift: t_l = Q g_l + shift - g_l, R_l = Q.
+  auto t = (at::matmul(g, Q.t()) + shift - g).unsqueeze(0);
+  auto out = edl->forward(Q.expand({1, L, 3, 3}), t)[0];
+  auto expected = at::matmul(nn::to_tensor(d.V, at::kDouble), Q.t()) + shift;
+  // A is precomputed in float, so double parameters still see float-rounded offsets.
+  EXPECT_LT((out - expected).abs().max().item<double>(), 1e-6);
+}
+
+TEST(EmbeddedDeformation, GradientMatchesFiniteDifferences) {
+  const auto d = small_deformation();
+  auto edl = make_edl(d);
+  edl->to(at::kDouble);
+  const int64_t L = d.graph.num_nodes();
+  at::manual_seed(7);
+  auto angles = (0.5 * at::randn({1, L, 3}, at::kDouble)).requires_grad_();
+  auto t = (0.1 * at::randn({1, L, 3}, at::kDouble)).requires_grad_();
+  auto weights = at::randn({1, d.V.rows(), 3}, at::kDouble);
+  auto objective = [&](const at::Tensor& a, const at::Tensor& tr) {
+    return (edl->forward(nn::euler_to_rotation(a), tr) * weights).sum();
+  };
+  objective(angles, t).backward();
+  const double h = 1e-6;
+  for (const auto& [param, grad] : {std::pair{angles, angles.grad()}, std::pair{t, t.grad()}}) {
+    for (int64_t index : {int64_t{0}, int64_t{7}, 3 * L - 1}) {
+      at::NoGradGuard guard;
+      auto plus = param.detach().clone(), minus = param.detach().clone();
+      plus.view(-1)[index] += h;
+      minus.view(-1)[index] -= h;
+      const bool is_angle = param.is_same(angles);
+      const double fd = ((is_angle ? objective(plus, t) : objective(angles, plus)) -
+                         (is_angle ? objective(minus, t) : objective(angles, minus)))
+                            .item<double>() / (2 * h);
+      EXPECT_NEAR(grad.view(-1)[index].item<double>(), fd, 1e-6 * (1 + std::abs(fd)));
+    }
+  }
+}
+
+TEST(EmbeddedDeformation, LocalProcrustesRecoversGlobalRotation) {
+  const auto d = small_deformation();
+  auto edl = make_edl(d);
+  edl->to(at::kDouble);
+  auto Q = nn::euler_to_rotation(at::tensor({-0.3, 0.8, 0.25}, at::kDouble));
+  auto g = nn::to_tensor(d.graph.positions, at::kDouble);
+  auto moved = (at::matmul(g, Q.t()) + at::tensor({1.0, 2.0, 3.0}, at::kDouble)).unsqueeze(0);
+  auto R = edl->local_procrustes(moved);
+  // The layer keeps its node positions in float, the moved nodes here come from double ones.
+  for (int64_t l = 0; l < d.graph.num_nodes(); ++l)
+    EXPECT_LT((R[0][l] - Q).abs().max().item<double>(), 1e-5) << "node " << l;
+}
+
+}  // namespace
