@@ -15,7 +15,7 @@ make_dataset() {
   [ -f "$work/$1/test.npy" ] && return
   case "$1" in
     hand10k) "$demea" data hand --count 10000 --seed 1 --out "$work/hand10k" ;;
-    cloth) "$demea" data cloth --count 3000 --seed 1 --out "$work/cloth" ;;
+    cloth) "$demea" data cloth --count 2000 --seed 1 --out "$work/cloth" ;;
   esac
 }
 
