@@ -29,9 +29,14 @@ if(TARGET demea_nn)
     endif()
   endforeach()
 endif()
+set(STUDIO_WITH_MODEL ${STUDIO_WITH_MODEL} PARENT_SCOPE)  # the GUI tests need a model for the panels
 if(NOT STUDIO_WITH_MODEL)
   message(STATUS "Studio: demea_nn does not implement demea::Model yet; bundles cannot be opened")
-  list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/model_session.cpp)
+  # Everything that decodes or encodes needs a model.
+  foreach(model_only model_session.cpp interpolation_panel.cpp interpolation_panel.hpp transfer_panel.cpp
+          transfer_panel.hpp comparison_window.cpp comparison_window.hpp)
+    list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/${model_only})
+  endforeach()
 endif()
 add_library(demea_studio_app STATIC ${STUDIO_SOURCES} ${DEMEA_RESOURCE_DIR}/icons/icons.qrc)
 target_include_directories(demea_studio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)

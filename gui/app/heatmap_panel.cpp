@@ -1,8 +1,8 @@
 #include "heatmap_panel.hpp"
 
-#include <QBarCategoryAxis>
-#include <QStackedBarSeries>
-#include <QBarSet>
+#include <QAreaSeries>
+#include <QLineSeries>
+#include <QLinearGradient>
 #include <QChart>
 #include <QChartView>
 #include <QCheckBox>
@@ -16,6 +16,7 @@
 #include <algorithm>
 
 #include "demea/error.hpp"
+#include "demea/evaluation.hpp"
 #include "mesh_view.hpp"
 
 namespace demea::studio {
@@ -144,37 +145,37 @@ void HeatmapPanel::updateHistogram() {
   for (QAbstractAxis* axis : chart->axes()) chart->removeAxis(axis);
   if (errors_.size() == 0) return;
   const int bins = 20;
-  std::vector<int> counts(bins, 0);
-  for (Eigen::Index i = 0; i < errors_.size(); ++i) {
-    const int bin = static_cast<int>(std::clamp(errors_(i) / range_high_, 0.0, 0.999999) * bins);
-    ++counts[static_cast<size_t>(bin)];
-  }
-  auto* series = new QStackedBarSeries;
-  series->setBarWidth(1.0);
-  QStringList categories;
-  int highest = 1;
+  const std::vector<long long> counts = histogram_counts(errors_, 0.0, range_high_, bins);
+  // One stepped area over a numeric error axis: the axis labels are real values that always fit,
+  // and a gradient along x gives each bin its colour-map colour.
+  auto* upper = new QLineSeries;
+  long long highest = 1;
   for (int b = 0; b < bins; ++b) {
-    auto* set = new QBarSet(QString());
-    // One set per bin so that each bar takes its colour-map colour.
-    for (int k = 0; k < bins; ++k) *set << (k == b ? counts[static_cast<size_t>(b)] : 0);
-    set->setColor(color_map_sample(colorMap(), (b + 0.5) / bins));
-    set->setBorderColor(Qt::transparent);
-    series->append(set);
+    const auto count = static_cast<double>(counts[static_cast<size_t>(b)]);
+    upper->append(range_high_ * b / bins, count);
+    upper->append(range_high_ * (b + 1) / bins, count);
     highest = std::max(highest, counts[static_cast<size_t>(b)]);
-    categories << (b % 5 == 0 ? QString::number(range_high_ * b / bins, 'g', 2) : QString(" ").repeated(b + 1));
   }
-  chart->addSeries(series);
-  auto* x_axis = new QBarCategoryAxis;
-  x_axis->append(categories);
+  auto* area = new QAreaSeries(upper);
+  QLinearGradient gradient(0.0, 0.5, 1.0, 0.5);
+  gradient.setCoordinateMode(QGradient::ObjectBoundingMode);
+  for (int k = 0; k <= 10; ++k) gradient.setColorAt(k / 10.0, color_map_sample(colorMap(), k / 10.0));
+  area->setBrush(gradient);
+  area->setPen(QPen(QColor(60, 60, 60), 1));
+  chart->addSeries(area);
+  auto* x_axis = new QValueAxis;
+  x_axis->setRange(0, range_high_);
+  x_axis->setTickCount(5);
+  x_axis->setLabelFormat("%.2g");
   x_axis->setTitleText(tr("error [%1]").arg(units_));
   auto* y_axis = new QValueAxis;
-  y_axis->setRange(0, highest);
+  y_axis->setRange(0, static_cast<double>(highest) * 1.05);
   y_axis->setLabelFormat("%d");
   y_axis->setTitleText(tr("vertices"));
   chart->addAxis(x_axis, Qt::AlignBottom);
   chart->addAxis(y_axis, Qt::AlignLeft);
-  series->attachAxis(x_axis);
-  series->attachAxis(y_axis);
+  area->attachAxis(x_axis);
+  area->attachAxis(y_axis);
 }
 
 void HeatmapPanel::showVertex(int vertex) {

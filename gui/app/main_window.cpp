@@ -34,7 +34,10 @@
 #include "latent_panel.hpp"
 #include "mesh_view.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
+#include "comparison_window.hpp"
+#include "interpolation_panel.hpp"
 #include "model_session.hpp"
+#include "transfer_panel.hpp"
 #endif
 
 namespace demea::studio {
@@ -162,6 +165,58 @@ void MainWindow::buildDocks() {
   auto* dock = add_dock("testSetDock", tr("Test set"), test_set, Qt::RightDockWidgetArea);
   tabifyDockWidget(dock, findChild<QDockWidget*>("heatmapDock"));
   findChild<QDockWidget*>("heatmapDock")->raise();
+  buildModelDocks();
+}
+
+void MainWindow::buildModelDocks() {
+#if DEMEA_STUDIO_WITH_MODEL
+  auto add_bottom_dock = [this](const QString& name, const QString& title, QWidget* widget) {
+    auto* dock = new QDockWidget(title, this);
+    dock->setObjectName(name);
+    dock->setWidget(widget);
+    addDockWidget(Qt::BottomDockWidgetArea, dock);
+    return dock;
+  };
+  interpolation_ = new InterpolationPanel(this);
+  transfer_ = new TransferPanel(this);
+  auto* interpolation_dock = add_bottom_dock("interpolationDock", tr("Interpolation"), interpolation_);
+  auto* transfer_dock = add_bottom_dock("transferDock", tr("Deformation transfer"), transfer_);
+  tabifyDockWidget(interpolation_dock, transfer_dock);
+  interpolation_dock->raise();
+  connect(interpolation_, &InterpolationPanel::latentRequested, latent_, &LatentPanel::setLatent);
+  auto report_export = [this](const QStringList& paths) {
+    statusBar()->showMessage(tr("Wrote %1 frames: %2 … %3").arg(paths.size()).arg(paths.value(0), paths.value(paths.size() - 1)));
+  };
+  auto show_error = [this](const QString& title, const QString& message) { showError(title, message); };
+  connect(interpolation_, &InterpolationPanel::failed, this, show_error);
+  connect(transfer_, &TransferPanel::failed, this, show_error);
+  connect(interpolation_, &InterpolationPanel::exported, this, report_export);
+  connect(transfer_, &TransferPanel::exported, this, report_export);
+#endif
+}
+
+ComparisonWindow* MainWindow::comparisonWindow() {
+#if DEMEA_STUDIO_WITH_MODEL
+  if (!comparison_) {
+    comparison_ = new ComparisonWindow(this);
+    connect(comparison_, &ComparisonWindow::failed, this,
+            [this](const QString& title, const QString& message) { showError(title, message); });
+    if (dataset_) comparison_->setDataset(&*dataset_);
+  }
+#endif
+  return comparison_;
+}
+
+bool MainWindow::addBundleToComparison(const QString& path) {
+#if DEMEA_STUDIO_WITH_MODEL
+  ComparisonWindow* window = comparisonWindow();
+  window->show();
+  window->raise();
+  return window->addBundle(path);
+#else
+  showError(tr("Cannot compare"), tr("%1: this build of DEMEA Studio was made without the engine's model library").arg(path));
+  return false;
+#endif
 }
 
 void MainWindow::buildActions() {
@@ -179,6 +234,11 @@ void MainWindow::buildActions() {
   file->addAction(tr("Open &dataset folder…"), this, [this] {
     const QString dir = QFileDialog::getExistingDirectory(this, tr("Dataset folder"));
     if (!dir.isEmpty()) openDataset(dir);
+  });
+  file->addAction(tr("Add &bundle to comparison…"), this, [this] {
+    const QStringList paths = QFileDialog::getOpenFileNames(this, tr("Bundles to compare"), QString(),
+                                                            tr("Model bundles (*.demea)"));
+    for (const QString& path : paths) addBundleToComparison(path);
   });
   file->addAction(QIcon(":/icons/heatmap.svg"), tr("Load &ground truth…"), this, [this] {
     const QString path = QFileDialog::getOpenFileName(this, tr("Ground-truth mesh"), QString(), kMeshFilter);
@@ -276,6 +336,10 @@ bool MainWindow::openMesh(const QString& path) {
   }
   worker_.reset();
   session_.reset();
+#if DEMEA_STUDIO_WITH_MODEL
+  interpolation_->setSession(nullptr);
+  transfer_->setSession(nullptr);
+#endif
   mesh_ = std::move(mesh);
   document_path_ = path;
   heatmap_->clearReference();
@@ -323,6 +387,8 @@ bool MainWindow::openBundle(const QString& path) {
   else view_->setGraph(Vertices(0, 3), {});
   latent_->setEnabled(true);
   latent_->setStats(session->stats());
+  interpolation_->setSession(session);
+  transfer_->setSession(session);
   updateFacts();
   setWindowTitle(tr("%1 — DEMEA Studio").arg(QFileInfo(path).fileName()));
   statusBar()->showMessage(tr("Opened model %1 (%2)").arg(path, session->displayName()));
@@ -378,6 +444,11 @@ bool MainWindow::openDataset(const QString& dir) {
     view_->setMesh(mesh_);
     view_->setGhost(mesh_);
   }
+#if DEMEA_STUDIO_WITH_MODEL
+  interpolation_->setDataset(&*dataset_);
+  transfer_->setDataset(&*dataset_);
+  if (comparison_) comparison_->setDataset(&*dataset_);
+#endif
   if (samples > 0) showTestSample(sample_index_->value());
   return true;
 }

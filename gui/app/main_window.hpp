@@ -18,8 +18,11 @@ class QTextBrowser;
 
 namespace demea::studio {
 
+class ComparisonWindow;
 class DecodeWorker;
 class HeatmapPanel;
+class InterpolationPanel;
+class TransferPanel;
 class LatentPanel;
 class MeshView;
 class ModelSession;
@@ -48,8 +51,17 @@ class MainWindow : public QMainWindow {
   HeatmapPanel* heatmapPanel() const { return heatmap_; }
   LatentPanel* latentPanel() const { return latent_; }
   DecodeWorker* decodeWorker() const { return worker_.get(); }
+  // Model-only panels (nullptr in a build without the engine's model library).
+  InterpolationPanel* interpolationPanel() const { return interpolation_; }
+  TransferPanel* transferPanel() const { return transfer_; }
+  // The comparison window, created on first use (nullptr without the model library).
+  ComparisonWindow* comparisonWindow();
+  // Adds a bundle to the comparison window and shows it; false when refused.
+  bool addBundleToComparison(const QString& path);
   bool hasModel() const { return static_cast<bool>(session_); }
   const std::optional<Dataset>& dataset() const { return dataset_; }
+  // The open bundle or mesh file.
+  const QString& documentPath() const { return document_path_; }
   QDockWidget* dock(const QString& name) const;
   // When set, errors are written to stderr instead of being shown in a modal dialog.
   void setHeadless(bool headless) { headless_ = headless; }
@@ -65,6 +77,7 @@ class MainWindow : public QMainWindow {
  private:
   void buildActions();
   void buildDocks();
+  void buildModelDocks();
   void showError(const QString& title, const QString& message);
   void addRecentFile(const QString& path);
   void updateRecentMenu();
@@ -79,6 +92,9 @@ class MainWindow : public QMainWindow {
   MeshView* view_ = nullptr;
   HeatmapPanel* heatmap_ = nullptr;
   LatentPanel* latent_ = nullptr;
+  InterpolationPanel* interpolation_ = nullptr;
+  TransferPanel* transfer_ = nullptr;
+  ComparisonWindow* comparison_ = nullptr;
   QTextBrowser* facts_ = nullptr;
   QSpinBox* sample_index_ = nullptr;
   QCheckBox* reconstruct_ = nullptr;

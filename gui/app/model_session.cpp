@@ -1,5 +1,7 @@
 #include "model_session.hpp"
 
+#include "demea/training.hpp"
+
 namespace demea::studio {
 
 std::shared_ptr<ModelSession> ModelSession::open(const std::string& path) {
@@ -7,6 +9,10 @@ std::shared_ptr<ModelSession> ModelSession::open(const std::string& path) {
   session->model_ = Model::load(path);
   session->path_ = path;
   return session;
+}
+
+nlohmann::json ModelSession::evaluateTestSplit(const std::string& data_dir, const Progress& progress) const {
+  return evaluate_model(path_, data_dir, progress);
 }
 
 QString ModelSession::displayName() const {

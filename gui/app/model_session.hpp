@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "demea/model.hpp"
+#include "demea/progress.hpp"
+#include <nlohmann/json.hpp>
 
 namespace demea::studio {
 
@@ -32,6 +34,9 @@ class ModelSession {
   std::vector<float> solveHandles(const std::vector<float>& z, const std::vector<NodeHandle>& handles) const {
     return model_->solve_handles(z, handles);
   }
+  // Test-split error statistics of this bundle on the dataset in `data_dir` (demea::evaluate_model):
+  // {"mean","std","median","max","rms","units","samples",...}. Throws Cancelled when cancelled.
+  nlohmann::json evaluateTestSplit(const std::string& data_dir, const Progress& progress) const;
   // Mean latent of the training distribution.
   std::vector<float> meanLatent() const { return stats().mean; }
   // Display name: model kind, variant and latent size, e.g. "demea/edl z=32".

@@ -12,9 +12,20 @@
 #include <functional>
 #include <iostream>
 #include <numeric>
+#include <optional>
 #include <vector>
 
+#include <QTabWidget>
+
 #include "decode_worker.hpp"
+#include "demea/latent_ops.hpp"
+#include "demea/sequence_io.hpp"
+#include "sample_picker.hpp"
+#if DEMEA_STUDIO_WITH_MODEL
+#include "comparison_window.hpp"
+#include "interpolation_panel.hpp"
+#include "transfer_panel.hpp"
+#endif
 #include "demea/mesh_io.hpp"
 #include "heatmap_panel.hpp"
 #include "latent_panel.hpp"
@@ -57,16 +68,20 @@ struct SelfTest {
     std::cout << (ok ? "ok   " : "FAIL ") << step << "\n";
     if (!ok) ++failures;
   }
-  void shot(const QString& name) {
-    settle(100);
+  void shot(const QString& name, QWidget* widget = nullptr) {
+    settle(150);
     const QString path = dir.filePath(name + ".png");
-    check(window.grab().save(path), "screenshot " + path.toStdString());
+    check((widget ? widget : &window)->grab().save(path), "screenshot " + path.toStdString());
   }
 };
 
 }  // namespace
 
-int run_selftest(const QString& out_dir, const QString& file) {
+#if DEMEA_STUDIO_WITH_MODEL
+void exercise_model_panels(SelfTest& t, const QString& dataset_dir);
+#endif
+
+int run_selftest(const QString& out_dir, const QString& file, const QString& dataset_dir) {
   if (!QDir().mkpath(out_dir)) {
     std::cerr << out_dir.toStdString() << ": cannot create the folder\n";
     return 1;
@@ -136,8 +151,146 @@ int run_selftest(const QString& out_dir, const QString& file) {
           "export OBJ and read it back");
   t.check(!window.openFile(t.dir.filePath("missing.demea")) && window.view()->hasMesh(),
           "bad bundle path refused, document kept");
+#if DEMEA_STUDIO_WITH_MODEL
+  if (window.hasModel()) exercise_model_panels(t, dataset_dir);
+#endif
   std::cout << (t.failures == 0 ? "selftest passed\n" : "selftest FAILED\n");
   return t.failures == 0 ? 0 : 1;
 }
+
+#if DEMEA_STUDIO_WITH_MODEL
+namespace {
+
+// Disconnects when the scope ends, so a lambda never outlives the locals it captures.
+struct ScopedConnection {
+  QMetaObject::Connection connection;
+  ~ScopedConnection() { QObject::disconnect(connection); }
+};
+
+bool same_positions(const Vertices& a, const Vertices& b, double tolerance) {
+  return a.rows() == b.rows() && a.rows() > 0 && (a - b).cwiseAbs().maxCoeff() <= tolerance;
+}
+
+void exercise_interpolation(SelfTest& t, const QString& a, const QString& b) {
+  MainWindow& window = t.window;
+  InterpolationPanel* panel = window.interpolationPanel();
+  window.dock("interpolationDock")->raise();
+  int strips = 0;
+  const ScopedConnection on_strip{QObject::connect(panel, &InterpolationPanel::stripReady, &window, [&] { ++strips; })};
+  t.check(panel->source()->chooseMesh(a) && panel->target()->chooseMesh(b), "interpolation endpoints from mesh files");
+  t.check(wait_until([&] { return strips > 0 && !panel->busy(); }, 20000), "interpolation strip decoded");
+  const int n = window.view()->vertexCount();
+  t.check(panel->stripView()->vertexCount() == InterpolationPanel::kStripMeshes * n, "strip shows 6 meshes");
+  panel->setAlpha(0.5);
+  const Latent expected = lerp_latent(panel->latentAt(0), panel->latentAt(1), 0.5);
+  t.check(window.latentPanel()->latent() == expected, "alpha 0.5 puts I(0.5) into the latent panel");
+  wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
+  panel->setFrameCount(5);
+  panel->setPlaying(true);
+  settle(300);
+  t.check(panel->playing(), "interpolation plays");
+  panel->setPlaying(false);
+  t.shot("05-interpolation");
+  std::optional<QStringList> exported;
+  const ScopedConnection on_export{QObject::connect(panel, &InterpolationPanel::exported, &window,
+                                                    [&](const QStringList& paths) { exported = paths; })};
+  const QString dir = t.dir.filePath("interpolation");
+  panel->exportSequence(dir);
+  t.check(wait_until([&] { return exported.has_value(); }, 20000) && exported->size() == 5,
+          "interpolation exports 5 numbered OBJ files");
+  if (exported && !exported->isEmpty()) {
+    // Frame 0 of the export is the strip's first mesh: both decode the source latent.
+    const TriMesh first = load_mesh(exported->first().toStdString());
+    t.check(same_positions(first.V, panel->stripView()->positions().topRows(n), 1e-5),
+            "exported frame 0 equals the strip's alpha = 0 mesh");
+  }
+}
+
+void exercise_transfer(SelfTest& t, const QStringList& source, const QString& target) {
+  MainWindow& window = t.window;
+  TransferPanel* panel = window.transferPanel();
+  window.dock("transferDock")->raise();
+  t.check(panel->chooseSourceFiles(source) && panel->sourceFrameCount() == source.size(), "transfer source from files");
+  t.check(panel->target()->chooseMesh(target), "transfer target from a file");
+  int done = 0;
+  const ScopedConnection on_done{QObject::connect(panel, &TransferPanel::transferred, &window, [&] { ++done; })};
+  panel->transfer();
+  t.check(wait_until([&] { return done > 0 && !panel->busy(); }, 30000) &&
+              static_cast<int>(panel->result().size()) == source.size(),
+          "transfer decodes one frame per source frame");
+  if (panel->result().size() >= 2)
+    t.check(!same_positions(panel->result().front(), panel->result().back(), 1e-9), "transferred frames move");
+  panel->showFrame(static_cast<int>(panel->result().size()) - 1);
+  t.shot("06-transfer");
+}
+
+void exercise_comparison(SelfTest& t, const QString& bundle, const QString& input, const QString& dataset_dir) {
+  MainWindow& window = t.window;
+  QStringList bundles{bundle};
+  for (const QString& name : QDir(QFileInfo(bundle).absolutePath()).entryList({"*.demea"}, QDir::Files, QDir::Name))
+    if (bundles.size() < 4 && QFileInfo(QDir(QFileInfo(bundle).absolutePath()).filePath(name)) != QFileInfo(bundle))
+      bundles << QDir(QFileInfo(bundle).absolutePath()).filePath(name);
+  if (bundles.size() == 1) bundles << bundle;  // the same bundle twice still exercises the grid
+  int added = 0;
+  for (const QString& path : bundles) added += window.addBundleToComparison(path) ? 1 : 0;
+  ComparisonWindow* comparison = window.comparisonWindow();
+  comparison->resize(1200, 800);
+  t.check(added >= 2, "comparison holds " + std::to_string(added) + " bundles");
+  int reconstructed = 0;
+  const ScopedConnection on_reconstructed{
+      QObject::connect(comparison, &ComparisonWindow::reconstructed, &window, [&] { ++reconstructed; })};
+  t.check(comparison->input()->chooseMesh(input), "comparison input from a file");
+  t.check(wait_until([&] { return reconstructed > 0 && !comparison->busy(); }, 30000), "every bundle reconstructs the input");
+  double highest = 0;
+  for (int i = 0; i < comparison->bundleCount(); ++i) highest = std::max(highest, comparison->inputStats(i).max);
+  t.check(std::abs(highest - comparison->sharedRange()) < 1e-12 && comparison->view(0)->hasScalars(),
+          "heatmaps share the largest error as their range");
+  t.shot("07-comparison", comparison);
+  comparison->tabs()->setCurrentIndex(2);
+  t.shot("08-comparison-histogram", comparison);
+  comparison->tabs()->setCurrentIndex(3);
+  t.shot("09-training-curves", comparison);
+  if (dataset_dir.isEmpty()) {
+    std::cout << "note: no --dataset given; test-split evaluation not exercised\n";
+    return;
+  }
+  int evaluated = 0;
+  const ScopedConnection on_evaluated{QObject::connect(comparison, &ComparisonWindow::evaluated, &window, [&] { ++evaluated; })};
+  t.check(comparison->evaluateTestSplit(true), "evaluation starts");
+  t.check(wait_until([&] { return evaluated > 0; }, 300000) && comparison->table().has_value(),
+          "test-split evaluation of every bundle");
+  const QString table = t.dir.filePath("table.md");
+  t.check(comparison->saveTable(table) && QFileInfo(table).size() > 0, "table saved as Markdown");
+  t.shot("10-test-split-table", comparison);
+}
+
+}  // namespace
+
+void exercise_model_panels(SelfTest& t, const QString& dataset_dir) {
+  MainWindow& window = t.window;
+  if (!dataset_dir.isEmpty()) t.check(window.openDataset(dataset_dir), "open dataset " + dataset_dir.toStdString());
+  // Endpoints: the mean shape and a random sample, written as OBJ files like a user's meshes.
+  LatentPanel* latent = window.latentPanel();
+  auto write_current = [&](const QString& name) {
+    wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
+    settle(50);
+    const QString path = t.dir.filePath(name);
+    window.exportMesh(path);
+    return path;
+  };
+  latent->resetAll();
+  const QString a = write_current("endpoint-a.obj");
+  latent->randomSample();
+  latent->randomSample();
+  const QString b = write_current("endpoint-b.obj");
+  latent->randomSample();
+  const QString target = write_current("transfer-target.obj");
+  exercise_interpolation(t, a, b);
+  QStringList source;
+  for (int i = 0; i < 5; ++i) source << sequence_frame_path(t.dir.filePath("interpolation").toStdString(), "interpolation", i).c_str();
+  exercise_transfer(t, source, target);
+  exercise_comparison(t, window.documentPath(), a, dataset_dir);
+}
+#endif
 
 }  // namespace demea::studio

@@ -26,10 +26,18 @@ int run_studio(QApplication& app) {
   parser.addVersionOption();
   QCommandLineOption selftest("selftest", "Exercise every panel, write screenshots to DIR, exit.", "DIR");
   parser.addOption(selftest);
+  QCommandLineOption bench("bench", "Measure slider-to-screen latency and event-loop blocking for BUNDLE, print, exit.",
+                           "BUNDLE");
+  parser.addOption(bench);
+  QCommandLineOption dataset("dataset", "With --selftest: a dataset folder for the test-split evaluation.", "DIR");
+  parser.addOption(dataset);
+  QCommandLineOption moves("moves", "Slider moves for --bench (default 100).", "N", "100");
+  parser.addOption(moves);
   parser.addPositionalArgument("file", "A model bundle (.demea) or a mesh file to open.", "[FILE]");
   parser.process(app);
   const QString file = parser.positionalArguments().value(0);
-  if (parser.isSet(selftest)) return run_selftest(parser.value(selftest), file);
+  if (parser.isSet(selftest)) return run_selftest(parser.value(selftest), file, parser.value(dataset));
+  if (parser.isSet(bench)) return run_bench(parser.value(bench), std::max(1, parser.value(moves).toInt()));
 
   MainWindow window;
   window.show();

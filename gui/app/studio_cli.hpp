@@ -1,5 +1,5 @@
 #pragma once
-// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`.
+// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`.
 #include <QApplication>
 
 namespace demea::studio {
@@ -10,7 +10,13 @@ void init_studio_resources();
 int run_studio(QApplication& app);
 
 // Opens the demo model (or `file`), exercises every panel, writes one screenshot per panel to
-// `dir`; returns 0 only if every step worked.
-int run_selftest(const QString& dir, const QString& file);
+// `dir`; with `dataset_dir` also evaluates the comparison on its test split. Returns 0 only if
+// every step worked.
+int run_selftest(const QString& dir, const QString& file, const QString& dataset_dir = {});
+
+// Moves latent sliders `moves` times, each after the previous frame was shown, and prints the
+// slider-to-screen latency (median, p95) and the longest event-loop block; 0 unless a move
+// produced no frame.
+int run_bench(const QString& bundle, int moves);
 
 }  // namespace demea::studio

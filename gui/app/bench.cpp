@@ -1,0 +1,116 @@
+// --bench mode of demea-studio: slider-to-screen latency and event-loop blocking while decoding.
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QEventLoop>
+#include <QSlider>
+#include <QTimer>
+#include <algorithm>
+#include <iostream>
+#include <random>
+#include <vector>
+
+#include "decode_worker.hpp"
+#include "latent_panel.hpp"
+#include "main_window.hpp"
+#include "mesh_view.hpp"
+#include "studio_cli.hpp"
+
+namespace demea::studio {
+
+namespace {
+
+constexpr double kLatencyGoalMs = 30, kBlockGoalMs = 50;
+constexpr int kGapTimerMs = 5;
+
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const auto k = static_cast<size_t>(std::clamp(p * static_cast<double>(values.size() - 1) + 0.5, 0.0,
+                                                static_cast<double>(values.size() - 1)));
+  return values[k];
+}
+
+// Longest interval between two ticks of a 5 ms timer: how long the event loop was blocked.
+struct GapMonitor {
+  QTimer timer;
+  QElapsedTimer clock;
+  double last = 0, max_gap = 0;
+  GapMonitor() {
+    timer.setTimerType(Qt::PreciseTimer);
+    timer.setInterval(kGapTimerMs);
+    QObject::connect(&timer, &QTimer::timeout, [this] {
+      const double now = static_cast<double>(clock.nsecsElapsed()) / 1e6;
+      max_gap = std::max(max_gap, now - last);
+      last = now;
+    });
+  }
+  void start() {
+    clock.start();
+    last = 0;
+    max_gap = 0;
+    timer.start();
+  }
+};
+
+}  // namespace
+
+int run_bench(const QString& bundle, int moves) {
+  MainWindow window;
+  window.setHeadless(true);
+  window.resize(1400, 900);
+  window.show();
+  if (!window.openBundle(bundle)) return 1;
+  LatentPanel* latent = window.latentPanel();
+  MeshView* view = window.view();
+  if (latent->size() == 0) return 1;
+  QEventLoop settle;
+  QTimer::singleShot(500, &settle, &QEventLoop::quit);
+  settle.exec();
+
+  std::vector<double> latencies, decodes;
+  bool decoded = false;
+  QEventLoop frame_loop;
+  QObject::connect(window.decodeWorker(), &DecodeWorker::decoded, &window,
+                   [&](const Vertices&, const std::vector<float>&, long long, double ms) {
+                     decoded = true;
+                     decodes.push_back(ms);
+                   });
+  QObject::connect(view, &VtkGlWidget::framePainted, &frame_loop, [&] {
+    if (decoded) frame_loop.quit();
+  });
+  std::mt19937 rng(7);
+  GapMonitor gaps;
+  gaps.start();
+  QElapsedTimer clock;
+  int missed = 0;
+  for (int i = 0; i < moves; ++i) {
+    QSlider* slider = latent->slider(i % latent->size());
+    std::uniform_int_distribution<int> position(slider->minimum(), slider->maximum());
+    int value = position(rng);
+    if (value == slider->value()) value = (value + slider->maximum() / 2) % (slider->maximum() + 1);
+    decoded = false;
+    QTimer timeout;
+    timeout.setSingleShot(true);
+    QObject::connect(&timeout, &QTimer::timeout, &frame_loop, [&] { ++missed; frame_loop.quit(); });
+    timeout.start(5000);
+    clock.start();
+    slider->setValue(value);  // what a user's drag does: valueChanged -> latent -> decode request
+    frame_loop.exec();
+    if (decoded) latencies.push_back(static_cast<double>(clock.nsecsElapsed()) / 1e6);
+  }
+  gaps.timer.stop();
+  const double median = percentile(latencies, 0.5), p95 = percentile(latencies, 0.95);
+  std::cout << "bundle " << bundle.toStdString() << " (" << view->vertexCount() << " vertices, latent "
+            << latent->size() << ")\n"
+            << "slider move -> new frame on screen over " << latencies.size() << " moves: median " << median
+            << " ms, p95 " << p95 << " ms, max " << percentile(latencies, 1.0) << " ms\n"
+            << "decode alone: median " << percentile(decodes, 0.5) << " ms, p95 " << percentile(decodes, 0.95) << " ms\n"
+            << "longest event-loop block (5 ms timer gap): " << gaps.max_gap << " ms\n"
+            << "goals: median < " << kLatencyGoalMs << " ms " << (median < kLatencyGoalMs ? "met" : "MISSED")
+            << ", event loop never blocked > " << kBlockGoalMs << " ms "
+            << (gaps.max_gap <= kBlockGoalMs ? "met" : "MISSED") << "\n";
+  if (missed) std::cout << missed << " moves produced no frame within 5 s\n";
+  return missed == 0 ? 0 : 1;
+}
+
+}  // namespace demea::studio
