@@ -1,0 +1,163 @@
+// Network timings on a DFaust-sized template (6890 vertices, 431 graph nodes on level 2, latent 32):
+// one DEMEA and one CA training step on a batch of 8, the decoder for one latent, and the
+// handle-editing Jacobian of three nodes (as Model::solve_handles computes it), each at 1 and 2
+// torch threads. Goals: decoder < 1 ms, Jacobian < 2 ms. Afterwards the same DEMEA training step is
+// timed in the PyTorch twin tests/python/demea_twin.py on the same template, and the ratio printed.
+#include <benchmark/benchmark.h>
+
+#include <ATen/ATen.h>
+#include <torch/utils.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "demea/template.hpp"
+#include "demea/training.hpp"
+#include "nn/network.hpp"
+#include "nn/training_steps.hpp"
+#include "test_meshes.hpp"
+
+namespace {
+
+using demea::nn::Autoencoder;
+
+const demea::MeshTemplate& dfaust_template() {
+  static const demea::MeshTemplate t = demea::build_template(demea::testing::body_like(6890));
+  return t;
+}
+
+demea::NetworkConfig config_for(const std::string& model) {
+  demea::NetworkConfig c;
+  c.model = model;
+  c.variant = c.uses_edl() ? "edl" : "";
+  c.latent = 32;
+  return c;
+}
+
+Autoencoder make_network(const std::string& model) {
+  torch::manual_seed(1);
+  return Autoencoder(dfaust_template(), config_for(model), dfaust_template().mesh.V, 0.2);
+}
+
+// Eight deterministic deformations of the template: stretched and bent by sample index.
+at::Tensor training_batch() {
+  const auto base = demea::nn::to_tensor(dfaust_template().mesh.V);
+  std::vector<at::Tensor> samples;
+  for (int k = 0; k < 8; ++k) {
+    auto s = base.clone();
+    s.select(1, 0).mul_(1.0 + 0.02 * k);
+    s.select(1, 2).add_(0.03 * at::sin(base.select(1, 1) * (1.0 + 0.3 * k)));
+    samples.push_back(s);
+  }
+  return at::stack(samples);
+}
+
+double timed_training_step(Autoencoder& network, demea::nn::AdamState& adam, const at::Tensor& batch) {
+  return demea::nn::training_step(network, adam, demea::nn::AdamSettings{}, batch, nullptr);
+}
+
+void BM_TrainingStep(benchmark::State& state, const std::string& model) {
+  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  auto network = make_network(model);
+  demea::nn::AdamState adam(*network);
+  const auto batch = training_batch();
+  for (auto _ : state) benchmark::DoNotOptimize(timed_training_step(network, adam, batch));
+}
+
+void BM_DemeaTrainingStep(benchmark::State& state) { BM_TrainingStep(state, "demea"); }
+void BM_CaTrainingStep(benchmark::State& state) { BM_TrainingStep(state, "ca"); }
+
+void BM_DemeaDecoderForward(benchmark::State& state) {
+  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  auto network = make_network("demea");
+  const auto z = at::randn({1, 32});
+  at::NoGradGuard no_grad;
+  for (auto _ : state) {
+    auto vertices = network->decode(z).vertices;
+    benchmark::DoNotOptimize(vertices.data_ptr<float>());
+  }
+}
+
+// The Jacobian of 3 nodes x 3 coordinates with respect to the latent, exactly as solve_handles
+// does it: the latent repeated once per output, each copy differentiated for its own output.
+void BM_DemeaHandleJacobian(benchmark::State& state) {
+  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  auto network = make_network("demea");
+  const auto start = at::randn({1, 32});
+  const auto ids = at::tensor(std::vector<int64_t>{10, 200, 400}, at::kLong);
+  const int64_t outputs = 9;
+  for (auto _ : state) {
+    auto z = start.expand({outputs, 32}).clone().requires_grad_(true);
+    auto p = network->decode_nodes(z).index_select(1, ids).reshape({outputs, outputs});
+    p.diagonal().sum().backward();
+    benchmark::DoNotOptimize(z.grad().data_ptr<float>());
+  }
+}
+
+BENCHMARK(BM_DemeaTrainingStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_CaTrainingStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DemeaDecoderForward)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemeaHandleJacobian)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// Median milliseconds of `steps` DEMEA training steps at one thread, after two warm-up steps.
+double demea_step_ms(int steps) {
+  demea::set_compute_threads(1);
+  auto network = make_network("demea");
+  demea::nn::AdamState adam(*network);
+  const auto batch = training_batch();
+  for (int i = 0; i < 2; ++i) timed_training_step(network, adam, batch);
+  std::vector<double> times;
+  for (int i = 0; i < steps; ++i) {
+    const auto begin = std::chrono::steady_clock::now();
+    timed_training_step(network, adam, batch);
+    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+  }
+  std::sort(times.begin(), times.end());
+  return times[times.size() / 2];
+}
+
+// Runs the PyTorch twin on the same template; returns its median step in ms, or NaN when it fails.
+double python_step_ms(const std::string& template_path) {
+  const std::string script = std::string(DEMEA_SOURCE_DIR) + "/tests/python/demea_twin.py";
+  const std::string command = "/usr/bin/python3 '" + script + "' '" + template_path + "' 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return std::nan("");
+  double ms = std::nan("");
+  char line[4096];
+  while (std::fgets(line, sizeof line, pipe)) {
+    std::cout << "  twin: " << line;
+    double value = 0;
+    if (std::sscanf(line, "step_ms %lf", &value) == 1) ms = value;
+  }
+  return pclose(pipe) == 0 ? ms : std::nan("");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+
+  const auto template_path = (std::filesystem::temp_directory_path() /
+                              ("bench_nn_" + std::to_string(::getpid()) + ".demea-template")).string();
+  demea::save_template(template_path, dfaust_template());
+  const double cpp_ms = demea_step_ms(20);
+  const double py_ms = python_step_ms(template_path);
+  std::filesystem::remove(template_path);
+  int64_t parameters = 0;
+  for (const auto& p : make_network("demea")->parameters()) parameters += p.numel();
+  std::printf("C++ DEMEA network: %lld parameters\n", static_cast<long long>(parameters));
+  std::printf("DEMEA training step, batch 8, 1 thread: C++ %.2f ms, PyTorch twin %.2f ms, "
+              "python_step_ms / cpp_step_ms = %.2f (goal >= 1.5)\n",
+              cpp_ms, py_ms, py_ms / cpp_ms);
+  return 0;
+}
