@@ -124,6 +124,7 @@ ComparisonWindow::ComparisonWindow(QWidget* parent) : QWidget(parent, Qt::Window
   split->addWidget(stats_table_);
   split->setStretchFactor(0, 4);
   split->setStretchFactor(1, 1);
+  split->setSizes({560, 140});
   tabs_->addTab(split, tr("Reconstructions"));
 
   auto* table_page = new QWidget(tabs_);
@@ -208,6 +209,11 @@ MeshView* ComparisonWindow::view(int bundle) const { return entries_[static_cast
 ErrorStats ComparisonWindow::inputStats(int bundle) const { return entries_[static_cast<size_t>(bundle)]->stats; }
 const std::vector<long long>& ComparisonWindow::histogram(int bundle) const {
   return entries_[static_cast<size_t>(bundle)]->histogram;
+}
+
+QString ComparisonWindow::bundleLabel(int bundle) const {
+  const ModelSession& session = *entries_[static_cast<size_t>(bundle)]->session;
+  return QString("%1 (%2)").arg(QFileInfo(QString::fromStdString(session.path())).completeBaseName(), session.displayName());
 }
 
 QString ComparisonWindow::units() const {
@@ -309,7 +315,7 @@ void ComparisonWindow::updateHistogramChart() {
     any = true;
     // A step outline per bundle, so that several histograms stay readable on top of each other.
     auto* series = new QLineSeries;
-    series->setName(e.session->displayName());
+    series->setName(bundleLabel(static_cast<int>(i)));
     series->setPen(QPen(bundle_color(static_cast<int>(i)), 2));
     const double width = shared_high_ / kHistogramBins;
     for (int b = 0; b < kHistogramBins; ++b) {
@@ -337,11 +343,11 @@ void ComparisonWindow::updateCurveChart() {
     const auto& curve = entries_[i]->session->info().training_curve;
     if (!curve.is_array()) continue;
     auto* loss = new QLineSeries;
-    loss->setName(tr("%1 train loss").arg(entries_[i]->session->displayName()));
+    loss->setName(tr("%1 train loss").arg(bundleLabel(static_cast<int>(i))));
     loss->setPen(QPen(bundle_color(static_cast<int>(i)), 2));
     loss->setPointsVisible(true);
     auto* val = new QLineSeries;
-    val->setName(tr("%1 validation error").arg(entries_[i]->session->displayName()));
+    val->setName(tr("%1 validation error").arg(bundleLabel(static_cast<int>(i))));
     val->setPen(QPen(bundle_color(static_cast<int>(i)), 2, Qt::DashLine));
     val->setPointsVisible(true);
     for (const auto& point : curve) {
@@ -361,7 +367,10 @@ void ComparisonWindow::updateCurveChart() {
     chart->addSeries(val);
   }
   if (chart->series().isEmpty()) return;
-  auto* x = value_axis(tr("epoch"), 0.0, max_epoch + 1, "%d");
+  auto* x = value_axis(tr("epoch"), 0.5, max_epoch + 0.5, "%d");
+  x->setTickType(QValueAxis::TicksDynamic);
+  x->setTickAnchor(0);
+  x->setTickInterval(std::max(1.0, std::round(max_epoch / 10)));
   auto* y_loss = value_axis(tr("training loss"), 0.0, max_loss > 0 ? max_loss * 1.1 : 1.0);
   auto* y_val = value_axis(tr("validation error [%1]").arg(units()), 0.0, max_val > 0 ? max_val * 1.1 : 1.0);
   chart->addAxis(x, Qt::AlignBottom);
@@ -461,7 +470,7 @@ void ComparisonWindow::showTable(const ErrorTable& table) {
     const int best = table.best_row(c);
     for (int r = 0; r < static_cast<int>(table.rows().size()); ++r) {
       const auto stats = table.get(table.rows()[static_cast<size_t>(r)], table.columns()[static_cast<size_t>(c)]);
-      const QString text = stats ? QString("%1 ± %2").arg(stats->mean, 0, 'g', 4).arg(stats->std, 0, 'g', 3) : "";
+      const QString text = stats ? QString("%1 ± %2").arg(stats->mean, 0, 'g', 4).arg(stats->std, 0, 'g', 4) : "";
       paper_table_->setItem(r, c, cell(text, r == best && table.rows().size() > 1));
     }
   }

@@ -72,6 +72,7 @@ class ComparisonWindow : public QWidget {
   void updateCurveChart();
   void showTable(const ErrorTable& table);
   QString units() const;
+  QString bundleLabel(int bundle) const;  // "hand-demea-8 (demea/edl z=8)"
 
   std::vector<std::unique_ptr<Entry>> entries_;
   const Dataset* dataset_ = nullptr;

@@ -14,6 +14,7 @@
 #include <QValueAxis>
 #include <QVBoxLayout>
 #include <algorithm>
+#include <cmath>
 
 #include "demea/error.hpp"
 #include "demea/evaluation.hpp"
@@ -67,8 +68,6 @@ HeatmapPanel::HeatmapPanel(MeshView* view, QWidget* parent) : QWidget(parent), v
   histogram_ = new QChartView(this);
   histogram_->setMinimumHeight(170);
   histogram_->setRenderHint(QPainter::Antialiasing);
-  histogram_->chart()->legend()->hide();
-  histogram_->chart()->setMargins(QMargins(2, 2, 2, 2));
   layout->addWidget(histogram_, 1);
   layout->addStretch();
 }
@@ -140,9 +139,13 @@ void HeatmapPanel::refresh() {
 }
 
 void HeatmapPanel::updateHistogram() {
-  QChart* chart = histogram_->chart();
-  chart->removeAllSeries();
-  for (QAbstractAxis* axis : chart->axes()) chart->removeAxis(axis);
+  // A fresh chart each time: re-using one left the removed axes' labels drawn over the new ones.
+  auto* chart = new QChart;
+  chart->legend()->hide();
+  chart->setMargins(QMargins(2, 2, 2, 2));
+  QChart* old = histogram_->chart();
+  histogram_->setChart(chart);
+  delete old;
   if (errors_.size() == 0) return;
   const int bins = 20;
   const std::vector<long long> counts = histogram_counts(errors_, 0.0, range_high_, bins);
@@ -166,7 +169,9 @@ void HeatmapPanel::updateHistogram() {
   auto* x_axis = new QValueAxis;
   x_axis->setRange(0, range_high_);
   x_axis->setTickCount(5);
-  x_axis->setLabelFormat("%.2g");
+  // Enough decimals for about three significant digits at the top of the range.
+  const int decimals = std::clamp(2 - static_cast<int>(std::floor(std::log10(range_high_))), 0, 8);
+  x_axis->setLabelFormat(QString("%.%1f").arg(decimals));
   x_axis->setTitleText(tr("error [%1]").arg(units_));
   auto* y_axis = new QValueAxis;
   y_axis->setRange(0, static_cast<double>(highest) * 1.05);

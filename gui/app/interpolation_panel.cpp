@@ -75,7 +75,7 @@ InterpolationPanel::InterpolationPanel(QWidget* parent) : QWidget(parent) {
   strip_ = new MeshView(this);
   strip_->setObjectName("interpolationStrip");
   strip_->setMinimumSize(360, 160);
-  strip_->setCaption(tr("Choose a source and a target to see α = 0, 0.2, …, 1"));
+  strip_->setCaption(tr("Choose a source and a target to see alpha = 0, 0.2, ..., 1"));
   layout->addWidget(strip_, 2);
 
   timer_ = new QTimer(this);
@@ -143,8 +143,10 @@ bool InterpolationPanel::update() {
         if (generation != generation_) return;
         source_latent_ = std::move(result.source);
         target_latent_ = std::move(result.target);
-        strip_->setCaption(tr("α = 0, 0.2, 0.4, 0.6, 0.8, 1   (%1 → %2)").arg(source_->name(), target_->name()));
+        // VTK's caption font has no Greek letters or arrows.
+        strip_->setCaption(tr("alpha = 0, 0.2, 0.4, 0.6, 0.8, 1   (%1 -> %2)").arg(source_->name(), target_->name()));
         strip_->setMesh(result.strip);
+        strip_->frameTightly();
         showAlpha();
         emit stripReady();
       },

@@ -362,6 +362,20 @@ void MeshView::setCameraPreset(CameraPreset preset) {
 
 void MeshView::resetCamera() { setCameraPreset(CameraPreset::Front); }
 
+void MeshView::frameTightly() {
+  resetCamera();
+  if (!vertex_count_ || width() <= 0 || height() <= 0) return;
+  const Eigen::RowVector3d extent = positions_.colwise().maxCoeff() - positions_.colwise().minCoeff();
+  if (!(extent.x() > 0) || !(extent.y() > 0)) return;
+  vtkCamera* cam = camera();
+  // The front view looks down -z with y up: the box's x/y extents against the visible plane.
+  const double visible_height = 2 * cam->GetDistance() * std::tan(0.5 * cam->GetViewAngle() * M_PI / 180);
+  const double aspect = static_cast<double>(width()) / height(), margin = 1.25;  // room for the caption
+  cam->Zoom(std::min(visible_height / (margin * extent.y()), visible_height * aspect / (margin * extent.x())));
+  renderer_->ResetCameraClippingRange();
+  update();
+}
+
 bool MeshView::saveScreenshot(const QString& path) {
   const QImage image = grabFramebuffer();
   return !image.isNull() && image.save(path, "PNG");

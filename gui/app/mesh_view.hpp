@@ -60,6 +60,9 @@ class MeshView : public VtkGlWidget {
 
   void setCameraPreset(CameraPreset preset);
   void resetCamera();
+  // Front view zoomed so the mesh's box fills the viewport (VTK's reset fits the bounding sphere,
+  // which leaves a wide row of meshes tiny in a wide, short view).
+  void frameTightly();
   vtkCamera* camera() const;
   // Shares `other`'s camera: both views then always show the same viewpoint.
   void shareCameraWith(MeshView* other);

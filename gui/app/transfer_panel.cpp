@@ -224,7 +224,7 @@ bool TransferPanel::transfer() {
         frame_slider_->setRange(0, static_cast<int>(result_.size()) - 1);
         frame_slider_->setValue(0);
         showFrame(0);
-        preview_->resetCamera();
+        preview_->frameTightly();
         emit transferred();
       },
       [this](const QString& message) {

@@ -19,3 +19,21 @@ add_test(NAME gui_studio_selftest
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio>
                  --selftest ${CMAKE_CURRENT_BINARY_DIR}/selftest)
 set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+
+# The model panels need a real bundle: a fixture generates a small hand dataset and trains one
+# epoch on 40 samples (about 15 s), and the panel test uses it.
+if(TARGET demea AND STUDIO_WITH_MODEL)
+  set(tiny_dir ${CMAKE_CURRENT_BINARY_DIR}/tiny)
+  add_test(NAME gui_tiny_bundle
+           COMMAND sh -c "rm -rf '${tiny_dir}' && '$<TARGET_FILE:demea>' data hand --count 120 --seed 3 --out '${tiny_dir}/hand' && '$<TARGET_FILE:demea>' train --data '${tiny_dir}/hand' --template '${tiny_dir}/hand/template.ply' --model demea --latent 8 --epochs 1 --threads 1 --max-samples 40 --seed 1 --out '${tiny_dir}/hand-demea-8.demea'")
+  set_tests_properties(gui_tiny_bundle PROPERTIES FIXTURES_SETUP tiny_bundle TIMEOUT 300)
+  add_executable(gui_panels_test panels_test.cpp)
+  set_target_properties(gui_panels_test PROPERTIES AUTOMOC ON)
+  target_link_libraries(gui_panels_test PRIVATE demea_studio_app Qt6::Test)
+  demea_strict_warnings(gui_panels_test)
+  vtk_module_autoinit(TARGETS gui_panels_test MODULES ${VTK_LIBRARIES})
+  add_test(NAME gui_panels_test
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_panels_test>)
+  set_tests_properties(gui_panels_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED tiny_bundle
+    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea;DEMEA_TEST_DATA=${tiny_dir}/hand")
+endif()

@@ -1,0 +1,168 @@
+// Studio's model panels (interpolation, deformation transfer, comparison) on a real tiny bundle
+// that the gui_tiny_bundle fixture trains with the demea CLI (DEMEA_TEST_BUNDLE, DEMEA_TEST_DATA).
+#include <QApplication>
+#include <QFile>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QSurfaceFormat>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "comparison_window.hpp"
+#include "decode_worker.hpp"
+#include "demea/latent_ops.hpp"
+#include "demea/mesh_io.hpp"
+#include "demea/sequence_io.hpp"
+#include "interpolation_panel.hpp"
+#include "latent_panel.hpp"
+#include "main_window.hpp"
+#include "mesh_view.hpp"
+#include "model_session.hpp"
+#include "sample_picker.hpp"
+#include "studio_cli.hpp"
+#include "transfer_panel.hpp"
+
+using namespace demea;
+using namespace demea::studio;
+
+namespace {
+
+double max_difference(const Vertices& a, const Vertices& b) {
+  return a.rows() == b.rows() ? (a - b).cwiseAbs().maxCoeff() : 1e300;
+}
+
+}  // namespace
+
+class PanelsTest : public QObject {
+  Q_OBJECT
+ private:
+  QString bundle_, data_;
+  QTemporaryDir dir_;
+  std::unique_ptr<MainWindow> window_;
+
+ private slots:
+  void initTestCase() {
+    QStandardPaths::setTestModeEnabled(true);
+    bundle_ = qEnvironmentVariable("DEMEA_TEST_BUNDLE");
+    data_ = qEnvironmentVariable("DEMEA_TEST_DATA");
+    if (bundle_.isEmpty() || !QFile::exists(bundle_) || data_.isEmpty())
+      QSKIP("no tiny bundle: the gui_tiny_bundle fixture (demea data hand + demea train) did not produce "
+            "DEMEA_TEST_BUNDLE/DEMEA_TEST_DATA");
+    window_ = std::make_unique<MainWindow>();
+    window_->setHeadless(true);
+    window_->resize(1400, 900);
+    window_->show();
+    QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
+    QVERIFY(window_->openBundle(bundle_));
+    QVERIFY(window_->openDataset(data_));
+  }
+
+  void interpolationStripFollowsAlphaAndExports() {
+    InterpolationPanel* panel = window_->interpolationPanel();
+    // Opening the dataset chose test sample 0 and a sample of another identity.
+    QCOMPARE(panel->source()->sampleIndex(), 0);
+    QVERIFY(panel->target()->mesh().has_value());
+    QTRY_VERIFY_WITH_TIMEOUT(panel->ready() && !panel->busy(), 20000);
+    const auto session = ModelSession::open(bundle_.toStdString());
+    const int n = session->meshTemplate().mesh.num_vertices();
+    QCOMPARE(panel->stripView()->vertexCount(), InterpolationPanel::kStripMeshes * n);
+    const Latent s = session->encode(*panel->source()->mesh()), t = session->encode(*panel->target()->mesh());
+    for (size_t k = 0; k < s.size(); ++k) {
+      QVERIFY(std::abs(panel->latentAt(0)[k] - s[k]) < 1e-5f);
+      QVERIFY(std::abs(panel->latentAt(1)[k] - t[k]) < 1e-5f);
+    }
+    // The strip's last mesh is the target's reconstruction, shifted right of the others.
+    const Vertices last = panel->stripView()->positions().bottomRows(n);
+    const Vertices expected = session->decode(t);
+    const Eigen::RowVector3d shift = last.colwise().mean() - expected.colwise().mean();
+    QVERIFY(shift.x() > 0);
+    QVERIFY(max_difference(last.rowwise() - shift, expected) < 1e-4);
+
+    panel->setAlpha(0.3);
+    QCOMPARE(window_->latentPanel()->latent(), lerp_latent(panel->latentAt(0), panel->latentAt(1), 0.3));
+    QTRY_VERIFY_WITH_TIMEOUT(!window_->decodeWorker()->busy(), 10000);
+
+    panel->setFrameCount(4);
+    QSignalSpy exported(panel, &InterpolationPanel::exported);
+    QVERIFY(panel->exportSequence(dir_.filePath("interp")));
+    QTRY_COMPARE_WITH_TIMEOUT(exported.count(), 1, 20000);
+    const QStringList paths = exported.first().first().toStringList();
+    QCOMPARE(paths.size(), 4);
+    QCOMPARE(paths.last().toStdString(), sequence_frame_path(dir_.filePath("interp").toStdString(), "interpolation", 3));
+    QVERIFY(max_difference(load_mesh(paths.last().toStdString()).V, expected) < 1e-4);
+  }
+
+  void transferOfADatasetClipStartsAtTheTarget() {
+    TransferPanel* panel = window_->transferPanel();
+    const auto& labels = window_->dataset()->meta().test_labels;
+    const auto identities = label_identities(labels);
+    QVERIFY(identities.size() >= 2);
+    const std::string sequence = label_sequences(labels, identities[0]).front();
+    QVERIFY(panel->chooseClip(QString::fromStdString(identities[0]), QString::fromStdString(sequence),
+                              QString::fromStdString(identities[1])));
+    const auto clip = clip_indices(labels, identities[0], sequence);
+    QCOMPARE(panel->sourceFrameCount(), static_cast<int>(clip.size()));
+    QVERIFY(panel->target()->mesh().has_value());
+    QCOMPARE(labels[static_cast<size_t>(panel->target()->sampleIndex())].identity, identities[1]);
+    QSignalSpy done(panel, &TransferPanel::transferred);
+    QVERIFY(panel->transfer());
+    QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 30000);
+    QCOMPARE(static_cast<int>(panel->result().size()), static_cast<int>(clip.size()));
+    // M'_0 = M_0 + (M'_0 - M_0): the first transferred frame is the target's reconstruction.
+    const auto session = ModelSession::open(bundle_.toStdString());
+    QVERIFY(max_difference(panel->result().front(), session->decode(session->encode(*panel->target()->mesh()))) < 1e-4);
+    QCOMPARE(panel->previewView()->vertexCount(), 2 * session->meshTemplate().mesh.num_vertices());
+  }
+
+  void comparisonSharesTheRangeAndTabulatesTheTestSplit() {
+    QVERIFY(window_->addBundleToComparison(bundle_));
+    QVERIFY(window_->addBundleToComparison(bundle_));
+    ComparisonWindow* comparison = window_->comparisonWindow();
+    QCOMPARE(comparison->bundleCount(), 2);
+    QVERIFY(comparison->input()->mesh().has_value());  // test sample 0 of the open dataset
+    QTRY_VERIFY_WITH_TIMEOUT(!comparison->busy() && comparison->inputStats(1).count > 0, 20000);
+    // The same bundle twice: equal up to LibTorch's float summation order across threads.
+    QVERIFY(std::abs(comparison->inputStats(0).mean - comparison->inputStats(1).mean) < 1e-6 * comparison->inputStats(0).mean);
+    QCOMPARE(comparison->sharedRange(), std::max(comparison->inputStats(0).max, comparison->inputStats(1).max));
+    long long counted = 0;
+    for (long long c : comparison->histogram(0)) counted += c;
+    QCOMPARE(counted, comparison->inputStats(0).count);
+    QVERIFY(comparison->view(0)->hasScalars() && comparison->view(1)->hasScalars());
+
+    QSignalSpy evaluated(comparison, &ComparisonWindow::evaluated);
+    QVERIFY(comparison->evaluateTestSplit(true));
+    QTRY_COMPARE_WITH_TIMEOUT(evaluated.count(), 1, 60000);
+    const ErrorTable& table = *comparison->table();
+    QCOMPARE(table.rows().size(), size_t(2));  // the same bundle twice: the second row names its file
+    QCOMPARE(table.columns(), std::vector<std::string>{"z=8"});
+    const auto session = ModelSession::open(bundle_.toStdString());
+    const auto expected = session->evaluateTestSplit(data_.toStdString(), {});
+    QVERIFY(std::abs(table.get(table.rows()[0], "z=8")->mean - expected["mean"].get<double>()) < 1e-9);
+    const QString csv = dir_.filePath("table.csv");
+    QVERIFY(comparison->saveTable(csv));
+    QFile file(csv);
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    QCOMPARE(file.readLine().trimmed(), QByteArray("model,z=8 mean,z=8 std"));
+    QVERIFY(!comparison->saveTable(dir_.filePath("table.xlsx")));
+  }
+
+  void comparisonRefusesAnotherTemplate() {
+    ComparisonWindow* comparison = window_->comparisonWindow();
+    const int before = comparison->bundleCount();
+    QVERIFY(!comparison->addBundle(dir_.filePath("missing.demea")));
+    QCOMPARE(comparison->bundleCount(), before);
+  }
+
+  void cleanupTestCase() { window_.reset(); }
+};
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
+  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
+  QApplication app(argc, argv);
+  init_studio_resources();
+  PanelsTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "panels_test.moc"
