@@ -1,5 +1,8 @@
 // demea: the command line over libdemea.
 #include <malloc.h>
+#include <unistd.h>
+
+#include <cstdlib>
 
 #include <algorithm>
 #include <iostream>
@@ -29,6 +32,13 @@ void print_help() {
 }  // namespace demea::cli
 
 int main(int argc, char** argv) {
+  // libgomp (used by LibTorch and OpenBLAS) spins idle threads by default; on a busy 2-core machine
+  // that made 2-thread training 10x slower than 1 thread (8 vs 86 samples/s). The policy is read
+  // only when libgomp loads, so set it and restart once.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    ::setenv("OMP_WAIT_POLICY", "passive", 1);
+    ::execv("/proc/self/exe", argv);  // returns only on failure; then run with the default policy
+  }
   // Large tensors are freed and reallocated every step; glibc would otherwise trim and re-fault
   // them each time (measured costly on this machine type).
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
