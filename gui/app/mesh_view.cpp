@@ -1,5 +1,6 @@
 #include "mesh_view.hpp"
 
+#include <Eigen/Geometry>
 #include <QMouseEvent>
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
