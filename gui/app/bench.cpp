@@ -67,7 +67,7 @@ int run_bench(const QString& bundle, int moves) {
   QTimer::singleShot(500, &settle, &QEventLoop::quit);
   settle.exec();
 
-  std::vector<double> latencies, decodes;
+  std::vector<double> latencies, decodes, paints;
   bool decoded = false;
   QEventLoop frame_loop;
   QObject::connect(window.decodeWorker(), &DecodeWorker::decoded, &window,
@@ -76,7 +76,9 @@ int run_bench(const QString& bundle, int moves) {
                      decodes.push_back(ms);
                    });
   QObject::connect(view, &VtkGlWidget::framePainted, &frame_loop, [&] {
-    if (decoded) frame_loop.quit();
+    if (!decoded) return;
+    paints.push_back(view->lastPaintMilliseconds());
+    frame_loop.quit();
   });
   std::mt19937 rng(7);
   GapMonitor gaps;
@@ -105,6 +107,8 @@ int run_bench(const QString& bundle, int moves) {
             << "slider move -> new frame on screen over " << latencies.size() << " moves: median " << median
             << " ms, p95 " << p95 << " ms, max " << percentile(latencies, 1.0) << " ms\n"
             << "decode alone: median " << percentile(decodes, 0.5) << " ms, p95 " << percentile(decodes, 0.95) << " ms\n"
+            << "paint (VTK render + blit on the UI thread): median " << percentile(paints, 0.5) << " ms, p95 "
+            << percentile(paints, 0.95) << " ms\n"
             << "longest event-loop block (5 ms timer gap): " << gaps.max_gap << " ms\n"
             << "goals: median < " << kLatencyGoalMs << " ms " << (median < kLatencyGoalMs ? "met" : "MISSED")
             << ", event loop never blocked > " << kBlockGoalMs << " ms "

@@ -280,6 +280,7 @@ void ComparisonWindow::showReconstructions(const std::vector<Vertices>& meshes) 
     entry.view->setPositions(meshes[i]);
     entry.view->setScalars(entry.errors, 0.0, shared_high_, ColorMap::Viridis, tr("error [%1]").arg(units()));
   }
+  entries_.front()->view->frameTightly();  // the shared camera frames every view
   updateStatisticsTable();
   updateHistogramChart();
   emit reconstructed();

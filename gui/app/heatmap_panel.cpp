@@ -139,6 +139,7 @@ void HeatmapPanel::refresh() {
 }
 
 void HeatmapPanel::updateHistogram() {
+  if (errors_.size() == 0 && histogram_->chart()->series().isEmpty()) return;
   // A fresh chart each time: re-using one left the removed axes' labels drawn over the new ones.
   auto* chart = new QChart;
   chart->legend()->hide();

@@ -71,7 +71,8 @@ struct SelfTest {
   void shot(const QString& name, QWidget* widget = nullptr) {
     settle(150);
     const QString path = dir.filePath(name + ".png");
-    check((widget ? widget : &window)->grab().save(path), "screenshot " + path.toStdString());
+    // Quality 0: the strongest PNG compression, screenshots stay small enough for the docs.
+    check((widget ? widget : &window)->grab().save(path, "PNG", 0), "screenshot " + path.toStdString());
   }
 };
 

@@ -49,6 +49,7 @@ TransferPanel::TransferPanel(QWidget* parent) : QWidget(parent) {
   controls->addLayout(form);
   auto* source_row = new QHBoxLayout;
   use_clip_ = new QPushButton(tr("Use clip"), this);
+  use_clip_->setEnabled(false);  // until a dataset with labels is open
   files_ = new QPushButton(tr("Source mesh files…"), this);
   source_row->addWidget(use_clip_);
   source_row->addWidget(files_);
