@@ -14,12 +14,12 @@
 
 namespace {
 
-struct Run {
+struct CliRun {
   int exit_code;
   std::string out, err;
 };
 
-Run run_cli(const std::string& arguments) {
+CliRun run_cli(const std::string& arguments) {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string out = (dir / "demea_cli_out.txt").string(), err = (dir / "demea_cli_err.txt").string();
   const std::string command = std::string(DEMEA_CLI_PATH) + " " + arguments + " >" + out + " 2>" + err;
@@ -36,7 +36,7 @@ std::string temp(const std::string& name) {
 }
 
 TEST(CliTemplate, VersionPrints) {
-  const Run r = run_cli("--version");
+  const CliRun r = run_cli("--version");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find(DEMEA_VERSION), std::string::npos);
 }
@@ -44,7 +44,7 @@ TEST(CliTemplate, VersionPrints) {
 TEST(CliTemplate, JsonSummaryHasTheContractKeysAndWritesAReadableTemplate) {
   const std::string mesh = temp("sphere.obj"), out = temp("sphere.demea-template");
   demea::save_mesh(mesh, demea::testing::lumpy_sphere(3));
-  const Run r = run_cli("template " + mesh + " --json --out " + out);
+  const CliRun r = run_cli("template " + mesh + " --json --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"vertices", "levels", "graph_level", "graph_nodes", "graph_edges", "spiral_lengths", "seconds"})
@@ -59,7 +59,7 @@ TEST(CliTemplate, JsonSummaryHasTheContractKeysAndWritesAReadableTemplate) {
 
 TEST(CliTemplate, BadInputExitsNonZeroWithOneLineNamingTheFile) {
   const std::string missing = temp("does-not-exist.obj");
-  Run r = run_cli("template " + missing);
+  CliRun r = run_cli("template " + missing);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
