@@ -18,6 +18,10 @@ class QTextBrowser;
 
 namespace demea::studio {
 
+// File-dialog filter for every mesh format the engine reads.
+inline constexpr const char* kMeshFilter =
+    "Meshes (*.obj *.ply *.off *.stl *.glb *.gltf *.fbx *.dae);;All files (*)";
+
 class ComparisonWindow;
 class DecodeWorker;
 class HeatmapPanel;
