@@ -1,6 +1,8 @@
 // The `demea template` command line contract: JSON keys, exit codes, one-line errors.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -21,7 +23,10 @@ struct CliRun {
 
 CliRun run_cli(const std::string& arguments) {
   const auto dir = std::filesystem::temp_directory_path();
-  const std::string out = (dir / "demea_cli_out.txt").string(), err = (dir / "demea_cli_err.txt").string();
+  // ctest runs these tests as parallel processes: every file name carries the process id.
+  const std::string tag = std::to_string(::getpid());
+  const std::string out = (dir / ("demea_cli_out_" + tag + ".txt")).string();
+  const std::string err = (dir / ("demea_cli_err_" + tag + ".txt")).string();
   const std::string command = std::string(DEMEA_CLI_PATH) + " " + arguments + " >" + out + " 2>" + err;
   const int status = std::system(command.c_str());
   auto slurp = [](const std::string& p) {
@@ -32,7 +37,7 @@ CliRun run_cli(const std::string& arguments) {
 }
 
 std::string temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("demea_cli_" + name)).string();
+  return (std::filesystem::temp_directory_path() / ("demea_cli_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
 TEST(CliTemplate, VersionPrints) {
