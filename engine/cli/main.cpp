@@ -1,5 +1,4 @@
 // demea: the command line over libdemea.
-#include <malloc.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -9,6 +8,7 @@
 
 #include "command.hpp"
 #include "demea/error.hpp"
+#include "demea/process.hpp"
 
 namespace demea::cli {
 
@@ -39,10 +39,7 @@ int main(int argc, char** argv) {
     ::setenv("OMP_WAIT_POLICY", "passive", 1);
     ::execv("/proc/self/exe", argv);  // returns only on failure; then run with the default policy
   }
-  // Large tensors are freed and reallocated every step; glibc would otherwise trim and re-fault
-  // them each time (measured costly on this machine type).
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  demea::keep_large_allocations();
 
   using namespace demea::cli;
   std::vector<std::string> args(argv + 1, argv + argc);

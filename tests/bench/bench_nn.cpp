@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <ATen/ATen.h>
+#include <torch/autograd.h>
 #include <torch/utils.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "demea/process.hpp"
 #include "demea/template.hpp"
 #include "demea/training.hpp"
 #include "nn/network.hpp"
@@ -85,25 +87,53 @@ void BM_DemeaDecoderForward(benchmark::State& state) {
   }
 }
 
-// The Jacobian of 3 nodes x 3 coordinates with respect to the latent, exactly as solve_handles
-// does it: the latent repeated once per output, each copy differentiated for its own output.
+// The decoder without the EDL (graph-node positions only): the difference to the full decoder is
+// the cost of the embedded deformation layer.
+void BM_DemeaDecoderNodesOnly(benchmark::State& state) {
+  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  auto network = make_network("demea");
+  const auto z = at::randn({1, 32});
+  at::NoGradGuard no_grad;
+  for (auto _ : state) {
+    auto nodes = network->decode_nodes(z);
+    benchmark::DoNotOptimize(nodes.data_ptr<float>());
+  }
+}
+
+// The Jacobian of 3 nodes x 3 coordinates with respect to the latent, as Model::solve_handles
+// computes it in each Levenberg-Marquardt iteration.
 void BM_DemeaHandleJacobian(benchmark::State& state) {
   demea::set_compute_threads(static_cast<int>(state.range(0)));
   auto network = make_network("demea");
   const auto start = at::randn({1, 32});
   const auto ids = at::tensor(std::vector<int64_t>{10, 200, 400}, at::kLong);
-  const int64_t outputs = 9;
   for (auto _ : state) {
-    auto z = start.expand({outputs, 32}).clone().requires_grad_(true);
-    auto p = network->decode_nodes(z).index_select(1, ids).reshape({outputs, outputs});
-    p.diagonal().sum().backward();
-    benchmark::DoNotOptimize(z.grad().data_ptr<float>());
+    auto jacobian = network->handle_jacobian(start, ids);
+    benchmark::DoNotOptimize(jacobian.data_ptr<float>());
+  }
+}
+
+// The gradient of a scalar handle energy (squared distance of the 3 nodes to their targets) with
+// respect to the latent: one backward pass at batch 1, what a gradient-descent editor needs.
+void BM_DemeaHandleEnergyGradient(benchmark::State& state) {
+  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  auto network = make_network("demea");
+  const auto start = at::randn({1, 32});
+  const auto ids = at::tensor(std::vector<int64_t>{10, 200, 400}, at::kLong);
+  const auto targets = at::randn({1, 3, 3});
+  for (auto _ : state) {
+    auto z = start.clone().requires_grad_(true);
+    auto energy = (network->handle_positions(z, ids) - targets).square().sum();
+    auto gradient = torch::autograd::grad({energy}, {z})[0];
+    benchmark::DoNotOptimize(gradient.data_ptr<float>());
   }
 }
 
 BENCHMARK(BM_DemeaTrainingStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_CaTrainingStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DemeaDecoderForward)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemeaHandleEnergyGradient)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemeaDecoderNodesOnly)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DemeaHandleJacobian)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // Median milliseconds of `steps` DEMEA training steps at one thread, after two warm-up steps.
@@ -142,6 +172,7 @@ double python_step_ms(const std::string& template_path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  demea::keep_large_allocations();  // as the demea and demea-studio executables do
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -214,7 +214,7 @@ TEST(EmbeddedDeformation, RigidMotionOfAllNodesMovesMeshRigidly) {
   auto t = (at::matmul(g, Q.t()) + shift - g).unsqueeze(0);
   auto out = edl->forward(Q.expand({1, L, 3, 3}), t)[0];
   auto expected = at::matmul(nn::to_tensor(d.V, at::kDouble), Q.t()) + shift;
-  // A is precomputed in float, so double parameters still see float-rounded offsets.
+  // The layer keeps the template vertices in float, so double parameters still see rounded ones.
   EXPECT_LT((out - expected).abs().max().item<double>(), 1e-6);
 }
 

@@ -26,20 +26,18 @@ namespace {
 SparseMatrix deformation_matrix(const Vertices& V, const EDGraph& graph, const Skinning& skinning) {
   const int n = static_cast<int>(V.rows()), k = skinning.k(), nodes = graph.num_nodes();
   std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(static_cast<size_t>(n) * k * 12);
+  triplets.reserve(static_cast<size_t>(n) * k * 4);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < k; ++j) {
       const int l = skinning.nodes(i, j);
       const double w = skinning.weights(i, j);
       const Eigen::RowVector3d offset = V.row(i) - graph.positions.row(l);
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) triplets.emplace_back(3 * i + r, 12 * l + 3 * r + c, w * offset(c));
-        triplets.emplace_back(3 * i + r, 12 * l + 9 + r, w);
-      }
+      for (int c = 0; c < 3; ++c) triplets.emplace_back(i, 4 * l + c, w * offset(c));
+      triplets.emplace_back(i, 4 * l + 3, w);
     }
-  SparseMatrix A(3 * n, 12 * nodes);
-  A.setFromTriplets(triplets.begin(), triplets.end());
-  return A;
+  SparseMatrix C(n, 4 * nodes);
+  C.setFromTriplets(triplets.begin(), triplets.end());
+  return C;
 }
 
 }  // namespace
@@ -53,7 +51,7 @@ EmbeddedDeformationImpl::EmbeddedDeformationImpl(const Vertices& template_vertic
   if (skinning.nodes.size() > 0 &&
       (skinning.nodes.minCoeff() < 0 || skinning.nodes.maxCoeff() >= nodes))
     throw Error("skinning refers to a node outside the ED graph");
-  matrix_ = register_buffer("matrix", to_torch_sparse(deformation_matrix(template_vertices, graph, skinning)));
+  deformation_ = SparseOperator(deformation_matrix(template_vertices, graph, skinning));
   template_ = register_buffer("template", to_tensor(template_vertices));
   nodes_ = register_buffer("nodes", to_tensor(graph.positions));
 
@@ -76,11 +74,9 @@ EmbeddedDeformationImpl::EmbeddedDeformationImpl(const Vertices& template_vertic
 at::Tensor EmbeddedDeformationImpl::forward(const at::Tensor& rotations, const at::Tensor& translations) {
   const auto batch = rotations.size(0), nodes = rotations.size(1);
   auto identity = at::eye(3, rotations.options());
-  auto q = at::cat({(rotations - identity).reshape({batch, nodes, 9}), translations}, 2)
-               .reshape({batch, nodes * 12})
-               .t();
-  auto moved = at::mm(matrix_.to(q.scalar_type()), q).t().reshape({batch, -1, 3});
-  return moved + template_.to(q.scalar_type());
+  auto q = at::cat({(rotations - identity).transpose(-1, -2), translations.unsqueeze(-2)}, -2)
+               .reshape({batch, nodes * 4, 3});
+  return deformation_.apply(q) + template_.to(q.scalar_type());
 }
 
 at::Tensor EmbeddedDeformationImpl::deformed_nodes(const at::Tensor& translations) const {

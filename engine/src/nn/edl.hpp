@@ -6,6 +6,7 @@
 
 #include "demea/ed_graph.hpp"
 #include "demea/skinning.hpp"
+#include "nn/sparse_operator.hpp"
 
 namespace demea::nn {
 
@@ -14,9 +15,10 @@ namespace demea::nn {
 at::Tensor euler_to_rotation(const at::Tensor& angles);
 
 // vertex p -> sum_l w_l (R_l (p - g_l) + g_l + t_l). Since the weights sum to 1 this equals
-// p + sum_l w_l ((R_l - I)(p - g_l) + t_l), which is linear in q_l = (vec(R_l - I), t_l) (12 numbers
-// per node, R row-major): vec(V') = A q + vec(V). A (3N x 12L) is precomputed once; identity
-// parameters give q = 0 and hence the template exactly.
+// p + sum_l w_l ((R_l - I)(p - g_l) + t_l), which is linear in the 12 numbers per node
+// Q_l = [(R_l - I)^T; t_l^T] (4 x 3): V' = C Q + V with C (N x 4L) holding w_l (p - g_l, 1) and Q
+// the nodes' Q_l stacked (4L x 3). C is precomputed once, so the layer is one sparse product;
+// identity parameters give Q = 0 and hence the template exactly.
 class EmbeddedDeformationImpl : public torch::nn::Module {
  public:
   EmbeddedDeformationImpl(const Vertices& template_vertices, const EDGraph& graph,
@@ -34,7 +36,7 @@ class EmbeddedDeformationImpl : public torch::nn::Module {
   const at::Tensor& node_positions() const { return nodes_; }
 
  private:
-  at::Tensor matrix_;     // A, sparse [3N, 12L]
+  SparseOperator deformation_;  // C, [N, 4L]
   at::Tensor template_;   // [N, 3]
   at::Tensor nodes_;      // g, [L, 3]
   at::Tensor edge_from_, edge_to_;  // directed graph edges, both directions

@@ -8,16 +8,13 @@
 #include "demea/hierarchy.hpp"
 #include "demea/mesh.hpp"
 #include "demea/spirals.hpp"
+#include "nn/sparse_operator.hpp"
 
 namespace demea::nn {
 
-// Eigen sparse (double) -> coalesced torch COO sparse tensor of the given dtype.
-at::Tensor to_torch_sparse(const SparseMatrix& m, at::ScalarType dtype = at::kFloat);
 // N x 3 positions -> [N, 3] tensor of the given dtype, and back.
 at::Tensor to_tensor(const Vertices& v, at::ScalarType dtype = at::kFloat);
 Vertices to_vertices(const at::Tensor& t);  // t: [N, 3], any floating dtype
-// y = M x for a sparse M [rows, N] and batched x [B, N, F] -> [B, rows, F].
-at::Tensor sparse_apply(const at::Tensor& sparse, const at::Tensor& x);
 
 // Spiral convolution (Neural 3DMM): gathers the S spiral neighbours of every vertex (index N means
 // the zero dummy vertex, appended on the fly so it never carries a feature) and applies one Linear
@@ -46,7 +43,7 @@ class ChebConvImpl : public torch::nn::Module {
   torch::nn::Linear linear{nullptr};
 
  private:
-  at::Tensor laplacian_;
+  SparseOperator laplacian_;
   int order_;
 };
 TORCH_MODULE(ChebConv);
@@ -55,10 +52,10 @@ TORCH_MODULE(ChebConv);
 class PoolImpl : public torch::nn::Module {
  public:
   explicit PoolImpl(const SparseMatrix& matrix);
-  at::Tensor forward(const at::Tensor& x) { return sparse_apply(matrix_, x); }
+  at::Tensor forward(const at::Tensor& x) { return matrix_.apply(x); }
 
  private:
-  at::Tensor matrix_;
+  SparseOperator matrix_;
 };
 TORCH_MODULE(Pool);
 

@@ -29,13 +29,7 @@ struct Model::Impl {
     return z;
   }
 
-  // Positions of the handled nodes (EDL) or vertices (other models) for a batch of latents:
-  // [B, H, 3].
-  at::Tensor handle_positions(const at::Tensor& z, const at::Tensor& ids) const {
-    auto& net = const_cast<nn::Autoencoder&>(bundle.network);
-    auto positions = bundle.content.network.uses_edl() ? net->decode_nodes(z) : net->decode(z).vertices;
-    return positions.index_select(1, ids);
-  }
+  nn::AutoencoderImpl& network() const { return *const_cast<nn::Autoencoder&>(bundle.network); }
 };
 
 Model::Model() : impl_(std::make_unique<Impl>()) {}
@@ -104,23 +98,15 @@ std::vector<float> Model::solve_handles(const std::vector<float>& start, const s
   auto positions_at = [&](const Eigen::VectorXd& z) {
     at::NoGradGuard no_grad;
     auto zt = at::from_blob(const_cast<double*>(z.data()), {1, dims}, at::kDouble).to(at::kFloat);
-    auto p = impl_->handle_positions(zt, id_tensor).to(at::kDouble).contiguous().view(-1);
+    auto p = impl_->network().handle_positions(zt, id_tensor).to(at::kDouble).contiguous().view(-1);
     return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(p.data_ptr<double>(), residual_count));
   };
   auto cost_of = [&](const Eigen::VectorXd& z, const Eigen::VectorXd& p) {
     return (p - target).squaredNorm() + regularisation * (z - start_z).squaredNorm();
   };
-  // Jacobian of all handle coordinates at once: the latent repeated once per coordinate, each copy
-  // differentiated for its own coordinate.
   auto jacobian_at = [&](const Eigen::VectorXd& z) {
-    auto zt = at::from_blob(const_cast<double*>(z.data()), {1, dims}, at::kDouble)
-                  .to(at::kFloat)
-                  .expand({residual_count, dims})
-                  .clone()
-                  .requires_grad_(true);
-    auto p = impl_->handle_positions(zt, id_tensor).reshape({residual_count, residual_count});
-    p.diagonal().sum().backward();
-    auto g = zt.grad().to(at::kDouble).contiguous();
+    auto zt = at::from_blob(const_cast<double*>(z.data()), {1, dims}, at::kDouble).to(at::kFloat);
+    auto g = impl_->network().handle_jacobian(zt, id_tensor).to(at::kDouble).contiguous();
     return Eigen::MatrixXd(Eigen::Map<const Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(
         g.data_ptr<double>(), residual_count, dims));
   };

@@ -1,6 +1,7 @@
 #include "nn/network.hpp"
 
 #include <ATen/ops/elu.h>
+#include <torch/autograd.h>
 
 #include "demea/error.hpp"
 
@@ -168,6 +169,20 @@ Decoded AutoencoderImpl::decode(const at::Tensor& latent, bool training) {
 at::Tensor AutoencoderImpl::decode_nodes(const at::Tensor& latent) {
   if (!config_.uses_edl()) throw Error("model '" + config_.model + "' has no ED graph");
   return edl_->deformed_nodes(node_translations(decoder_raw(latent)));
+}
+
+at::Tensor AutoencoderImpl::handle_positions(const at::Tensor& latent, const at::Tensor& ids) {
+  auto positions = config_.uses_edl() ? decode_nodes(latent) : decode(latent).vertices;
+  return positions.index_select(1, ids);
+}
+
+at::Tensor AutoencoderImpl::handle_jacobian(const at::Tensor& latent, const at::Tensor& ids) {
+  // The latent repeated once per output coordinate, each copy differentiated for its own output:
+  // one batched backward pass instead of one pass per coordinate.
+  const int64_t outputs = 3 * ids.size(0), dims = latent.size(1);
+  auto z = latent.detach().expand({outputs, dims}).clone().requires_grad_(true);
+  auto p = handle_positions(z, ids).reshape({outputs, outputs});
+  return torch::autograd::grad({p.diagonal().sum()}, {z})[0];
 }
 
 at::Tensor AutoencoderImpl::loss(const Decoded& decoded, const at::Tensor& target) const {

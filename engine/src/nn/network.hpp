@@ -50,6 +50,13 @@ class AutoencoderImpl : public torch::nn::Module {
   // Deformed node positions only (EDL models): cheaper than decode, no EDL.
   at::Tensor decode_nodes(const at::Tensor& latent);
 
+  // Positions of the given graph nodes (EDL models) or vertices (other models): ids [H] int64,
+  // latent [B, D] -> [B, H, 3].
+  at::Tensor handle_positions(const at::Tensor& latent, const at::Tensor& ids);
+  // d handle_positions / d latent at one latent [1, D] -> [3H, D] (rows: handle-major, xyz).
+  // Only the latent's gradient is computed, not the weights'.
+  at::Tensor handle_jacobian(const at::Tensor& latent, const at::Tensor& ids);
+
   // The training loss: per-vertex L1 on the mesh, or on the graph nodes for the GL variant.
   at::Tensor loss(const Decoded& decoded, const at::Tensor& target) const;
 

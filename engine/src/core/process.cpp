@@ -1,0 +1,12 @@
+#include "demea/process.hpp"
+
+#include <malloc.h>
+
+namespace demea {
+
+void keep_large_allocations() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
+}  // namespace demea

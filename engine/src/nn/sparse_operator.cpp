@@ -1,0 +1,115 @@
+#include "nn/sparse_operator.hpp"
+
+#include <ATen/Parallel.h>
+#include <torch/autograd.h>
+
+#include <algorithm>
+
+#include "demea/error.hpp"
+
+namespace demea::nn {
+
+namespace {
+
+// Measured reason for a hand-written kernel: LibTorch 1.13's COO product costs 19 ms for the
+// 6890-vertex EDL at batch 1 and its backward re-sorts the transposed matrix on every call; this
+// row loop does the same product in well under a millisecond.
+SparseOperator::Rows compress(const SparseMatrix& m) {
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> rows = m;
+  rows.makeCompressed();
+  const int64_t nnz = rows.nonZeros();
+  SparseOperator::Rows out;
+  out.offsets = at::empty({rows.rows() + 1}, at::kLong);
+  out.columns = at::empty({nnz}, at::kInt);
+  out.values_double = at::empty({nnz}, at::kDouble);
+  std::copy(rows.outerIndexPtr(), rows.outerIndexPtr() + rows.rows() + 1, out.offsets.data_ptr<int64_t>());
+  std::copy(rows.innerIndexPtr(), rows.innerIndexPtr() + nnz, out.columns.data_ptr<int32_t>());
+  std::copy(rows.valuePtr(), rows.valuePtr() + nnz, out.values_double.data_ptr<double>());
+  out.values_float = out.values_double.to(at::kFloat);
+  return out;
+}
+
+// kFeatures > 0 fixes the feature count at compile time (the EDL's 3 coordinates), 0 reads it at
+// run time.
+template <typename T, int kFeatures>
+void multiply_rows(const SparseOperator::Rows& m, const T* values, const T* x, T* y, int64_t batch,
+                   int64_t rows, int64_t cols, int64_t runtime_features) {
+  const int64_t features = kFeatures > 0 ? kFeatures : runtime_features;
+  const auto* offsets = m.offsets.data_ptr<int64_t>();
+  const auto* columns = m.columns.data_ptr<int32_t>();
+  // Grain: enough rows that a task does real work even for 3 features.
+  at::parallel_for(0, batch * rows, 2048, [&](int64_t begin, int64_t end) {
+    for (int64_t item = begin; item < end; ++item) {
+      const int64_t b = item / rows, r = item % rows;
+      T* out = y + item * features;
+      std::fill(out, out + features, T(0));
+      const T* xb = x + b * cols * features;
+      for (int64_t j = offsets[r]; j < offsets[r + 1]; ++j) {
+        const T v = values[j];
+        const T* in = xb + static_cast<int64_t>(columns[j]) * features;
+        for (int64_t f = 0; f < features; ++f) out[f] += v * in[f];
+      }
+    }
+  });
+}
+
+template <typename T>
+void multiply_typed(const SparseOperator::Rows& m, const T* values, const T* x, T* y, int64_t batch,
+                    int64_t rows, int64_t cols, int64_t features) {
+  if (features == 3)
+    multiply_rows<T, 3>(m, values, x, y, batch, rows, cols, features);
+  else
+    multiply_rows<T, 0>(m, values, x, y, batch, rows, cols, features);
+}
+
+at::Tensor multiply(const SparseOperator::Rows& m, int64_t rows, int64_t cols, const at::Tensor& x) {
+  if (x.dim() != 3 || x.size(1) != cols)
+    throw Error("sparse product: expected features [batch, " + std::to_string(cols) + ", F]");
+  auto input = x.contiguous();
+  auto y = at::empty({x.size(0), rows, x.size(2)}, x.options());
+  if (x.scalar_type() == at::kFloat)
+    multiply_typed(m, m.values_float.data_ptr<float>(), input.data_ptr<float>(), y.data_ptr<float>(),
+                  x.size(0), rows, cols, x.size(2));
+  else if (x.scalar_type() == at::kDouble)
+    multiply_typed(m, m.values_double.data_ptr<double>(), input.data_ptr<double>(), y.data_ptr<double>(),
+                  x.size(0), rows, cols, x.size(2));
+  else
+    throw Error("sparse product: features must be float or double");
+  return y;
+}
+
+// The transposed matrix travels in the autograd context, so a graph stays valid on its own.
+struct SparseProduct : torch::autograd::Function<SparseProduct> {
+  static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& x,
+                            const SparseOperator::Rows& forward_rows,
+                            const SparseOperator::Rows& transposed_rows, int64_t rows) {
+    const int64_t cols = x.size(1);
+    ctx->saved_data["offsets"] = transposed_rows.offsets;
+    ctx->saved_data["columns"] = transposed_rows.columns;
+    ctx->saved_data["values_float"] = transposed_rows.values_float;
+    ctx->saved_data["values_double"] = transposed_rows.values_double;
+    ctx->saved_data["rows"] = rows;
+    ctx->saved_data["cols"] = cols;
+    return multiply(forward_rows, rows, cols, x);
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad) {
+    SparseOperator::Rows transposed{ctx->saved_data["offsets"].toTensor(), ctx->saved_data["columns"].toTensor(),
+                                    ctx->saved_data["values_float"].toTensor(),
+                                    ctx->saved_data["values_double"].toTensor()};
+    const int64_t rows = ctx->saved_data["rows"].toInt(), cols = ctx->saved_data["cols"].toInt();
+    return {multiply(transposed, cols, rows, grad[0]), at::Tensor(), at::Tensor(), at::Tensor()};
+  }
+};
+
+}  // namespace
+
+SparseOperator::SparseOperator(const SparseMatrix& m)
+    : forward_(compress(m)), transposed_(compress(m.transpose())), rows_(m.rows()), cols_(m.cols()) {}
+
+at::Tensor SparseOperator::apply(const at::Tensor& x) const {
+  if (!x.requires_grad() || !at::GradMode::is_enabled()) return multiply(forward_, rows_, cols_, x);
+  return SparseProduct::apply(x, forward_, transposed_, rows_);
+}
+
+}  // namespace demea::nn
