@@ -15,9 +15,25 @@ PACKAGES=(
   # GUI: Qt 6 and VTK 9.1 (VTK's own Qt modules are Qt5-only in Debian and are never used)
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-charts-dev qt6-svg-dev
   libvtk9-dev libgl-dev
-  # tests
-  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth mesa-utils libgl1-mesa-dri
+  # tests (nodejs/npm run the Khronos glTF-Validator on exported files)
+  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth mesa-utils libgl1-mesa-dri nodejs
 )
+
+# npm packages, pinned, into the checkout's .cache (no root needed; CI clones get their own).
+NPM_TOOLS=(gltf-validator@2.0.0-dev.3.10)
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+install_npm_tools() {
+  local dir="$root/.cache/npm-tools"
+  if [ -f "$dir/node_modules/gltf-validator/package.json" ]; then
+    echo "install-deps: npm tools present in $dir"
+    return
+  fi
+  # Debian's nodejs needs its npm package; NodeSource's nodejs ships npm and conflicts with it.
+  if ! command -v npm >/dev/null; then $SUDO apt-get install -y -q --no-install-recommends npm; fi
+  mkdir -p "$dir"
+  echo "install-deps: installing ${NPM_TOOLS[*]} into $dir"
+  npm install --no-audit --no-fund --prefix "$dir" "${NPM_TOOLS[@]}"
+}
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -31,10 +47,10 @@ done
 
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages already installed"
-  exit 0
+else
+  echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-
-echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+install_npm_tools

@@ -46,3 +46,13 @@ endif()
 # The DFaust importer test writes its input with the HDF5 C API.
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(core_dataset_import_test PRIVATE hdf5::hdf5)
+
+# Exported glTF files must pass the Khronos validator (npm gltf-validator, installed by
+# packaging/install-deps.sh into .cache/npm-tools).
+find_program(DEMEA_NODE node REQUIRED)
+set(DEMEA_GLTF_VALIDATOR_DIR ${PROJECT_SOURCE_DIR}/.cache/npm-tools/node_modules/gltf-validator
+    CACHE PATH "Folder of the npm package gltf-validator")
+add_test(NAME cli_gltf_export_passes_validator
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/gltf_export_check.sh $<TARGET_FILE:demea>
+                 ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea ${DEMEA_NODE} ${DEMEA_GLTF_VALIDATOR_DIR})
+set_tests_properties(cli_gltf_export_passes_validator PROPERTIES TIMEOUT 300)

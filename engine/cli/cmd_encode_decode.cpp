@@ -5,6 +5,7 @@
 
 #include "command.hpp"
 #include "demea/error.hpp"
+#include "demea/gltf.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/model.hpp"
 
@@ -12,7 +13,7 @@ namespace demea::cli {
 namespace {
 
 const char* kEncodeUsage = "encode FILE.demea MESH";
-const char* kDecodeUsage = "decode FILE.demea --latent v1,v2,... --out MESH";
+const char* kDecodeUsage = "decode FILE.demea --latent v1,v2,... --out MESH (.obj, .ply, or .glb in metres)";
 
 int run_encode(const Args& args) {
   ArgParser parser(args, kEncodeUsage);
@@ -51,7 +52,7 @@ int run_decode(const Args& args) {
   TriMesh mesh;
   mesh.V = model->decode(parse_latent(latent_text));
   mesh.F = model->mesh_template().mesh.F;
-  save_mesh(out, mesh);
+  save_mesh_in_units(out, mesh, model->info().units);
   std::cout << "wrote " << out << " (" << mesh.num_vertices() << " vertices)\n";
   return 0;
 }

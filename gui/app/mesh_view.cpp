@@ -65,23 +65,15 @@ vtkSmartPointer<vtkCellArray> to_triangles(const Faces& F) {
   return cells;
 }
 
-// Area-weighted vertex normals (the cross product's length is twice the face area).
-vtkSmartPointer<vtkFloatArray> vertex_normals(const Vertices& V, const Faces& F) {
-  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n.transpose();
-  }
+// The engine's smooth normals as a VTK array.
+vtkSmartPointer<vtkFloatArray> vtk_vertex_normals(const Vertices& V, const Faces& F) {
+  const Vertices N = demea::vertex_normals(V, F);
   auto normals = vtkSmartPointer<vtkFloatArray>::New();
   normals->SetName("Normals");
   normals->SetNumberOfComponents(3);
-  normals->SetNumberOfTuples(V.rows());
-  for (Eigen::Index i = 0; i < V.rows(); ++i) {
-    const double length = N.row(i).norm();
-    const Eigen::Vector3d n = length > 0 ? Eigen::Vector3d(N.row(i) / length) : Eigen::Vector3d(0, 0, 1);
-    normals->SetTuple3(i, n.x(), n.y(), n.z());
-  }
+  normals->SetNumberOfTuples(N.rows());
+  float* out = normals->GetPointer(0);
+  for (Eigen::Index i = 0; i < N.size(); ++i) out[i] = static_cast<float>(N.data()[i]);
   return normals;
 }
 
@@ -233,7 +225,7 @@ void MeshView::setPositions(const Vertices& V) {
 }
 
 void MeshView::updateNormals() {
-  surface_->GetPointData()->SetNormals(vertex_normals(positions_, faces_));
+  surface_->GetPointData()->SetNormals(vtk_vertex_normals(positions_, faces_));
 }
 
 void MeshView::setScalars(const Eigen::VectorXd& values, double low, double high, ColorMap map,
@@ -309,7 +301,7 @@ void MeshView::setGraphVisible(bool on) {
 void MeshView::setGhost(const TriMesh& mesh) {
   ghost_->SetPoints(to_points(mesh.V));
   ghost_->SetPolys(to_triangles(mesh.F));
-  ghost_->GetPointData()->SetNormals(vertex_normals(mesh.V, mesh.F));
+  ghost_->GetPointData()->SetNormals(vtk_vertex_normals(mesh.V, mesh.F));
   ghost_->Modified();
   update();
 }

@@ -21,13 +21,16 @@ make_dataset() {
 
 # name: dataset model latent epochs
 models=(
-  "hand-demea-8:hand10k:demea:8:10"
-  "hand-ca-8:hand10k:ca:8:10"
-  "hand-fca-8:hand10k:fca:8:10"
-  "hand-demea-32:hand10k:demea:32:10"
-  "hand-ca-32:hand10k:ca:32:10"
-  "hand-fca-32:hand10k:fca:32:10"
-  "cloth-demea-8:cloth:demea:8:30"
+  "hand-demea-8:hand10k:demea:8:30"
+  "hand-ca-8:hand10k:ca:8:30"
+  "hand-fca-8:hand10k:fca:8:30"
+  "hand-demea-32:hand10k:demea:32:30"
+  "hand-ca-32:hand10k:ca:32:30"
+  "hand-fca-32:hand10k:fca:32:30"
+  "cloth-demea-8:cloth:demea:8:100"
+  "cloth-ca-8:cloth:ca:8:100"
+  "cloth-demea-32:cloth:demea:32:100"
+  "cloth-ca-32:cloth:ca:32:100"
 )
 for spec in "${models[@]}"; do
   IFS=: read -r name data model latent epochs <<<"$spec"

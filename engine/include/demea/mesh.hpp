@@ -23,6 +23,10 @@ void validate_mesh(const TriMesh& mesh, const std::string& where);
 // Largest Euclidean distance between any two vertices (exact O(N^2) scan, parallel).
 double max_vertex_distance(const Vertices& V);
 
+// Area-weighted smooth vertex normals of unit length; a vertex in no face (or only in degenerate
+// ones) gets (0, 0, 1). Faces must index into V.
+Vertices vertex_normals(const Vertices& V, const Faces& F);
+
 // Undirected edges (i < j), sorted lexicographically.
 Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> unique_edges(const Faces& F);
 

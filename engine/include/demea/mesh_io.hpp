@@ -27,8 +27,8 @@ TriMesh load_mesh(const std::string& path, const LoadOptions& options = {});
 // Writes OBJ or PLY (binary little-endian, float64 x/y/z, int32 indices) by the extension; OBJ
 // coordinates use the shortest text that reads back to the same double, so both formats load back
 // bit-exactly in the same order. Written to a temporary file in the same folder, then renamed, so
-// an existing file is never left half-written. Throws demea::Error for other extensions or an
-// invalid mesh.
+// an existing file is never left half-written. .glb goes to save_glb (demea/gltf.hpp, float32, no
+// scaling). Throws demea::Error for other extensions or an invalid mesh.
 void save_mesh(const std::string& path, const TriMesh& mesh);
 void save_obj(const std::string& path, const TriMesh& mesh);
 void save_ply(const std::string& path, const TriMesh& mesh);

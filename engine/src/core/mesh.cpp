@@ -1,5 +1,7 @@
 #include "demea/mesh.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -43,6 +45,23 @@ double max_vertex_distance(const Vertices& V) {
     largest_squared = std::max(largest_squared, row_largest);
   }
   return std::sqrt(largest_squared);
+}
+
+Vertices vertex_normals(const Vertices& V, const Faces& F) {
+  Vertices N = Vertices::Zero(V.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();  // length: twice the area
+    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
+  }
+  for (Eigen::Index i = 0; i < N.rows(); ++i) {
+    const double length = N.row(i).norm();
+    if (length > 0)
+      N.row(i) /= length;
+    else
+      N.row(i) << 0, 0, 1;
+  }
+  return N;
 }
 
 Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> unique_edges(const Faces& F) {

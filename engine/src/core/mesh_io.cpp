@@ -1,5 +1,7 @@
 #include "demea/mesh_io.hpp"
 
+#include "demea/gltf.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -160,7 +162,8 @@ void save_mesh(const std::string& path, const TriMesh& mesh) {
   const std::string extension = lowercase_extension(path);
   if (extension == ".obj") return save_obj(path, mesh);
   if (extension == ".ply") return save_ply(path, mesh);
-  throw Error(path, "cannot write '" + extension + "' files (use .obj or .ply)");
+  if (extension == ".glb") return save_glb(path, mesh);
+  throw Error(path, "cannot write '" + extension + "' files (use .obj, .ply or .glb)");
 }
 
 }  // namespace demea
