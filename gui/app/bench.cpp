@@ -35,12 +35,13 @@ struct GapMonitor {
   QTimer timer;
   QElapsedTimer clock;
   double last = 0, max_gap = 0;
+  int move = 0, max_gap_move = -1;  // the slider move during which the longest gap ended
   GapMonitor() {
     timer.setTimerType(Qt::PreciseTimer);
     timer.setInterval(kGapTimerMs);
     QObject::connect(&timer, &QTimer::timeout, [this] {
       const double now = static_cast<double>(clock.nsecsElapsed()) / 1e6;
-      max_gap = std::max(max_gap, now - last);
+      if (now - last > max_gap) max_gap = now - last, max_gap_move = move;
       last = now;
     });
   }
@@ -48,6 +49,7 @@ struct GapMonitor {
     clock.start();
     last = 0;
     max_gap = 0;
+    max_gap_move = -1;
     timer.start();
   }
 };
@@ -86,6 +88,7 @@ int run_bench(const QString& bundle, int moves) {
   QElapsedTimer clock;
   int missed = 0;
   for (int i = 0; i < moves; ++i) {
+    gaps.move = i;
     QSlider* slider = latent->slider(i % latent->size());
     std::uniform_int_distribution<int> position(slider->minimum(), slider->maximum());
     int value = position(rng);
@@ -100,6 +103,24 @@ int run_bench(const QString& bundle, int moves) {
     frame_loop.exec();
     if (decoded) latencies.push_back(static_cast<double>(clock.nsecsElapsed()) / 1e6);
   }
+  gaps.move = moves;  // the settle phase
+  // After the last move the view settles to a full-resolution frame.
+  QElapsedTimer settle_clock;
+  settle_clock.start();
+  double settle_ms = -1;
+  {
+    QEventLoop settle_loop;
+    const auto connection = QObject::connect(view, &VtkGlWidget::framePainted, &settle_loop, [&] {
+      if (!view->lastFrameWasQuick()) {
+        settle_ms = static_cast<double>(settle_clock.nsecsElapsed()) / 1e6;
+        settle_loop.quit();
+      }
+    });
+    QTimer::singleShot(5000, &settle_loop, &QEventLoop::quit);
+    if (view->lastFrameWasQuick()) settle_loop.exec();
+    else settle_ms = 0;
+    QObject::disconnect(connection);
+  }
   gaps.timer.stop();
   const double median = percentile(latencies, 0.5), p95 = percentile(latencies, 0.95);
   std::cout << "bundle " << bundle.toStdString() << " (" << view->vertexCount() << " vertices, latent "
@@ -109,7 +130,10 @@ int run_bench(const QString& bundle, int moves) {
             << "decode alone: median " << percentile(decodes, 0.5) << " ms, p95 " << percentile(decodes, 0.95) << " ms\n"
             << "paint (VTK render + blit on the UI thread): median " << percentile(paints, 0.5) << " ms, p95 "
             << percentile(paints, 0.95) << " ms\n"
-            << "longest event-loop block (5 ms timer gap): " << gaps.max_gap << " ms\n"
+            << "frames during the drag at " << view->quickScale() << " of the resolution per axis; the "
+            << "full-resolution frame followed " << settle_ms << " ms after the last move (settle "
+            << VtkGlWidget::kSettleMs << " ms)\n"
+            << "longest event-loop block (5 ms timer gap): " << gaps.max_gap << " ms (during move " << gaps.max_gap_move << " of " << moves << ")\n"
             << "goals: median < " << kLatencyGoalMs << " ms " << (median < kLatencyGoalMs ? "met" : "MISSED")
             << ", event loop never blocked > " << kBlockGoalMs << " ms "
             << (gaps.max_gap <= kBlockGoalMs ? "met" : "MISSED") << "\n";

@@ -395,6 +395,7 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
   const long long samples = dataset_->test().samples();
   const long long total = samples * static_cast<long long>(sessions.size());
   auto cancel = std::make_shared<std::atomic<bool>>(false);
+  evaluation_cancel_ = cancel;
   auto done = std::make_shared<std::atomic<long long>>(0);
   QPointer<QProgressDialog> dialog;
   if (!headless) {
@@ -404,7 +405,7 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
     dialog->setWindowModality(Qt::WindowModal);
     dialog->setMinimumDuration(0);
     dialog->setAttribute(Qt::WA_DeleteOnClose);
-    connect(dialog, &QProgressDialog::canceled, this, [cancel] { cancel->store(true); });
+    connect(dialog, &QProgressDialog::canceled, this, &ComparisonWindow::cancelEvaluation);
     // The worker only counts; the dialog polls, so progress never floods the event queue.
     auto* poll = new QTimer(dialog);
     connect(poll, &QTimer::timeout, dialog, [dialog, done, total] {
@@ -431,10 +432,15 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
         }
         return results;
       },
-      [this, sessions, dialog, u](std::vector<nlohmann::json> results) {
+      [this, sessions, dialog, u, cancel](std::vector<nlohmann::json> results) {
         --jobs_;
         evaluate_->setEnabled(true);
         if (dialog) dialog->close();
+        if (cancel->load()) {  // cancelled after the last sample: the user asked to discard it
+          table_note_->setText(tr("Evaluation cancelled."));
+          emit evaluationCancelled();
+          return;
+        }
         ErrorTable table(u.toStdString());
         for (size_t i = 0; i < sessions.size(); ++i) {
           const BundleInfo& info = sessions[i]->info();
@@ -450,10 +456,18 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
         --jobs_;
         evaluate_->setEnabled(true);
         if (dialog) dialog->close();
-        if (message == "cancelled") table_note_->setText(tr("Evaluation cancelled."));
-        else emit failed(tr("Evaluation failed"), message);
+        if (message == "cancelled") {
+          table_note_->setText(tr("Evaluation cancelled."));
+          emit evaluationCancelled();
+        } else {
+          emit failed(tr("Evaluation failed"), message);
+        }
       });
   return true;
+}
+
+void ComparisonWindow::cancelEvaluation() {
+  if (evaluation_cancel_) evaluation_cancel_->store(true);
 }
 
 void ComparisonWindow::showTable(const ErrorTable& table) {

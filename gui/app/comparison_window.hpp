@@ -7,6 +7,7 @@
 // and shows the paper's Table 2 layout (rows models, columns latent sizes: mean ± std), which
 // saves as CSV or Markdown through the engine's writer.
 #include <QWidget>
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -53,6 +54,9 @@ class ComparisonWindow : public QWidget {
 
   // Starts the test-split evaluation; `headless` skips the progress dialog (self-test, tests).
   bool evaluateTestSplit(bool headless = false);
+  // Cancels a running evaluation (what the progress dialog's Cancel does): its results are
+  // discarded even if the worker had already finished, and evaluationCancelled() is emitted.
+  void cancelEvaluation();
   const std::optional<ErrorTable>& table() const { return table_; }
   bool saveTable(const QString& path);
   QTabWidget* tabs() const { return tabs_; }
@@ -60,6 +64,7 @@ class ComparisonWindow : public QWidget {
  signals:
   void reconstructed();
   void evaluated();
+  void evaluationCancelled();
   void failed(const QString& title, const QString& message);
 
  private:
@@ -83,6 +88,7 @@ class ComparisonWindow : public QWidget {
   QGridLayout* grid_;
   QTableWidget *stats_table_, *paper_table_;
   QLabel* table_note_;
+  std::shared_ptr<std::atomic<bool>> evaluation_cancel_;
   QChartView *histogram_chart_, *curve_chart_;
   std::optional<ErrorTable> table_;
   double shared_high_ = 0;

@@ -18,6 +18,7 @@
 #include "mesh_view.hpp"
 #include "model_session.hpp"
 #include "sample_picker.hpp"
+#include "sequence_export.hpp"
 
 namespace demea::studio {
 
@@ -63,7 +64,7 @@ InterpolationPanel::InterpolationPanel(QWidget* parent) : QWidget(parent) {
   frames_->setRange(2, 1000);
   frames_->setValue(30);
   frames_->setSuffix(tr(" frames"));
-  export_ = new QPushButton(tr("Export OBJ sequence…"), this);
+  export_ = new QPushButton(tr("Export sequence"), this);
   play_row->addWidget(play_);
   play_row->addWidget(loop_);
   play_row->addWidget(frames_);
@@ -87,10 +88,7 @@ InterpolationPanel::InterpolationPanel(QWidget* parent) : QWidget(parent) {
     connect(picker, &SamplePicker::changed, this, &InterpolationPanel::update);
     connect(picker, &SamplePicker::refused, this, [this](const QString& m) { emit failed(tr("Cannot use mesh"), m); });
   }
-  connect(export_, &QPushButton::clicked, this, [this] {
-    const QString dir = QFileDialog::getExistingDirectory(this, tr("Folder for the OBJ sequence"));
-    if (!dir.isEmpty()) exportSequence(dir);
-  });
+  attach_sequence_export_menu(export_, "interpolation", [this](const QString& target) { exportSequence(target); });
   setEnabled(false);
 }
 
@@ -205,16 +203,17 @@ void InterpolationPanel::showAlpha() {
   if (ready()) emit latentRequested(latentAt(alpha()));
 }
 
-bool InterpolationPanel::exportSequence(const QString& dir) {
+bool InterpolationPanel::exportSequence(const QString& target) {
   if (!ready()) return false;
   ++jobs_;
   auto session = session_;
   const auto latents = interpolate_latents(source_latent_, target_latent_, frameCount());
-  const std::string folder = dir.toStdString();
+  const std::string path = target.toStdString();
   run_in_background<std::vector<std::string>>(
       this,
-      [session, latents, folder] {
-        return save_mesh_sequence(folder, "interpolation", session->decodeBatch(latents), session->meshTemplate().mesh.F);
+      [session, latents, path] {
+        return save_sequence(path, "interpolation", session->decodeBatch(latents), session->meshTemplate().mesh.F,
+                             session->info().units, 1000.0 / kPlaybackIntervalMs);
       },
       [this](std::vector<std::string> paths) {
         finishJob();

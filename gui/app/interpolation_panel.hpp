@@ -53,7 +53,7 @@ class InterpolationPanel : public QWidget {
   // The latent at `alpha` (empty until ready()).
   Latent latentAt(double alpha) const;
   // Decodes frameCount() frames and writes dir/interpolation_0000.obj, ...; emits `exported`.
-  bool exportSequence(const QString& dir);
+  bool exportSequence(const QString& target);  // a .glb path or a folder
 
  signals:
   void latentRequested(const std::vector<float>& z);

@@ -29,6 +29,7 @@
 
 #include "decode_worker.hpp"
 #include "demea/error.hpp"
+#include "demea/gltf.hpp"
 #include "demea/mesh_io.hpp"
 #include "heatmap_panel.hpp"
 #include "latent_panel.hpp"
@@ -316,7 +317,8 @@ void MainWindow::encodeTestSample() {
 bool MainWindow::exportMesh(const QString& path) {
   if (!view_->hasMesh()) return false;
   try {
-    save_mesh(path.toStdString(), TriMesh{view_->positions(), mesh_.F});
+    const std::string units = session_ ? session_->info().units : dataset_ ? dataset_->meta().units : "m";
+    save_mesh_in_units(path.toStdString(), TriMesh{view_->positions(), mesh_.F}, units);
   } catch (const std::exception& e) {
     showError(tr("Cannot export mesh"), QString::fromStdString(e.what()));
     return false;
@@ -327,7 +329,7 @@ bool MainWindow::exportMesh(const QString& path) {
 
 void MainWindow::exportMeshDialog() {
   const QString path = QFileDialog::getSaveFileName(this, tr("Export mesh"), "mesh.obj",
-                                                    tr("Wavefront OBJ (*.obj);;PLY (*.ply)"));
+                                                    tr("Wavefront OBJ (*.obj);;PLY (*.ply);;glTF binary, metres (*.glb)"));
   if (!path.isEmpty()) exportMesh(path);
 }
 

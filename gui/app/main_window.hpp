@@ -63,6 +63,7 @@ class MainWindow : public QMainWindow {
   // Adds a bundle to the comparison window and shows it; false when refused.
   bool addBundleToComparison(const QString& path);
   bool hasModel() const { return static_cast<bool>(session_); }
+  const ModelSession* session() const { return session_.get(); }
   const std::optional<Dataset>& dataset() const { return dataset_; }
   // The open bundle or mesh file.
   const QString& documentPath() const { return document_path_; }

@@ -198,7 +198,9 @@ void MeshView::setMesh(const TriMesh& mesh) {
   surface_->Modified();
   updateGraphGlyphScale();
   resetCamera();
-  update();
+  // A new mesh is shown once as a quick frame too, so that the first slider drag does not pay
+  // for the quick frames' buffers and shaders (measured: an 90 ms stall on the first move).
+  requestQuickFrame();
 }
 
 void MeshView::clearMesh() {
@@ -221,7 +223,7 @@ void MeshView::setPositions(const Vertices& V) {
   updateNormals();
   surface_->Modified();
   renderer_->ResetCameraClippingRange();
-  update();
+  requestQuickFrame();
 }
 
 void MeshView::updateNormals() {
@@ -370,13 +372,13 @@ void MeshView::frameTightly() {
 }
 
 bool MeshView::saveScreenshot(const QString& path) {
-  const QImage image = grabFramebuffer();
+  const QImage image = grabFullResolution();
   return !image.isNull() && image.save(path, "PNG");
 }
 
 int MeshView::pickVertex(const QPoint& position) {
   if (!vertex_count_) return -1;
-  const double ratio = devicePixelRatioF();
+  const double ratio = renderPixelRatio();
   const int* size = renderWindow()->GetSize();
   const double x = position.x() * ratio, y = size[1] - 1 - position.y() * ratio;
   if (!picker_->Pick(x, y, 0, renderer_) || picker_->GetCellId() < 0) return -1;
@@ -391,7 +393,7 @@ int MeshView::pickVertex(const QPoint& position) {
 }
 
 int MeshView::nodeNear(const QPoint& position, double max_pixels) const {
-  const double ratio = devicePixelRatioF();
+  const double ratio = renderPixelRatio();
   const int* size = renderWindow()->GetSize();
   const double x = position.x() * ratio, y = size[1] - 1 - position.y() * ratio;
   // Among the nodes within reach of the cursor, the one closest to the viewer wins.
@@ -413,7 +415,7 @@ Eigen::Vector3d MeshView::worldAtDepthOf(const Eigen::Vector3d& anchor, const QP
   renderer_->SetWorldPoint(anchor.x(), anchor.y(), anchor.z(), 1.0);
   renderer_->WorldToDisplay();
   const double depth = renderer_->GetDisplayPoint()[2];
-  const double ratio = devicePixelRatioF();
+  const double ratio = renderPixelRatio();
   const int* size = renderWindow()->GetSize();
   renderer_->SetDisplayPoint(position.x() * ratio, size[1] - 1 - position.y() * ratio, depth);
   renderer_->DisplayToWorld();

@@ -26,11 +26,13 @@
 #include "interpolation_panel.hpp"
 #include "transfer_panel.hpp"
 #endif
+#include "demea/gltf.hpp"
 #include "demea/mesh_io.hpp"
 #include "heatmap_panel.hpp"
 #include "latent_panel.hpp"
 #include "main_window.hpp"
 #include "mesh_view.hpp"
+#include "model_session.hpp"
 #include "studio_cli.hpp"
 
 namespace demea::studio {
@@ -202,8 +204,21 @@ void exercise_interpolation(SelfTest& t, const QString& a, const QString& b) {
   if (exported && !exported->isEmpty()) {
     // Frame 0 of the export is the strip's first mesh: both decode the source latent.
     const TriMesh first = load_mesh(exported->first().toStdString());
-    t.check(same_positions(first.V, panel->stripView()->positions().topRows(n), 1e-5),
+    // Batches of different sizes round differently in float: 1e-3 units (1 micrometre for mm).
+    t.check(same_positions(first.V, panel->stripView()->positions().topRows(n), 1e-3),
             "exported frame 0 equals the strip's alpha = 0 mesh");
+  }
+  exported.reset();
+  const QString glb = t.dir.filePath("interpolation.glb");
+  panel->exportSequence(glb);
+  t.check(wait_until([&] { return exported.has_value(); }, 20000) && exported->size() == 1,
+          "interpolation exports one animated glTF file");
+  if (exported && !exported->isEmpty()) {
+    // Assimp reads the base mesh (frame 0); glTF is in metres.
+    const TriMesh base = load_mesh(exported->first().toStdString(), LoadOptions{false, 0});
+    const double metres = units_to_metres(window.session()->info().units);
+    t.check(base.num_vertices() == n && same_positions(base.V / metres, panel->stripView()->positions().topRows(n), 1e-2),
+            "the glTF base mesh is frame 0 in metres");
   }
 }
 
@@ -228,7 +243,9 @@ void exercise_transfer(SelfTest& t, const QStringList& source, const QString& ta
 void exercise_comparison(SelfTest& t, const QString& bundle, const QString& input, const QString& dataset_dir) {
   MainWindow& window = t.window;
   QStringList bundles{bundle};
-  for (const QString& name : QDir(QFileInfo(bundle).absolutePath()).entryList({"*.demea"}, QDir::Files, QDir::Name))
+  // Shipped bundles are named DATASET-MODEL-LATENT: compare those trained on the same dataset.
+  const QString dataset_prefix = QFileInfo(bundle).completeBaseName().section('-', 0, 0) + "-";
+  for (const QString& name : QDir(QFileInfo(bundle).absolutePath()).entryList({dataset_prefix + "*.demea"}, QDir::Files, QDir::Name))
     if (bundles.size() < 4 && QFileInfo(QDir(QFileInfo(bundle).absolutePath()).filePath(name)) != QFileInfo(bundle))
       bundles << QDir(QFileInfo(bundle).absolutePath()).filePath(name);
   if (bundles.size() == 1) bundles << bundle;  // the same bundle twice still exercises the grid

@@ -20,6 +20,7 @@
 #include "mesh_view.hpp"
 #include "model_session.hpp"
 #include "sample_picker.hpp"
+#include "sequence_export.hpp"
 
 namespace demea::studio {
 
@@ -67,7 +68,7 @@ TransferPanel::TransferPanel(QWidget* parent) : QWidget(parent) {
   play_->setCheckable(true);
   loop_ = new QCheckBox(tr("Loop"), this);
   loop_->setChecked(true);
-  export_ = new QPushButton(tr("Export OBJ sequence…"), this);
+  export_ = new QPushButton(tr("Export sequence"), this);
   run_row->addWidget(run_);
   run_row->addWidget(play_);
   run_row->addWidget(loop_);
@@ -110,10 +111,7 @@ TransferPanel::TransferPanel(QWidget* parent) : QWidget(parent) {
   connect(run_, &QPushButton::clicked, this, &TransferPanel::transfer);
   connect(play_, &QPushButton::toggled, this, &TransferPanel::setPlaying);
   connect(frame_slider_, &QSlider::valueChanged, this, &TransferPanel::showFrame);
-  connect(export_, &QPushButton::clicked, this, [this] {
-    const QString dir = QFileDialog::getExistingDirectory(this, tr("Folder for the OBJ sequence"));
-    if (!dir.isEmpty()) exportSequence(dir);
-  });
+  attach_sequence_export_menu(export_, "transfer", [this](const QString& target) { exportSequence(target); });
   setEnabled(false);
 }
 
@@ -256,11 +254,12 @@ void TransferPanel::setPlaying(bool on) {
   else timer_->stop();
 }
 
-bool TransferPanel::exportSequence(const QString& dir) {
+bool TransferPanel::exportSequence(const QString& target) {
   if (!session_ || result_.empty()) return false;
   try {
     QStringList list;
-    for (const auto& p : save_mesh_sequence(dir.toStdString(), "transfer", result_, session_->meshTemplate().mesh.F))
+    for (const auto& p : save_sequence(target.toStdString(), "transfer", result_, session_->meshTemplate().mesh.F,
+                                       session_->info().units, 1000.0 / kPlaybackIntervalMs))
       list << QString::fromStdString(p);
     emit exported(list);
   } catch (const std::exception& e) {

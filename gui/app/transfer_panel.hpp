@@ -46,7 +46,7 @@ class TransferPanel : public QWidget {
   const std::vector<Vertices>& result() const { return result_; }
   void showFrame(int frame);
   void setPlaying(bool on);
-  bool exportSequence(const QString& dir);
+  bool exportSequence(const QString& target);  // a .glb path or a folder
   MeshView* previewView() const { return preview_; }
 
  signals:

@@ -6,7 +6,9 @@
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
 #include <QSurfaceFormat>
+#include <QTimer>
 #include <QWheelEvent>
+#include <algorithm>
 #include <vtkCallbackCommand.h>
 #include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -54,6 +56,10 @@ VtkGlWidget::VtkGlWidget(QWidget* parent) : QOpenGLWidget(parent) {
   setUpdateBehavior(QOpenGLWidget::NoPartialUpdate);
   setMouseTracking(true);
   setMinimumSize(64, 64);
+  settle_timer_ = new QTimer(this);
+  settle_timer_->setSingleShot(true);
+  settle_timer_->setInterval(kSettleMs);
+  connect(settle_timer_, &QTimer::timeout, this, &VtkGlWidget::finishQuickFrames);
   vtkNew<vtkGenericOpenGLRenderWindow> window;
   setRenderWindow(window);
 }
@@ -179,10 +185,37 @@ void VtkGlWidget::initializeGL() {
   syncSize();
 }
 
+void VtkGlWidget::requestQuickFrame() {
+  if (quick_scale_ < 1.0) {
+    quick_ = true;
+    settle_timer_->start();
+  }
+  update();  // repaint() (no pacing by the window's update timer) measured slower: 36 vs 32 ms
+}
+
+void VtkGlWidget::setQuickScale(double scale) {
+  quick_scale_ = std::clamp(scale, 0.1, 1.0);
+  if (quick_scale_ >= 1.0) finishQuickFrames();
+}
+
+void VtkGlWidget::finishQuickFrames() {
+  settle_timer_->stop();
+  if (!quick_ && applied_scale_ >= 1.0) return;
+  quick_ = false;
+  update();
+}
+
+QImage VtkGlWidget::grabFullResolution() {
+  finishQuickFrames();
+  return grabFramebuffer();
+}
+
 void VtkGlWidget::syncSize() {
   if (!window_) return;
-  const double ratio = devicePixelRatioF();
-  const int w = static_cast<int>(width() * ratio + 0.5), h = static_cast<int>(height() * ratio + 0.5);
+  applied_scale_ = quick_ ? quick_scale_ : 1.0;
+  const double ratio = renderPixelRatio();
+  const int w = std::max(1, static_cast<int>(width() * ratio + 0.5));
+  const int h = std::max(1, static_cast<int>(height() * ratio + 0.5));
   window_->SetSize(w, h);
   interactor_->UpdateSize(w, h);
   interactor_->InvokeEvent(vtkCommand::ConfigureEvent, nullptr);
@@ -211,12 +244,15 @@ void VtkGlWidget::paintGL() {
   // Rendering may have switched contexts (e.g. a progress event repainting another widget).
   if (QOpenGLContext::currentContext() != context()) makeCurrent();
   // VTK's display framebuffer holds the finished frame; copy it into the widget's framebuffer.
+  // A quick frame is smaller and gets stretched onto the whole widget.
   const int* size = window_->GetSize();
+  const double ratio = devicePixelRatioF();
+  const int full_w = static_cast<int>(width() * ratio + 0.5), full_h = static_cast<int>(height() * ratio + 0.5);
   state->PushFramebufferBindings();
   state->vtkglBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
   state->vtkglDisable(GL_SCISSOR_TEST);
-  window_->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, size[0], size[1], GL_COLOR_BUFFER_BIT,
-                                  GL_NEAREST);
+  window_->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, full_w, full_h, GL_COLOR_BUFFER_BIT,
+                                  lastFrameWasQuick() ? GL_LINEAR : GL_NEAREST);
   state->PopFramebufferBindings();
   gl->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
   last_paint_ms_ = static_cast<double>(timer.nsecsElapsed()) * 1e-6;
@@ -225,7 +261,7 @@ void VtkGlWidget::paintGL() {
 }
 
 void VtkGlWidget::setEventPosition(const QPointF& position) {
-  const double ratio = devicePixelRatioF();
+  const double ratio = renderPixelRatio();
   interactor_->SetEventInformationFlipY(static_cast<int>(position.x() * ratio + 0.5),
                                         static_cast<int>(position.y() * ratio + 0.5));
 }

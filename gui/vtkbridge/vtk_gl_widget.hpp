@@ -28,6 +28,23 @@ class VtkGlWidget : public QOpenGLWidget {
   void setRenderWindow(vtkGenericOpenGLRenderWindow* window);
   vtkGenericRenderWindowInteractor* interactor() const;
 
+  // Quick frames keep software OpenGL (llvmpipe) up with slider drags and playback: the frames
+  // requested through requestQuickFrame() render at quickScale() of the resolution per axis and
+  // are stretched onto the widget, and one full-resolution frame follows once no quick frame was
+  // asked for kSettleMs. quickScale 1 turns them off.
+  void requestQuickFrame();
+  void setQuickScale(double scale);
+  double quickScale() const { return quick_scale_; }
+  // Ends quick frames now, so the next paint is full resolution.
+  void finishQuickFrames();
+  // grabFramebuffer() at full resolution (ends quick frames first).
+  QImage grabFullResolution();
+  // Physical pixels of VTK's render window per widget pixel: devicePixelRatioF() times the scale
+  // of the frame being shown. Map widget positions to VTK display coordinates with this.
+  double renderPixelRatio() const { return devicePixelRatioF() * applied_scale_; }
+  bool lastFrameWasQuick() const { return applied_scale_ < 1.0; }
+  static constexpr int kSettleMs = 150;
+
   // Milliseconds the last paintGL took (VTK render plus blit).
   double lastPaintMilliseconds() const { return last_paint_ms_; }
   // Number of frames painted so far.
@@ -65,6 +82,9 @@ class VtkGlWidget : public QOpenGLWidget {
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   unsigned long window_observers_[5] = {0, 0, 0, 0, 0};
   unsigned long render_observer_ = 0;
+  class QTimer* settle_timer_ = nullptr;
+  double quick_scale_ = 0.5, applied_scale_ = 1.0;
+  bool quick_ = false;
   bool gl_ready_ = false;
   bool in_paint_ = false;
   double last_paint_ms_ = 0;

@@ -130,6 +130,14 @@ class PanelsTest : public QObject {
     QVERIFY(comparison->view(0)->hasScalars() && comparison->view(1)->hasScalars());
 
     QSignalSpy evaluated(comparison, &ComparisonWindow::evaluated);
+    QSignalSpy cancelled(comparison, &ComparisonWindow::evaluationCancelled);
+    // Cancelled at once: no table, the window is free again, and a new run still works.
+    QVERIFY(comparison->evaluateTestSplit(true));
+    comparison->cancelEvaluation();
+    QTRY_COMPARE_WITH_TIMEOUT(cancelled.count(), 1, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(!comparison->busy(), 10000);
+    QCOMPARE(evaluated.count(), 0);
+    QVERIFY(!comparison->table().has_value());
     QVERIFY(comparison->evaluateTestSplit(true));
     QTRY_COMPARE_WITH_TIMEOUT(evaluated.count(), 1, 60000);
     const ErrorTable& table = *comparison->table();

@@ -37,7 +37,7 @@ TriMesh scaled(const TriMesh& mesh, double factor) {
 
 QImage render(MeshView& view) {
   QTest::qWait(50);
-  return view.grabFramebuffer();
+  return view.grabFullResolution();
 }
 
 }  // namespace
