@@ -37,7 +37,7 @@ int run_data_body(const Args& args) {
 
   try {
     if (options.actors_dir.empty()) {
-      TerminalProgress fetch("redeclipse-data");
+      TerminalProgress fetch("redeclipse-data", TerminalProgress::Unit::Bytes);
       options.actors_dir = fetch_redeclipse_actors(download_dir, fetch.progress());
       fetch.finish(options.actors_dir);
     }
@@ -48,9 +48,9 @@ int run_data_body(const Args& args) {
               << "  model       " << r.vertices << " vertices, " << r.joints << " joints\n"
               << "  clips       " << r.clips << " clips, " << r.clip_frames << " frames\n"
               << "  identities  " << r.identities << " (test: " << join(r.test_identities) << ")\n"
-              << "  test clips  " << join(r.test_clips) << "\n"
-              << "  skipped     " << join(r.skipped_clips) << " (other joint hierarchy)\n"
-              << "  meshes      " << r.train << " train, " << r.test << " test (m, y up)\n"
+              << "  test clips  " << join(r.test_clips) << "\n";
+    if (!r.skipped_clips.empty()) std::cout << "  skipped     " << join(r.skipped_clips) << " (other joint names)\n";
+    std::cout << "  meshes      " << r.train << " train, " << r.test << " test (m, y up)\n"
               << "  time        " << r.seconds << " s\n";
   } catch (const Cancelled&) {
     std::cerr << "demea data body: cancelled\n";

@@ -10,7 +10,7 @@ namespace {
 
 const char* kUsage =
     "data cloth --count N --out DIR [--seed S] [--test-fraction 0.18] [--seconds 3] "
-    "[--frames-per-sequence 24] [--max-edge-stretch 0.1]";
+    "[--frames-per-sequence 24] [--max-edge-stretch 0.1] [--threads T (0: all cores)]";
 
 int run_data_cloth(const Args& args) {
   ArgParser parser(args, kUsage);
@@ -21,6 +21,8 @@ int run_data_cloth(const Args& args) {
   options.seconds = parser.double_option("--seconds", options.seconds);
   options.frames_per_sequence = parser.int_option("--frames-per-sequence", options.frames_per_sequence);
   options.max_edge_stretch = parser.double_option("--max-edge-stretch", options.max_edge_stretch);
+  options.threads = parser.int_option("--threads", 0);
+  if (options.threads < 0) throw Error("--threads must not be negative");
   const std::string out = parser.option("--out");
   if (out.empty()) throw Error("--out DIR is required; usage: demea " + std::string(kUsage));
   if (!parser.positionals().empty()) throw Error("unexpected argument; usage: demea " + std::string(kUsage));

@@ -1,11 +1,9 @@
 // demea interpolate / demea transfer: latent-space sequences (paper Sec. 5.3) written as one
 // animated glTF file or as numbered mesh files.
-#include <cctype>
 #include <iostream>
 
 #include "command.hpp"
 #include "demea/error.hpp"
-#include "demea/gltf.hpp"
 #include "demea/latent_ops.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/model.hpp"
@@ -25,29 +23,11 @@ Latent encode_file(const Model& model, const std::string& path) {
   return model.encode(load_mesh(path, options).V);
 }
 
-bool ends_with_glb(const std::string& path) {
-  if (path.size() < 4) return false;
-  std::string tail = path.substr(path.size() - 4);
-  for (auto& ch : tail) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return tail == ".glb";
-}
-
-// An animated GLB in metres, or OBJ frames stem_0000.obj... in the data's units in a folder.
 void write_sequence(const Model& model, const std::vector<Latent>& latents, const std::string& out,
                     const std::string& stem, double fps) {
   const auto frames = model.decode_batch(latents);
-  const auto& F = model.mesh_template().mesh.F;
-  if (ends_with_glb(out)) {
-    GltfOptions options;
-    options.scale = units_to_metres(model.info().units);
-    options.frames_per_second = fps;
-    options.name = stem;
-    save_glb_animation(out, frames, F, options);
-    std::cout << "wrote " << out << " (" << frames.size() << " frames at " << fps << " fps)\n";
-    return;
-  }
-  const auto paths = save_mesh_sequence(out, stem, frames, F);
-  std::cout << "wrote " << paths.size() << " frames to " << out << "\n";
+  const auto paths = save_sequence(out, stem, frames, model.mesh_template().mesh.F, model.info().units, fps);
+  std::cout << "wrote " << frames.size() << " frames to " << (paths.size() == 1 ? paths[0] : out) << "\n";
 }
 
 int run_interpolate(const Args& args) {

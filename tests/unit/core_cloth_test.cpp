@@ -105,7 +105,7 @@ TEST(ClothSimulation, PinnedNodesKeepTheirDistances) {
   EXPECT_EQ(checked, 1) << "no sequence among the first 12 pinned two nodes";
 }
 
-TEST(ClothDataset, SplitsWholeSequencesFiltersStretchAndIsDeterministic) {
+TEST(ClothDataset, SplitsWholeSequencesFiltersStretchAndIsDeterministicForAnyThreadCount) {
   namespace fs = std::filesystem;
   const fs::path root = fs::temp_directory_path() / ("demea_cloth_test_" + std::to_string(::getpid()));
   ClothOptions o = quick_options();
@@ -120,7 +120,9 @@ TEST(ClothDataset, SplitsWholeSequencesFiltersStretchAndIsDeterministic) {
     ++updates;
     return true;
   };
+  o.threads = 1;
   const ClothReport r = generate_cloth_dataset((root / "a").string(), o, progress);
+  o.threads = 3;  // parallel batches of sequences must give the same files
   generate_cloth_dataset((root / "b").string(), o);
   EXPECT_EQ(r.train + r.test, 16);
   EXPECT_GT(r.test, 0);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <map>
 
@@ -80,6 +81,29 @@ TEST(SkinnedAsset, GlobalTransformsComposeParentsFirst) {
   joints[1].parent = 2;  // child before parent
   EXPECT_THROW(global_joint_transforms(joints, local), Error);
   EXPECT_THROW(global_joint_transforms(joints, std::vector<Affine>(2, Affine::Identity())), Error);
+}
+
+// A pose given under one hierarchy, re-expressed under another (as the body generator does for
+// clips whose skeleton parents a finger differently), keeps every joint's global transform.
+TEST(SkinnedAsset, LocalTransformsUnderOtherParentsKeepGlobals) {
+  std::vector<Joint> clip_joints(4), model_joints(4);
+  const int clip_parents[4] = {-1, 0, 0, 2}, model_parents[4] = {-1, 0, 1, 2};
+  for (int j = 0; j < 4; ++j) {
+    clip_joints[static_cast<size_t>(j)].parent = clip_parents[j];
+    model_joints[static_cast<size_t>(j)].parent = model_parents[j];
+  }
+  std::vector<Affine> local(4);
+  for (int j = 0; j < 4; ++j)
+    local[static_cast<size_t>(j)] = Eigen::Translation3d(0.1 * j, 1.0, -0.2 * j) *
+                                    Eigen::AngleAxisd(0.3 + 0.2 * j, Eigen::Vector3d(1, j, 2).normalized());
+  const auto global = global_joint_transforms(clip_joints, local);
+  const auto reexpressed = local_joint_transforms(model_joints, global);
+  const auto again = global_joint_transforms(model_joints, reexpressed);
+  for (int j = 0; j < 4; ++j)
+    EXPECT_LT((again[static_cast<size_t>(j)].matrix() - global[static_cast<size_t>(j)].matrix()).cwiseAbs().maxCoeff(), 1e-12) << j;
+  // Joint 2 changed parent, so its local transform must change; joint 1 kept its parent.
+  EXPECT_GT((reexpressed[2].matrix() - local[2].matrix()).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((reexpressed[1].matrix() - local[1].matrix()).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(SkinnedAsset, RotatingAJointMovesItsVerticesRigidly) {

@@ -125,6 +125,8 @@ struct ClothOptions {
   int substeps = 2;                // Bullet steps per frame step
   int frames_per_sequence = 24;    // frames sampled evenly after the first 0.25 s
   double max_edge_stretch = 0.10;  // keep a frame when every |l - l0| / l0 is below this
+  int threads = 0;                 // sequences simulated at once; 0: one per core. Output is the
+                                   // same for any count (sequence k depends only on seed and k).
 };
 
 // The flat template: resolution x resolution vertices, vertex (ix, iy) at index iy * resolution +
@@ -195,8 +197,9 @@ SkinnedAsset scale_body(const SkinnedAsset& asset, const std::vector<double>& bo
                         const std::vector<double>& girth_scale);
 
 // Reads every clip *.iqm in options.actors_dir (sorted by file name) and converts it to the
-// identities' frame (metres, y up). Files whose joint hierarchy differs from `skeleton` (three
-// rocket clips parent two fingers differently) are left out and their names added to `skipped`.
+// identities' frame (metres, y up). Clips whose skeleton parents joints differently (three rocket
+// clips, two fingers) are re-expressed under `skeleton`'s parents, keeping every joint's global
+// transform; files with other joint names are left out and named in `skipped`.
 std::vector<AnimationClip> load_body_clips(const BodyOptions& options,
                                            const std::vector<Joint>& skeleton,
                                            std::vector<std::string>* skipped = nullptr);

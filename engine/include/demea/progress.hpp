@@ -27,12 +27,14 @@ struct Cancelled : std::exception {
   const char* what() const noexcept override { return "cancelled"; }
 };
 
-// A terminal progress bar on stderr: "label [#####.....] 52% 520/1000 12.3/s ETA 0:41 status".
-// Redraws at most 10 times a second; prints a final line on finish(). Quiet when stderr is not a
-// terminal except for the final line.
+// A terminal progress bar on stderr: "label [#####.....] 52% 520/1000 12.3/s ETA 0:41 status",
+// or with Unit::Bytes "label [#####.....] 52% 428.1/822.3 MiB 26.9 MiB/s ETA 0:14 status". A report
+// with total 0 (size unknown) shows the elapsed time instead of a bar. Redraws at most 10 times a
+// second on a terminal and once every 10 s into a log; prints a final line on finish().
 class TerminalProgress {
  public:
-  explicit TerminalProgress(std::string label);
+  enum class Unit { Items, Bytes };
+  explicit TerminalProgress(std::string label, Unit unit = Unit::Items);
   ~TerminalProgress();
   Progress progress();  // cancel is wired to SIGINT (Ctrl-C) while this object lives
   void finish(const std::string& status = {});
@@ -40,6 +42,7 @@ class TerminalProgress {
  private:
   bool draw(long long done, long long total, const std::string& status, bool force);
   std::string label_;
+  Unit unit_;
   std::chrono::steady_clock::time_point start_, last_draw_;
   long long last_done_ = 0, last_total_ = 0;
   bool finished_ = false;

@@ -20,6 +20,13 @@ std::vector<std::string> save_mesh_sequence(const std::string& dir, const std::s
                                             const std::vector<Vertices>& frames, const Faces& F,
                                             const std::string& extension = "obj");
 
+// Writes a sequence to `target`: one animated GLB in metres when it ends in .glb (morph targets,
+// see demea/gltf.hpp), otherwise numbered OBJ frames stem_0000.obj... in the folder `target`, in
+// the data's units. Returns the paths written. Throws like save_glb_animation/save_mesh_sequence.
+std::vector<std::string> save_sequence(const std::string& target, const std::string& stem,
+                                       const std::vector<Vertices>& frames, const Faces& F,
+                                       const std::string& units, double frames_per_second = 30);
+
 // The meshes side by side along +x in the given order: consecutive bounding boxes are `gap` times
 // the widest box's x extent apart, every box's y/z centre is moved onto the first mesh's, and the
 // first mesh stays where it is. Returns one mesh (faces repeated with vertex offsets).

@@ -43,6 +43,10 @@ struct SkinnedAsset {
 std::vector<Affine> global_joint_transforms(const std::vector<Joint>& joints,
                                             const std::vector<Affine>& local);
 
+// The inverse: local transforms that give the global ones `global` under the parents of `joints`.
+std::vector<Affine> local_joint_transforms(const std::vector<Joint>& joints,
+                                           const std::vector<Affine>& global);
+
 // Linear blend skinning: v' = sum_j w_j G_j B_j v, with G_j the global transform for `local` and
 // B_j the inverse bind matrix.
 Vertices linear_blend_skinning(const SkinnedAsset& asset, const std::vector<Affine>& local);

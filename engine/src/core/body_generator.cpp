@@ -168,6 +168,18 @@ std::vector<BodyIdentity> load_body_identities(const BodyOptions& options) {
   return identities;
 }
 
+namespace {
+
+// Re-expresses the clips of `clip_file`, whose skeleton parents some joints differently, as local
+// transforms under `skeleton`'s parents: every joint keeps the global transform the clip gives it,
+// which is what skinning uses. (Retargeting then puts each bone at the identity's own length.)
+void reparent_clips(SkinnedAsset& clip_file, const std::vector<Joint>& skeleton) {
+  for (AnimationClip& clip : clip_file.clips)
+    for (auto& frame : clip.frames) frame = local_joint_transforms(skeleton, global_joint_transforms(clip_file.joints, frame));
+}
+
+}  // namespace
+
 std::vector<AnimationClip> load_body_clips(const BodyOptions& options, const std::vector<Joint>& skeleton,
                                            std::vector<std::string>* skipped) {
   const std::string& actors_dir = options.actors_dir;
@@ -175,21 +187,26 @@ std::vector<AnimationClip> load_body_clips(const BodyOptions& options, const std
   for (const auto& entry : fs::directory_iterator(actors_dir))
     if (entry.is_regular_file() && entry.path().extension() == ".iqm") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
+  // Clips are in the files' own frame until change_frame below; so is the raw player skeleton.
+  const SkinnedAsset raw_player = load_skinned_asset(male_path(options));
   std::vector<AnimationClip> clips;
   for (const fs::path& file : files) {
     SkinnedAsset a = load_skinned_asset(file.string());
     if (a.joints.size() != skeleton.size())
       throw Error(file.string(), std::to_string(a.joints.size()) + " joints, the player has " +
                                      std::to_string(skeleton.size()));
-    bool same_skeleton = true;
-    for (size_t j = 0; j < skeleton.size(); ++j)
-      same_skeleton = same_skeleton && a.joints[j].parent == skeleton[j].parent &&
-                      (a.joints[j].name.empty() || a.joints[j].name == skeleton[j].name);
-    if (!same_skeleton) {
-      // Local transforms relative to other parents would misplace those joints.
+    bool same_names = true, same_parents = true;
+    for (size_t j = 0; j < skeleton.size(); ++j) {
+      same_names = same_names && (a.joints[j].name.empty() || a.joints[j].name == skeleton[j].name);
+      same_parents = same_parents && a.joints[j].parent == skeleton[j].parent;
+    }
+    // Three rocket clips parent two fingers differently: their poses are re-expressed under the
+    // player's parents, which keeps every joint's global transform.
+    if (!same_names) {
       if (skipped) skipped->push_back(file.stem().string());
       continue;
     }
+    if (!same_parents) reparent_clips(a, raw_player.joints);
     for (AnimationClip& clip : a.clips) {
       clip.name = file.stem().string() + (a.clips.size() > 1 ? "/" + clip.name : "");
       clips.push_back(std::move(clip));
@@ -199,7 +216,7 @@ std::vector<AnimationClip> load_body_clips(const BodyOptions& options, const std
   SkinnedAsset carrier;
   carrier.joints = skeleton;
   carrier.clips = std::move(clips);
-  change_frame(carrier, file_to_dataset(load_skinned_asset(male_path(options)), options));
+  change_frame(carrier, file_to_dataset(raw_player, options));
   return std::move(carrier.clips);
 }
 

@@ -1,9 +1,12 @@
 // Cloth dataset: simulated sequences filtered by edge stretch, split by whole sequences.
 #include <BulletSoftBody/btSoftBody.h>
 
+#include <omp.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 
 #include "demea/dataset.hpp"
@@ -60,11 +63,30 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
 
   // A run whose sequences keep failing the stretch rule would never finish; stop it early.
   constexpr int kMaxSequencesWithoutFrames = 50;
+  // Sequences are independent Bullet worlds: simulate a batch in parallel, consume it in order.
+  const int batch = options.threads > 0 ? options.threads : std::max(1, omp_get_num_procs());
+  std::vector<ClothSequence> simulated;
+  size_t next = 0;
   while (report.train + report.test < options.count) {
     if (report.sequences >= kMaxSequencesWithoutFrames && report.train + report.test == 0)
       throw Error(out_dir, "cloth: no simulated frame passed the edge-stretch rule");
     const int k = report.sequences++;
-    const ClothSequence sequence = simulate_cloth_sequence(options, k);
+    if (next == simulated.size()) {
+      simulated.assign(static_cast<size_t>(batch), ClothSequence{});
+      std::vector<std::exception_ptr> errors(static_cast<size_t>(batch));
+#pragma omp parallel for schedule(dynamic, 1) num_threads(batch)
+      for (int i = 0; i < batch; ++i) {
+        try {
+          simulated[static_cast<size_t>(i)] = simulate_cloth_sequence(options, k + i);
+        } catch (...) {
+          errors[static_cast<size_t>(i)] = std::current_exception();
+        }
+      }
+      for (const auto& error : errors)
+        if (error) std::rethrow_exception(error);
+      next = 0;
+    }
+    const ClothSequence sequence = std::move(simulated[next++]);
     std::vector<size_t> kept;
     for (size_t f = 0; f < sequence.frames.size(); ++f)
       if (sequence.max_edge_stretch[f] < options.max_edge_stretch) kept.push_back(f);

@@ -28,8 +28,8 @@ std::string format_duration(double seconds) {
 
 }  // namespace
 
-TerminalProgress::TerminalProgress(std::string label)
-    : label_(std::move(label)), start_(std::chrono::steady_clock::now()), last_draw_(start_) {
+TerminalProgress::TerminalProgress(std::string label, Unit unit)
+    : label_(std::move(label)), unit_(unit), start_(std::chrono::steady_clock::now()), last_draw_(start_) {
   if (g_active_bars++ == 0) {
     g_interrupted.store(false);
     g_previous_handler = std::signal(SIGINT, on_interrupt);
@@ -68,15 +68,27 @@ bool TerminalProgress::draw(long long done, long long total, const std::string& 
   last_draw_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
-  const double fraction = total > 0 ? static_cast<double>(done) / total : 0.0;
-  constexpr int kWidth = 24;
-  const int filled = static_cast<int>(fraction * kWidth);
-  std::string bar(static_cast<size_t>(kWidth), '.');
-  for (int i = 0; i < filled && i < kWidth; ++i) bar[static_cast<size_t>(i)] = '#';
-  const double eta = rate > 0 && total > 0 ? (total - done) / rate : -1;
-  std::fprintf(stderr, "%s%s [%s] %3d%% %lld/%lld %.1f/s %s %s %s", terminal ? "\r\x1b[2K" : "",
-               label_.c_str(), bar.c_str(), static_cast<int>(fraction * 100), done, total, rate,
-               force ? "in" : "ETA", format_duration(force ? elapsed : eta).c_str(), status.c_str());
+  const char* clear = terminal ? "\r\x1b[2K" : "";
+  if (total <= 0) {  // size unknown: no bar, just how long it has been running
+    std::fprintf(stderr, "%s%s [%s] %s %s", clear, label_.c_str(), force ? "done" : "....",
+                 format_duration(elapsed).c_str(), status.c_str());
+  } else {
+    const double fraction = static_cast<double>(done) / static_cast<double>(total);
+    constexpr int kWidth = 24;
+    const int filled = static_cast<int>(fraction * kWidth);
+    std::string bar(static_cast<size_t>(kWidth), '.');
+    for (int i = 0; i < filled && i < kWidth; ++i) bar[static_cast<size_t>(i)] = '#';
+    const double eta = rate > 0 ? (static_cast<double>(total - done)) / rate : -1;
+    char amounts[96];
+    if (unit_ == Unit::Bytes)
+      std::snprintf(amounts, sizeof amounts, "%.1f/%.1f MiB %.1f MiB/s", done / 1048576.0, total / 1048576.0,
+                    rate / 1048576.0);
+    else
+      std::snprintf(amounts, sizeof amounts, "%lld/%lld %.1f/s", done, total, rate);
+    std::fprintf(stderr, "%s%s [%s] %3d%% %s %s %s %s", clear, label_.c_str(), bar.c_str(),
+                 static_cast<int>(fraction * 100), amounts, force ? "in" : "ETA",
+                 format_duration(force ? elapsed : eta).c_str(), status.c_str());
+  }
   if (!terminal && !force) std::fputc('\n', stderr);
   std::fflush(stderr);
   return !g_interrupted;

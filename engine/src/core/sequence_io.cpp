@@ -1,5 +1,9 @@
 #include "demea/sequence_io.hpp"
 
+#include <cctype>
+
+#include "demea/gltf.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -33,6 +37,20 @@ std::vector<std::string> save_mesh_sequence(const std::string& dir, const std::s
     save_mesh(paths.back(), TriMesh{frames[i], F});
   }
   return paths;
+}
+
+std::vector<std::string> save_sequence(const std::string& target, const std::string& stem,
+                                       const std::vector<Vertices>& frames, const Faces& F,
+                                       const std::string& units, double frames_per_second) {
+  std::string extension = std::filesystem::path(target).extension().string();
+  for (auto& ch : extension) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (extension != ".glb") return save_mesh_sequence(target, stem, frames, F);
+  GltfOptions options;
+  options.scale = units_to_metres(units);
+  options.frames_per_second = frames_per_second;
+  options.name = stem;
+  save_glb_animation(target, frames, F, options);
+  return {target};
 }
 
 TriMesh lay_out_in_row(const std::vector<Vertices>& meshes, const Faces& F, double gap) {

@@ -41,6 +41,16 @@ Vertices blend_vertices(const SkinnedAsset& asset, const std::vector<Affine>& me
   return V;
 }
 
+std::vector<Affine> local_joint_transforms(const std::vector<Joint>& joints,
+                                           const std::vector<Affine>& global) {
+  std::vector<Affine> local(global.size());
+  for (size_t j = 0; j < global.size(); ++j) {
+    const int parent = joints[j].parent;
+    local[j] = parent < 0 ? global[j] : global[static_cast<size_t>(parent)].inverse() * global[j];
+  }
+  return local;
+}
+
 Vertices linear_blend_skinning(const SkinnedAsset& asset, const std::vector<Affine>& local) {
   std::vector<Affine> skinning = global_joint_transforms(asset.joints, local);
   for (size_t j = 0; j < skinning.size(); ++j) skinning[j] = skinning[j] * asset.joints[j].inverse_bind;
