@@ -4,6 +4,7 @@
 // entry on it stale. Collapses that fail a topology or geometry check are parked per vertex until
 // that vertex's neighbourhood changes (or the caller relaxes its checks and releases them all).
 #include <Eigen/Core>
+#include <algorithm>
 #include <functional>
 #include <queue>
 #include <set>
@@ -85,5 +86,23 @@ class CollapseQueue {
   std::set<Edge> blocked_;
   std::vector<std::vector<Edge>> blocked_at_;
 };
+
+// After a collapse that kept `kept`: releases the edges parked on `released_at` (whose
+// neighbourhoods changed), re-pushes those still on the surface through push(a, b), then pushes the
+// kept vertex's new 1-ring `around_kept`. Topology needs alive(v) and faces_on_edge(a, b).
+template <class Topology, class Push>
+void requeue_after_collapse(CollapseQueue& queue, const Topology& topology, int kept,
+                            const std::vector<int>& released_at, const std::vector<int>& around_kept,
+                            Push push) {
+  std::vector<CollapseQueue::Edge> released;
+  for (int v : released_at) queue.release(v, released);
+  for (const CollapseQueue::Edge& e : released) {
+    const bool re_pushed_below = e.first == kept || e.second == kept;
+    if (!re_pushed_below && topology.alive(e.first) && topology.alive(e.second) &&
+        topology.faces_on_edge(e.first, e.second) > 0)
+      push(e.first, e.second);
+  }
+  for (int w : around_kept) push(std::min(w, kept), std::max(w, kept));
+}
 
 }  // namespace demea::detail

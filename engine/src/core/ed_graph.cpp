@@ -172,17 +172,10 @@ class QuadricDecimation {
 
     const std::vector<int> around_kept = topology_.neighbors(kept);
     // Edges parked on the moved vertex's 1-ring may be allowed now.
-    std::vector<CollapseQueue::Edge> released;
-    queue_.release(kept, released);
-    queue_.release(removed, released);
-    for (int w : around_kept) queue_.release(w, released);
-    for (const CollapseQueue::Edge& e : released) {
-      const bool re_pushed_below = e.first == kept || e.second == kept;
-      if (!re_pushed_below && topology_.alive(e.first) && topology_.alive(e.second) &&
-          topology_.faces_on_edge(e.first, e.second) > 0)
-        push(e.first, e.second);
-    }
-    for (int w : around_kept) push(std::min(w, kept), std::max(w, kept));
+    std::vector<int> released_at{kept, removed};
+    released_at.insert(released_at.end(), around_kept.begin(), around_kept.end());
+    requeue_after_collapse(queue_, topology_, kept, released_at, around_kept,
+                           [this](int a, int b) { push(a, b); });
   }
 
   void relax_or_throw(int target) {

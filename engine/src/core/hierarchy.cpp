@@ -89,15 +89,7 @@ class SubsetDecimation {
     std::sort(touched.begin(), touched.end());
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
     // Their neighbourhoods changed, so parked edges on them may pass the link condition now.
-    std::vector<CollapseQueue::Edge> released;
-    for (int v : touched) queue_.release(v, released);
-    for (const CollapseQueue::Edge& e : released) {
-      const bool re_pushed_below = e.first == kept || e.second == kept;
-      if (!re_pushed_below && topology_.alive(e.first) && topology_.alive(e.second) &&
-          topology_.faces_on_edge(e.first, e.second) > 0)
-        push(e.first, e.second);
-    }
-    for (int w : around_kept) push(std::min(w, kept), std::max(w, kept));
+    requeue_after_collapse(queue_, topology_, kept, touched, around_kept, [this](int a, int b) { push(a, b); });
   }
 
   // Without any edge that keeps the surface a manifold, continue as CoMA does (no check).
