@@ -375,9 +375,15 @@ void MainWindow::updateFacts() {
   facts_->setHtml(html);
 }
 
+namespace {
+const char* kDemoModel = "hand-demea-8.demea";
+}  // namespace
+
 QString MainWindow::demoModelPath() {
+  // The hand DEMEA model at latent 8 is the demo; any other shipped bundle stands in for it.
   for (const QString& dir : {QCoreApplication::applicationDirPath() + "/../share/demea/models",
                              QString(DEMEA_STUDIO_RESOURCE_DIR) + "/models"}) {
+    if (QFileInfo::exists(QDir(dir).filePath(kDemoModel))) return QDir(dir).filePath(kDemoModel);
     const QStringList found = QDir(dir).entryList({"*.demea"}, QDir::Files, QDir::Name);
     if (!found.isEmpty()) return QDir(dir).filePath(found.first());
   }
