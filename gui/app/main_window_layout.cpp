@@ -121,7 +121,8 @@ void MainWindow::buildModelDocks() {
   interpolation_dock->raise();
   connect(interpolation_, &InterpolationPanel::latentRequested, latent_, &LatentPanel::setLatent);
   auto report_export = [this](const QStringList& paths) {
-    statusBar()->showMessage(tr("Wrote %1 frames: %2 … %3").arg(paths.size()).arg(paths.value(0), paths.value(paths.size() - 1)));
+    if (paths.size() == 1) statusBar()->showMessage(tr("Wrote %1").arg(paths.value(0)));
+    else statusBar()->showMessage(tr("Wrote %1 frames: %2 … %3").arg(paths.size()).arg(paths.value(0), paths.value(paths.size() - 1)));
   };
   auto show_error = [this](const QString& title, const QString& message) { showError(title, message); };
   connect(interpolation_, &InterpolationPanel::failed, this, show_error);

@@ -71,10 +71,13 @@ struct SelfTest {
     if (!ok) ++failures;
   }
   void shot(const QString& name, QWidget* widget = nullptr) {
+    // Screenshots show what a user sees once the views settle: full-resolution frames.
+    QWidget* target = widget ? widget : &window;
+    for (VtkGlWidget* view : target->findChildren<VtkGlWidget*>()) view->finishQuickFrames();
     settle(150);
     const QString path = dir.filePath(name + ".png");
     // Quality 0: the strongest PNG compression, screenshots stay small enough for the docs.
-    check((widget ? widget : &window)->grab().save(path, "PNG", 0), "screenshot " + path.toStdString());
+    check(target->grab().save(path, "PNG", 0), "screenshot " + path.toStdString());
   }
 };
 

@@ -216,6 +216,9 @@ void VtkGlWidget::syncSize() {
   const double ratio = renderPixelRatio();
   const int w = std::max(1, static_cast<int>(width() * ratio + 0.5));
   const int h = std::max(1, static_cast<int>(height() * ratio + 0.5));
+  // Text (captions, scalar bars) is sized in points: scale VTK's 72 dpi with the pixels, so that
+  // labels keep their size on HiDPI screens and in quick frames.
+  window_->SetDPI(std::max(1, static_cast<int>(72 * ratio + 0.5)));
   window_->SetSize(w, h);
   interactor_->UpdateSize(w, h);
   interactor_->InvokeEvent(vtkCommand::ConfigureEvent, nullptr);

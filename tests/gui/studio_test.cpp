@@ -70,6 +70,29 @@ class StudioTest : public QObject {
     QVERIFY2(problem.isEmpty(), qPrintable(problem));
   }
 
+  // Quick frames: half resolution while positions change, picking still hits the same vertex, and
+  // a full-resolution frame follows on its own.
+  void quickFramesPickTheSameVertexAndSettleToFullResolution() {
+    MeshView view;
+    view.resize(480, 360);
+    view.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    const TriMesh sphere = meshes::lumpy_sphere(3);
+    view.setMesh(sphere);
+    QTRY_VERIFY_WITH_TIMEOUT(!view.lastFrameWasQuick() && view.framesPainted() > 0, 5000);
+    const QPoint centre(240, 180);
+    const int full = view.pickVertex(centre);
+    QVERIFY(full >= 0);
+    view.setPositions(sphere.V);  // what a decoded frame does
+    QTRY_VERIFY_WITH_TIMEOUT(view.lastFrameWasQuick(), 5000);
+    QCOMPARE(view.renderPixelRatio(), view.devicePixelRatioF() * view.quickScale());
+    const int quick = view.pickVertex(centre);
+    QVERIFY(quick >= 0);
+    QVERIFY((sphere.V.row(quick) - sphere.V.row(full)).norm() < 0.05);  // within a quick pixel
+    QTRY_VERIFY_WITH_TIMEOUT(!view.lastFrameWasQuick(), 5000);
+    QCOMPARE(view.pickVertex(centre), full);
+  }
+
   void wireframeAndCameraPresetsChangeTheImage() {
     MeshView view;
     view.resize(480, 360);
