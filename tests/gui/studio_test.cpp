@@ -35,6 +35,13 @@ TriMesh scaled(const TriMesh& mesh, double factor) {
   return out;
 }
 
+// Shows the view at the size the baselines were made at; false when the window never appears.
+bool show_at_test_size(MeshView& view) {
+  view.resize(480, 360);
+  view.show();
+  return QTest::qWaitForWindowExposed(&view);
+}
+
 QImage render(MeshView& view) {
   QTest::qWait(50);
   return view.grabFullResolution();
@@ -60,9 +67,7 @@ class StudioTest : public QObject {
 
   void viewRendersShadedMeshLikeBaseline() {
     MeshView view;
-    view.resize(480, 360);
-    view.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    QVERIFY(show_at_test_size(view));
     view.setMesh(meshes::lumpy_sphere(3));
     const QImage image = render(view);
     QCOMPARE(image.size(), QSize(480, 360) * view.devicePixelRatio());
@@ -74,9 +79,7 @@ class StudioTest : public QObject {
   // a full-resolution frame follows on its own.
   void quickFramesPickTheSameVertexAndSettleToFullResolution() {
     MeshView view;
-    view.resize(480, 360);
-    view.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    QVERIFY(show_at_test_size(view));
     const TriMesh sphere = meshes::lumpy_sphere(3);
     view.setMesh(sphere);
     QTRY_VERIFY_WITH_TIMEOUT(!view.lastFrameWasQuick() && view.framesPainted() > 0, 5000);
@@ -95,9 +98,7 @@ class StudioTest : public QObject {
 
   void wireframeAndCameraPresetsChangeTheImage() {
     MeshView view;
-    view.resize(480, 360);
-    view.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    QVERIFY(show_at_test_size(view));
     view.setMesh(meshes::lumpy_sphere(2));
     const QImage plain = render(view);
     view.setWireframe(true);
@@ -112,9 +113,7 @@ class StudioTest : public QObject {
 
   void heatmapMatchesEngineErrorsAndBaseline() {
     MeshView view;
-    view.resize(480, 360);
-    view.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    QVERIFY(show_at_test_size(view));
     const TriMesh sphere = meshes::lumpy_sphere(3);
     view.setMesh(sphere);
     HeatmapPanel panel(&view);

@@ -3,7 +3,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -11,6 +10,7 @@
 #include "demea/atomic_file.hpp"
 #include "demea/error.hpp"
 #include "demea/mesh_io.hpp"
+#include "mesh_io_formats.hpp"
 
 namespace demea {
 
@@ -119,10 +119,7 @@ double units_to_metres(const std::string& units) {
 }
 
 void save_mesh_in_units(const std::string& path, const TriMesh& mesh, const std::string& units) {
-  const auto dot = path.find_last_of('.');
-  std::string extension = dot == std::string::npos ? "" : path.substr(dot);
-  for (auto& ch : extension) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (extension != ".glb") return save_mesh(path, mesh);
+  if (detail::lowercase_extension(path) != ".glb") return save_mesh(path, mesh);
   GltfOptions options;
   options.scale = units_to_metres(units);
   save_glb(path, mesh, options);

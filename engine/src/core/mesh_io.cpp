@@ -18,14 +18,15 @@
 #include "mesh_io_formats.hpp"
 
 namespace demea {
-namespace {
 
-std::string lowercase_extension(const std::string& path) {
+std::string detail::lowercase_extension(const std::string& path) {
   std::string extension = std::filesystem::path(path).extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return extension;
 }
+
+namespace {
 
 std::string read_whole_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -110,7 +111,7 @@ TriMesh load_mesh(const std::string& path, const LoadOptions& options) {
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "not a regular file");
   if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "file is empty");
 
-  const std::string extension = lowercase_extension(path);
+  const std::string extension = detail::lowercase_extension(path);
   TriMesh mesh;
   if (extension == ".obj") mesh = detail::read_obj(path, read_whole_file(path));
   else if (extension == ".ply") mesh = detail::read_ply(path, read_whole_file(path));
@@ -159,7 +160,7 @@ void save_ply(const std::string& path, const TriMesh& mesh) {
 }
 
 void save_mesh(const std::string& path, const TriMesh& mesh) {
-  const std::string extension = lowercase_extension(path);
+  const std::string extension = detail::lowercase_extension(path);
   if (extension == ".obj") return save_obj(path, mesh);
   if (extension == ".ply") return save_ply(path, mesh);
   if (extension == ".glb") return save_glb(path, mesh);

@@ -24,6 +24,9 @@ void write_ply(std::ostream& out, const TriMesh& mesh);
 bool parse_double(std::string_view token, double* value);
 bool parse_long(std::string_view token, long long* value);
 
+// The file name's extension in lower case, with its dot (".obj"); empty when there is none.
+std::string lowercase_extension(const std::string& path);
+
 // Splits `line` at spaces and tabs.
 void split_whitespace(std::string_view line, std::vector<std::string_view>* tokens);
 

@@ -1,7 +1,5 @@
 #include "demea/sequence_io.hpp"
 
-#include <cctype>
-
 #include "demea/gltf.hpp"
 
 #include <algorithm>
@@ -10,6 +8,7 @@
 
 #include "demea/error.hpp"
 #include "demea/mesh_io.hpp"
+#include "mesh_io_formats.hpp"
 
 namespace demea {
 
@@ -42,9 +41,7 @@ std::vector<std::string> save_mesh_sequence(const std::string& dir, const std::s
 std::vector<std::string> save_sequence(const std::string& target, const std::string& stem,
                                        const std::vector<Vertices>& frames, const Faces& F,
                                        const std::string& units, double frames_per_second) {
-  std::string extension = std::filesystem::path(target).extension().string();
-  for (auto& ch : extension) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (extension != ".glb") return save_mesh_sequence(target, stem, frames, F);
+  if (detail::lowercase_extension(target) != ".glb") return save_mesh_sequence(target, stem, frames, F);
   GltfOptions options;
   options.scale = units_to_metres(units);
   options.frames_per_second = frames_per_second;
