@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <ATen/ATen.h>
+#include <torch/autograd.h>
 #include <torch/nn/module.h>
 #include <torch/utils.h>
 
@@ -60,6 +61,51 @@ TEST(SpiralConv, MatchesExplicitSum) {
       if (s(i, k) < 4) expected += at::mv(w.narrow(1, 2 * k, 2), x[0][s(i, k)]);
     EXPECT_TRUE(at::allclose(y[0][i], expected, 1e-5, 1e-6)) << "vertex " << i;
   }
+}
+
+// The two reorderings compute the literal layer order's function, values and input gradients.
+TEST(SpiralConv, FoldedResamplingMatchesTheLiteralOrder) {
+  torch::manual_seed(5);
+  const Spirals s = path_spirals();
+  Eigen::MatrixXd up(4, 2);  // a coarse 2-vertex level resampled to the path
+  up << 1, 0, 0.6, 0.4, 0.3, 0.7, 0, 1;
+  nn::SpiralConv literal(s, 2, 3), folded(s, 2, 3);
+  {
+    at::NoGradGuard guard;
+    folded->linear->weight.copy_(literal->linear->weight);
+    folded->linear->bias.copy_(literal->linear->bias);
+  }
+  folded->resample_input(dense_to_sparse(up));
+  const nn::SparseOperator resample(dense_to_sparse(up));
+  auto coarse = at::randn({3, 2, 2}).requires_grad_(true);
+  auto expected = literal->forward(resample.apply(coarse));
+  auto got = folded->forward(coarse);
+  ASSERT_EQ(got.sizes(), expected.sizes());
+  EXPECT_TRUE(at::allclose(got, expected, 1e-5, 1e-6));
+  auto weights = at::randn(expected.sizes());
+  auto expected_grad = torch::autograd::grad({(expected * weights).sum()}, {coarse})[0];
+  auto got_grad = torch::autograd::grad({(got * weights).sum()}, {coarse})[0];
+  EXPECT_TRUE(at::allclose(got_grad, expected_grad, 1e-5, 1e-6));
+
+  Eigen::MatrixXd keep = Eigen::MatrixXd::Zero(2, 4);  // keeps vertices 3 and 1, in that order
+  keep(0, 3) = keep(1, 1) = 1;
+  nn::SpiralConv restricted(s, 2, 3);
+  {
+    at::NoGradGuard guard;
+    restricted->linear->weight.copy_(literal->linear->weight);
+    restricted->linear->bias.copy_(literal->linear->bias);
+  }
+  restricted->keep_only_rows(dense_to_sparse(keep));
+  auto x = at::randn({3, 4, 2});
+  auto all = literal->forward(x);
+  auto kept = restricted->forward(x);
+  ASSERT_EQ(kept.sizes(), (std::vector<int64_t>{3, 2, 3}));
+  EXPECT_TRUE(at::allclose(kept.select(1, 0), all.select(1, 3), 1e-5, 1e-6));
+  EXPECT_TRUE(at::allclose(kept.select(1, 1), all.select(1, 1), 1e-5, 1e-6));
+
+  keep(1, 1) = 0.5;  // a weighted row is not a selection
+  nn::SpiralConv weighted(s, 2, 3);
+  EXPECT_THROW(weighted->keep_only_rows(dense_to_sparse(keep)), demea::Error);
 }
 
 TEST(SpiralConv, RejectsOutOfRangeIndex) {

@@ -79,6 +79,36 @@ TEST(Autoencoder, EveryModelDecodesMeshesOfTheTemplateSize) {
   }
 }
 
+// Folding the hierarchy's resampling into the spiral convolutions changes the cost, not the
+// function: outputs and weight gradients match the literal layer order.
+TEST(Autoencoder, FoldedResamplingIsTheSameFunction) {
+  for (const auto& c : {small_config("demea"), small_config("ca"), small_config("mca"),
+                        small_config("demea", "edl", "spectral")}) {
+    torch::manual_seed(11);
+    nn::Autoencoder folded(small_template(), c, small_template().mesh.V, 0.5, true);
+    nn::Autoencoder literal(small_template(), c, small_template().mesh.V, 0.5, false);
+    const auto from = folded->named_parameters(), to = literal->named_parameters();
+    ASSERT_EQ(from.size(), to.size()) << c.model;
+    {
+      at::NoGradGuard guard;
+      for (const auto& item : from) to[item.key()].copy_(item.value());
+    }
+    const auto x = batch_of({0, 1, 2});
+    auto loss_of = [&](nn::Autoencoder& net) {
+      auto decoded = net->decode(net->encode(x), true);
+      return net->loss(decoded, x);
+    };
+    auto folded_loss = loss_of(folded), literal_loss = loss_of(literal);
+    EXPECT_NEAR(folded_loss.item<double>(), literal_loss.item<double>(), 1e-6) << c.model << "/" << c.conv;
+    folded_loss.backward();
+    literal_loss.backward();
+    for (const auto& item : from) {
+      const auto& expected = to[item.key()].grad();
+      EXPECT_TRUE(at::allclose(item.value().grad(), expected, 1e-4, 1e-6)) << c.model << " " << item.key();
+    }
+  }
+}
+
 TEST(Autoencoder, TinyDemeaOverfitsFourSamples) {
   auto net = make_network(small_config("demea"));
   nn::AdamState adam(*net);

@@ -17,25 +17,91 @@ Vertices to_vertices(const at::Tensor& t) {
   return v;
 }
 
-SpiralConvImpl::SpiralConvImpl(const Spirals& spirals, int in_features, int out_features)
-    : vertices_(spirals.rows()), length_(spirals.cols()) {
-  auto idx = at::empty({vertices_ * length_}, at::kLong);
-  auto* p = idx.data_ptr<int64_t>();
-  for (int64_t i = 0; i < vertices_; ++i)
-    for (int64_t s = 0; s < length_; ++s) {
+namespace {
+
+// The spiral gather as a 0/1 matrix of (N * S) x N: row i * S + s picks vertex spirals(i, s) and
+// the dummy index N has no entry, so it reads as zero. Measured reason: LibTorch 1.13's
+// index_select on dimension 1 copies one slice per index through a TensorIterator and took two
+// thirds of the decoder's time; the sparse product (forward M, backward M^T) does the same gather.
+SparseMatrix spiral_gather_matrix(const Spirals& spirals) {
+  const int64_t vertices = spirals.rows(), length = spirals.cols();
+  std::vector<Eigen::Triplet<double>> picks;
+  picks.reserve(static_cast<size_t>(vertices * length));
+  for (int64_t i = 0; i < vertices; ++i)
+    for (int64_t s = 0; s < length; ++s) {
       const int value = spirals(i, s);
-      if (value < 0 || value > vertices_) throw Error("spiral index out of range");
-      p[i * length_ + s] = value;
+      if (value < 0 || value > vertices) throw Error("spiral index out of range");
+      if (value < vertices) picks.emplace_back(static_cast<int>(i * length + s), value, 1.0);
     }
-  indices_ = register_buffer("spiral_indices", idx);
+  SparseMatrix gather(vertices * length, vertices);
+  gather.setFromTriplets(picks.begin(), picks.end());
+  return gather;
+}
+
+}  // namespace
+
+SpiralConvImpl::SpiralConvImpl(const Spirals& spirals, int in_features, int out_features)
+    : gather_matrix_(spiral_gather_matrix(spirals)),
+      gather_(gather_matrix_),
+      vertices_(spirals.rows()),
+      length_(spirals.cols()),
+      in_features_(in_features) {
   linear = register_module("linear", torch::nn::Linear(length_ * in_features, out_features));
+}
+
+void SpiralConvImpl::keep_only_rows(const SparseMatrix& selection) {
+  if (resampled_ || selection.cols() != vertices_)
+    throw Error("spiral convolution: the selection does not match its vertices");
+  SparseMatrix rows = selection;
+  rows.makeCompressed();
+  std::vector<Eigen::Triplet<double>> picks;
+  for (int64_t kept = 0; kept < rows.rows(); ++kept) {
+    const auto first = rows.outerIndexPtr()[kept], end = rows.outerIndexPtr()[kept + 1];
+    if (end - first != 1 || rows.valuePtr()[first] != 1.0)
+      throw Error("spiral convolution: the downsampling is not a selection of vertices");
+    const int64_t vertex = rows.innerIndexPtr()[first];
+    for (int64_t s = 0; s < length_; ++s)
+      picks.emplace_back(static_cast<int>(kept * length_ + s), static_cast<int>(vertex * length_ + s), 1.0);
+  }
+  SparseMatrix restrict_rows(rows.rows() * length_, vertices_ * length_);
+  restrict_rows.setFromTriplets(picks.begin(), picks.end());
+  gather_matrix_ = restrict_rows * gather_matrix_;
+  gather_ = SparseOperator(gather_matrix_);
+  vertices_ = rows.rows();
+}
+
+void SpiralConvImpl::resample_input(const SparseMatrix& resampling) {
+  if (resampled_ || resampling.rows() != vertices_)
+    throw Error("spiral convolution: the resampling does not match its vertices");
+  // (G R) has rows i * S + s; the combination wants them as row i, column j * S + s.
+  const SparseMatrix gathered = gather_matrix_ * resampling;
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(static_cast<size_t>(gathered.nonZeros()));
+  for (int row = 0; row < gathered.outerSize(); ++row)
+    for (SparseMatrix::InnerIterator it(gathered, row); it; ++it)
+      entries.emplace_back(static_cast<int>(it.row() / length_),
+                           static_cast<int>(it.col() * length_ + it.row() % length_), it.value());
+  SparseMatrix combination(vertices_, resampling.cols() * length_);
+  combination.setFromTriplets(entries.begin(), entries.end());
+  combine_ = SparseOperator(combination);
+  resampled_ = true;
 }
 
 at::Tensor SpiralConvImpl::forward(const at::Tensor& x) {
   const auto batch = x.size(0), features = x.size(2);
-  auto padded = at::cat({x, at::zeros({batch, 1, features}, x.options())}, 1);
-  auto gathered = padded.index_select(1, indices_.to(at::kLong)).view({batch, vertices_, length_ * features});
-  return linear->forward(gathered);
+  if (!resampled_) {
+    // One addmm (bias fused) on the rows of all batch items.
+    auto gathered = gather_.apply(x).view({batch * vertices_, length_ * features});
+    return at::addmm(linear->bias, gathered, linear->weight.t()).view({batch, vertices_, -1});
+  }
+  // The weight [Fout, S * Fin] read as [Fout * S, Fin] (no copy) gives x_j W_s^T for every spiral
+  // position at once, in column o * S + s; the transpose to rows (j, s) copies only the small result.
+  const auto outputs = linear->weight.size(0);
+  auto coarse = at::matmul(x, linear->weight.view({outputs * length_, in_features_}).t())
+                    .view({batch, x.size(1), outputs, length_})
+                    .transpose(2, 3)
+                    .reshape({batch, x.size(1) * length_, outputs});
+  return combine_.apply(coarse) + linear->bias;
 }
 
 ChebConvImpl::ChebConvImpl(const SparseMatrix& scaled_laplacian, int order, int in_features,

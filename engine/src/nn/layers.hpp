@@ -17,19 +17,33 @@ at::Tensor to_tensor(const Vertices& v, at::ScalarType dtype = at::kFloat);
 Vertices to_vertices(const at::Tensor& t);  // t: [N, 3], any floating dtype
 
 // Spiral convolution (Neural 3DMM): gathers the S spiral neighbours of every vertex (index N means
-// the zero dummy vertex, appended on the fly so it never carries a feature) and applies one Linear
-// of S*Fin -> Fout.
+// the dummy vertex, which reads as zero so it never carries a feature) and applies one Linear of
+// S*Fin -> Fout.
 class SpiralConvImpl : public torch::nn::Module {
  public:
   SpiralConvImpl(const Spirals& spirals, int in_features, int out_features);
   at::Tensor forward(const at::Tensor& x);
-  int64_t num_vertices() const { return vertices_; }
 
+  // Two exact reorderings with the same weights (results equal up to float rounding), for a
+  // resampling next to the convolution:
+  // - keep_only_rows: a following selection (each row one 1, the hierarchy's downsampling) is
+  //   folded in, so the convolution runs only on the vertices that survive. An ELU between the two
+  //   commutes with a selection. Throws if the matrix is not a selection.
+  void keep_only_rows(const SparseMatrix& selection);
+  // - resample_input: a preceding resampling R (fine x coarse, the hierarchy's upsampling) is
+  //   folded in, so forward takes coarse features. The linear map then runs on the coarse
+  //   vertices, y_i = b + sum_s sum_j (G_s R)_ij (W_s x_j), a quarter of the multiply-adds.
+  void resample_input(const SparseMatrix& resampling);
+
+  int64_t num_vertices() const { return vertices_; }
   torch::nn::Linear linear{nullptr};
 
  private:
-  at::Tensor indices_;  // [N * S] int64
-  int64_t vertices_, length_;
+  SparseMatrix gather_matrix_;  // (N * S) x N, one 1 per row; none for the dummy index
+  SparseOperator gather_;       // gather_matrix_ (possibly restricted to kept rows)
+  SparseOperator combine_;      // after resample_input: N x (coarse * S)
+  bool resampled_ = false;
+  int64_t vertices_, length_, in_features_;
 };
 TORCH_MODULE(SpiralConv);
 
@@ -66,6 +80,8 @@ class GraphConvImpl : public torch::nn::Module {
   GraphConvImpl(const Spirals& spirals, const SparseMatrix& laplacian, int order, int in_features,
                 int out_features);
   at::Tensor forward(const at::Tensor& x);
+  // The spiral convolution, or null for a Chebyshev one (which needs its whole level).
+  SpiralConv spiral() const { return spiral_; }
 
  private:
   SpiralConv spiral_{nullptr};

@@ -11,13 +11,38 @@ void GraphStackImpl::add_conv(const MeshTemplate& t, int level, int order, int i
   const auto name = "conv" + std::to_string(convs_.size());
   const auto& spirals = t.spirals.at(static_cast<size_t>(level));
   const auto& laplacian = t.laplacians.at(static_cast<size_t>(level));
-  convs_.push_back(register_module(name, GraphConv(spirals, laplacian, order, in, out)));
+  auto conv = register_module(name, GraphConv(spirals, laplacian, order, in, out));
+  const bool after_pool = !steps_.empty() && steps_.back().kind == Step::Pool;
+  if (fold_resampling_ && after_pool && conv->spiral()) {
+    conv->spiral()->resample_input(pool_matrices_[static_cast<size_t>(steps_.back().index)]);
+    steps_.pop_back();
+  }
+  convs_.push_back(conv);
   steps_.push_back({Step::Conv, static_cast<int>(convs_.size()) - 1, elu});
 }
 
+namespace {
+
+bool is_selection(const SparseMatrix& m) {
+  if (m.nonZeros() != m.rows()) return false;
+  for (int r = 0; r < m.outerSize(); ++r)
+    for (SparseMatrix::InnerIterator it(m, r); it; ++it)
+      if (it.value() != 1.0) return false;
+  return true;
+}
+
+}  // namespace
+
 void GraphStackImpl::add_pool(const SparseMatrix& matrix) {
+  const bool after_spiral = !steps_.empty() && steps_.back().kind == Step::Conv &&
+                            convs_[static_cast<size_t>(steps_.back().index)]->spiral();
+  if (fold_resampling_ && after_spiral && is_selection(matrix)) {
+    convs_[static_cast<size_t>(steps_.back().index)]->spiral()->keep_only_rows(matrix);
+    return;
+  }
   const auto name = "pool" + std::to_string(pools_.size());
   pools_.push_back(register_module(name, Pool(matrix)));
+  pool_matrices_.push_back(matrix);
   steps_.push_back({Step::Pool, static_cast<int>(pools_.size()) - 1, false});
 }
 
@@ -25,7 +50,7 @@ at::Tensor GraphStackImpl::forward(at::Tensor x) {
   for (const auto& step : steps_) {
     x = step.kind == Step::Conv ? convs_[static_cast<size_t>(step.index)]->forward(x)
                                 : pools_[static_cast<size_t>(step.index)]->forward(x);
-    if (step.elu) x = at::elu(x);
+    if (step.elu) x = at::elu_(x);  // in place: each layer's output is fresh and used once
   }
   return x;
 }
@@ -69,7 +94,7 @@ std::vector<PlannedLayer> plan_decoder(const NetworkConfig& c, int top, int grap
 }  // namespace
 
 AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& config,
-                                 const Vertices& mean, double scale)
+                                 const Vertices& mean, double scale, bool fold_resampling)
     : config_(config) {
   config_.validate();
   vertices_ = t.mesh.num_vertices();
@@ -105,7 +130,7 @@ AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& con
   const int spectral = config_.conv == "spectral" ? config_.chebyshev_order : 0;
   const int refine_order = config_.conv == "spectral" ? config_.refine_chebyshev_order : 0;
 
-  encoder_ = register_module("encoder", GraphStack());
+  encoder_ = register_module("encoder", GraphStack(fold_resampling));
   int width = 3;
   for (int level = 0; level < top; ++level) {
     const int out = config_.encoder_widths[static_cast<size_t>(level)];
@@ -121,7 +146,7 @@ AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& con
   const auto plan = plan_decoder(config_, top, t.graph_level, config_.uses_edl() ? output_channels_ : 3);
   int convs_left = 0;
   for (const auto& layer : plan) convs_left += layer.conv;
-  decoder_ = register_module("decoder", GraphStack());
+  decoder_ = register_module("decoder", GraphStack(fold_resampling));
   for (const auto& layer : plan) {
     if (!layer.conv) {
       decoder_->add_pool(t.hierarchy.up[static_cast<size_t>(layer.level)]);

@@ -21,9 +21,12 @@ struct Decoded {
   at::Tensor nodes;     // [B, L, 3] (EDL models only)
 };
 
-// Graph convolutions, poolings and ELUs run in order on a hierarchy.
+// Graph convolutions, poolings and ELUs run in order on a hierarchy. With fold_resampling, a
+// selection after a spiral convolution and a resampling before one are folded into it (see
+// SpiralConvImpl): the same function with fewer multiply-adds.
 class GraphStackImpl : public torch::nn::Module {
  public:
+  explicit GraphStackImpl(bool fold_resampling = true) : fold_resampling_(fold_resampling) {}
   struct Step {
     enum Kind { Conv, Pool } kind;
     int index;  // into convs_ or pools_
@@ -37,14 +40,18 @@ class GraphStackImpl : public torch::nn::Module {
   std::vector<Step> steps_;
   std::vector<GraphConv> convs_;
   std::vector<Pool> pools_;
+  std::vector<SparseMatrix> pool_matrices_;  // parallel to pools_
+  bool fold_resampling_;
 };
 TORCH_MODULE(GraphStack);
 
 class AutoencoderImpl : public torch::nn::Module {
  public:
   // mean: per-vertex mean of the training set; scale: global std of the centred coordinates.
+  // fold_resampling = false builds the layers literally, in the paper's order (tests compare the
+  // two; the folded network is the same function, faster).
   AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& config, const Vertices& mean,
-                  double scale);
+                  double scale, bool fold_resampling = true);
   at::Tensor encode(const at::Tensor& vertices);  // [B, N, 3] data units -> [B, latent]
   Decoded decode(const at::Tensor& latent, bool training = false);
   // Deformed node positions only (EDL models): cheaper than decode, no EDL.

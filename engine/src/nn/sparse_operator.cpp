@@ -29,26 +29,55 @@ SparseOperator::Rows compress(const SparseMatrix& m) {
   return out;
 }
 
-// kFeatures > 0 fixes the feature count at compile time (the EDL's 3 coordinates), 0 reads it at
-// run time.
+// One output row with kFeatures fixed at compile time (3 coordinates; the EDL's 12 numbers per
+// node), summed in registers. Eigen's fixed-size packets, because GCC 12 vectorised the loop over
+// the row's entries instead (gathering strided features), 3x slower for the EDL.
+template <typename T, int kFeatures>
+void multiply_row_fixed(const int32_t* columns, const T* values, int64_t begin, int64_t end, const T* x,
+                        T* out) {
+  using Block = Eigen::Matrix<T, kFeatures, 1>;
+  Block sum = Block::Zero();
+  for (int64_t j = begin; j < end; ++j)
+    sum.noalias() += values[j] * Eigen::Map<const Block>(x + static_cast<int64_t>(columns[j]) * kFeatures);
+  Eigen::Map<Block> result(out);
+  result = sum;
+}
+
+// One output row of any width, with Eigen's explicit SIMD packets (measured: GCC 12 left the plain
+// loop over runtime features scalar, 40% of the decoder).
+template <typename T>
+void multiply_row_runtime(const int32_t* columns, const T* values, int64_t begin, int64_t end,
+                          const T* x, T* out, int64_t features) {
+  using Row = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+  Eigen::Map<Row> sum(out, features);
+  if (begin == end) {
+    sum.setZero();
+    return;
+  }
+  // The first entry assigns, so a gather row (one entry) is a single pass over its output.
+  sum.noalias() = values[begin] * Eigen::Map<const Row>(x + static_cast<int64_t>(columns[begin]) * features, features);
+  for (int64_t j = begin + 1; j < end; ++j)
+    sum.noalias() += values[j] * Eigen::Map<const Row>(x + static_cast<int64_t>(columns[j]) * features, features);
+}
+
 template <typename T, int kFeatures>
 void multiply_rows(const SparseOperator::Rows& m, const T* values, const T* x, T* y, int64_t batch,
                    int64_t rows, int64_t cols, int64_t runtime_features) {
   const int64_t features = kFeatures > 0 ? kFeatures : runtime_features;
   const auto* offsets = m.offsets.data_ptr<int64_t>();
   const auto* columns = m.columns.data_ptr<int32_t>();
-  // Grain: enough rows that a task does real work even for 3 features.
-  at::parallel_for(0, batch * rows, 2048, [&](int64_t begin, int64_t end) {
+  // Grain: about 64k multiply-adds per task. Waking a second thread costs more than a smaller task
+  // saves (measured: the batch-1 decoder was slower at 2 threads than at 1 with 2048 rows a task).
+  const int64_t per_row = std::max<int64_t>(1, features * m.columns.numel() / std::max<int64_t>(1, rows));
+  const int64_t grain = std::max<int64_t>(1, 65536 / per_row);
+  at::parallel_for(0, batch * rows, grain, [&](int64_t begin, int64_t end) {
     for (int64_t item = begin; item < end; ++item) {
       const int64_t b = item / rows, r = item % rows;
-      T* out = y + item * features;
-      std::fill(out, out + features, T(0));
       const T* xb = x + b * cols * features;
-      for (int64_t j = offsets[r]; j < offsets[r + 1]; ++j) {
-        const T v = values[j];
-        const T* in = xb + static_cast<int64_t>(columns[j]) * features;
-        for (int64_t f = 0; f < features; ++f) out[f] += v * in[f];
-      }
+      if constexpr (kFeatures > 0)
+        multiply_row_fixed<T, kFeatures>(columns, values, offsets[r], offsets[r + 1], xb, y + item * features);
+      else
+        multiply_row_runtime<T>(columns, values, offsets[r], offsets[r + 1], xb, y + item * features, features);
     }
   });
 }
@@ -58,6 +87,8 @@ void multiply_typed(const SparseOperator::Rows& m, const T* values, const T* x, 
                     int64_t rows, int64_t cols, int64_t features) {
   if (features == 3)
     multiply_rows<T, 3>(m, values, x, y, batch, rows, cols, features);
+  else if (features == 12)
+    multiply_rows<T, 12>(m, values, x, y, batch, rows, cols, features);
   else
     multiply_rows<T, 0>(m, values, x, y, batch, rows, cols, features);
 }
