@@ -70,22 +70,28 @@ int run_bench(const QString& bundle, int moves) {
   settle.exec();
 
   std::vector<double> latencies, decodes, paints;
+  // Where a move's time goes: until the decoded mesh reaches the UI thread, until paintGL starts,
+  // and from the end of paintGL until the frame is composed and swapped (the loop returns).
+  std::vector<double> to_decoded, to_paint, after_paint;
+  double decoded_at = 0, painted_at = 0;
+  QElapsedTimer clock;
   bool decoded = false;
   QEventLoop frame_loop;
   QObject::connect(window.decodeWorker(), &DecodeWorker::decoded, &window,
                    [&](const Vertices&, const std::vector<float>&, long long, double ms) {
                      decoded = true;
+                     decoded_at = static_cast<double>(clock.nsecsElapsed()) / 1e6;
                      decodes.push_back(ms);
                    });
   QObject::connect(view, &VtkGlWidget::framePainted, &frame_loop, [&] {
     if (!decoded) return;
     paints.push_back(view->lastPaintMilliseconds());
+    painted_at = static_cast<double>(clock.nsecsElapsed()) / 1e6;
     frame_loop.quit();
   });
   std::mt19937 rng(7);
   GapMonitor gaps;
   gaps.start();
-  QElapsedTimer clock;
   int missed = 0;
   for (int i = 0; i < moves; ++i) {
     gaps.move = i;
@@ -98,10 +104,19 @@ int run_bench(const QString& bundle, int moves) {
     timeout.setSingleShot(true);
     QObject::connect(&timeout, &QTimer::timeout, &frame_loop, [&] { ++missed; frame_loop.quit(); });
     timeout.start(5000);
-    clock.start();
-    slider->setValue(value);  // what a user's drag does: valueChanged -> latent -> decode request
+    // The move arrives from outside the posted-event queue, like the next input event of a drag
+    // (from the X connection): the event loop turns, and the 5 ms timer can tick, between two
+    // moves. (A 0 ms single shot is a posted event, handled before any timer.)
+    QTimer::singleShot(1, Qt::PreciseTimer, slider, [&, slider, value] {
+      clock.start();
+      slider->setValue(value);  // what a user's drag does: valueChanged -> latent -> decode request
+    });
     frame_loop.exec();
-    if (decoded) latencies.push_back(static_cast<double>(clock.nsecsElapsed()) / 1e6);
+    if (!decoded) continue;
+    latencies.push_back(static_cast<double>(clock.nsecsElapsed()) / 1e6);
+    to_decoded.push_back(decoded_at);
+    to_paint.push_back(painted_at - paints.back() - decoded_at);
+    after_paint.push_back(latencies.back() - painted_at);
   }
   gaps.move = moves;  // the settle phase
   // After the last move the view settles to a full-resolution frame.
@@ -130,6 +145,10 @@ int run_bench(const QString& bundle, int moves) {
             << "decode alone: median " << percentile(decodes, 0.5) << " ms, p95 " << percentile(decodes, 0.95) << " ms\n"
             << "paint (VTK render + blit on the UI thread): median " << percentile(paints, 0.5) << " ms, p95 "
             << percentile(paints, 0.95) << " ms\n"
+            << "a move's parts (medians): slider to decoded mesh on the UI thread " << percentile(to_decoded, 0.5)
+            << " ms, then until paintGL starts " << percentile(to_paint, 0.5) << " ms, paintGL "
+            << percentile(paints, 0.5) << " ms, then Qt's composition and swap " << percentile(after_paint, 0.5)
+            << " ms\n"
             << "frames during the drag at " << view->quickScale() << " of the resolution per axis; the "
             << "full-resolution frame followed " << settle_ms << " ms after the last move (settle "
             << VtkGlWidget::kSettleMs << " ms)\n"

@@ -36,6 +36,12 @@ bool DecodeWorker::busy() const {
   return running_ || pending_.has_value();
 }
 
+bool DecodeWorker::waitForIdle(int milliseconds) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return idle_.wait_for(lock, std::chrono::milliseconds(milliseconds),
+                        [this] { return !running_ && !pending_.has_value(); });
+}
+
 long long DecodeWorker::decodesRun() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return decodes_;
@@ -65,9 +71,12 @@ void DecodeWorker::loop() {
     } catch (const std::exception& e) {
       emit failed(QString::fromStdString(e.what()));
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    running_ = false;
-    ++decodes_;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      running_ = false;
+      ++decodes_;
+    }
+    idle_.notify_all();
   }
 }
 

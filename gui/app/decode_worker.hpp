@@ -24,6 +24,9 @@ class DecodeWorker : public QObject {
   // Queues a latent; a pending (not yet started) request is replaced. `tag` comes back with it.
   void request(std::vector<float> latent, long long tag = 0);
   bool busy() const;
+  // Blocks up to `milliseconds` until nothing is pending or running; true if the worker went idle
+  // (its `decoded` signal is then posted, not yet delivered).
+  bool waitForIdle(int milliseconds) const;
   long long decodesRun() const;       // decodes that actually ran
   long long requestsDropped() const;  // requests replaced before they started
 
@@ -38,6 +41,7 @@ class DecodeWorker : public QObject {
   DecodeFunction decode_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  mutable std::condition_variable idle_;
   std::optional<std::pair<std::vector<float>, long long>> pending_;
   bool running_ = false, stop_ = false;
   long long decodes_ = 0, dropped_ = 0;

@@ -46,6 +46,7 @@ namespace demea::studio {
 namespace {
 
 constexpr int kMaxRecentFiles = 8;
+constexpr int kDecodeWaitMs = 8;  // see requestDecode
 
 bool is_bundle_path(const QString& path) { return path.endsWith(".demea", Qt::CaseInsensitive); }
 
@@ -195,7 +196,13 @@ bool MainWindow::openBundle(const QString& path) {
 }
 
 void MainWindow::requestDecode(const std::vector<float>& z) {
-  if (worker_) worker_->request(z);
+  if (!worker_) return;
+  worker_->request(z);
+  // Frame pacing: the demo models decode in about a millisecond. Waiting that long (at most
+  // kDecodeWaitMs) lets the slider's repaint and the new mesh share one composition of the window
+  // instead of two (measured on llvmpipe at 1400 x 900: about 25 ms each). A slower decode, or one
+  // still busy with an older request, simply arrives later through the event loop.
+  if (worker_->waitForIdle(kDecodeWaitMs)) QCoreApplication::sendPostedEvents(this, QEvent::MetaCall);
 }
 
 void MainWindow::showDecoded(const Vertices& V) {

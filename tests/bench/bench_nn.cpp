@@ -1,8 +1,9 @@
 // Network timings on a DFaust-sized template (6890 vertices, 431 graph nodes on level 2, latent 32):
-// one DEMEA and one CA training step on a batch of 8, the decoder for one latent, and the
-// handle-editing Jacobian of three nodes (as Model::solve_handles computes it), each at 1 and 2
-// torch threads. Goals: decoder < 1 ms, Jacobian < 2 ms. Afterwards the same DEMEA training step is
-// timed in the PyTorch twin tests/python/demea_twin.py on the same template, and the ratio printed.
+// one DEMEA and one CA training step on a batch of 8, the decoder for one latent, the gradient of
+// three graph-node positions (a scalar handle energy) with respect to the latent, and the full
+// 9 x 32 handle Jacobian (as Model::solve_handles computes it), each at 1 and 2 torch threads.
+// Goals: decoder < 1 ms, gradient < 2 ms. Afterwards the same DEMEA training step is timed in the
+// PyTorch twin tests/python/demea_twin.py on the same template, and the ratio printed.
 #include <benchmark/benchmark.h>
 
 #include <ATen/ATen.h>

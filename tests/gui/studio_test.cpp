@@ -213,6 +213,32 @@ class StudioTest : public QObject {
     QVERIFY(calls.load() < 10);
     QCOMPARE(worker.decodesRun() + worker.requestsDropped(), 40);
   }
+
+  // The bounded wait that lets a fast decode share the slider's frame: it returns as soon as the
+  // worker is idle, and gives up after its timeout for a slow decode without losing the result.
+  void decodeWorkerWaitForIdleIsBounded() {
+    std::atomic<int> delay_ms{0};
+    DecodeWorker worker([&](const std::vector<float>& z) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms.load()));
+      return Vertices(Vertices::Constant(1, 3, static_cast<double>(z[0])));
+    });
+    std::vector<float> last;
+    QObject::connect(&worker, &DecodeWorker::decoded, &worker,
+                     [&](const Vertices&, const std::vector<float>& z, long long, double) { last = z; });
+    worker.request({1.0f});
+    QVERIFY(worker.waitForIdle(2000));
+    QCoreApplication::sendPostedEvents(&worker, QEvent::MetaCall);
+    QCOMPARE(last, std::vector<float>{1.0f});
+
+    delay_ms = 200;
+    worker.request({2.0f});
+    const auto start = std::chrono::steady_clock::now();
+    QVERIFY(!worker.waitForIdle(8));
+    const double waited =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    QVERIFY2(waited < 100, qPrintable(QString("waited %1 ms").arg(waited)));
+    QTRY_VERIFY_WITH_TIMEOUT(!last.empty() && last[0] == 2.0f, 5000);
+  }
 };
 
 int main(int argc, char** argv) {
