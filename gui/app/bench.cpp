@@ -13,6 +13,7 @@
 #include "latent_panel.hpp"
 #include "main_window.hpp"
 #include "mesh_view.hpp"
+#include "studio_application.hpp"
 #include "studio_cli.hpp"
 
 namespace demea::studio {
@@ -30,7 +31,9 @@ double percentile(std::vector<double> values, double p) {
   return values[k];
 }
 
-// Longest interval between two ticks of a 5 ms timer: how long the event loop was blocked.
+// Longest interval between two ticks of a 5 ms timer. Qt's glib dispatcher runs timers at idle
+// priority after firing them until posted events were handled, so under a stream of moves this
+// spans several of them; the event loop's blocking is measured per event (StudioApplication).
 struct GapMonitor {
   QTimer timer;
   QElapsedTimer clock;
@@ -75,7 +78,7 @@ int run_bench(const QString& bundle, int moves) {
   std::vector<double> to_decoded, to_paint, after_paint;
   double decoded_at = 0, painted_at = 0;
   QElapsedTimer clock;
-  bool decoded = false;
+  bool decoded = false, painted = false;
   QEventLoop frame_loop;
   QObject::connect(window.decodeWorker(), &DecodeWorker::decoded, &window,
                    [&](const Vertices&, const std::vector<float>&, long long, double ms) {
@@ -87,11 +90,14 @@ int run_bench(const QString& bundle, int moves) {
     if (!decoded) return;
     paints.push_back(view->lastPaintMilliseconds());
     painted_at = static_cast<double>(clock.nsecsElapsed()) / 1e6;
+    painted = true;
     frame_loop.quit();
   });
   std::mt19937 rng(7);
   GapMonitor gaps;
   gaps.start();
+  auto* application = dynamic_cast<StudioApplication*>(QCoreApplication::instance());
+  if (application) application->startEventTiming();
   int missed = 0;
   for (int i = 0; i < moves; ++i) {
     gaps.move = i;
@@ -99,7 +105,7 @@ int run_bench(const QString& bundle, int moves) {
     std::uniform_int_distribution<int> position(slider->minimum(), slider->maximum());
     int value = position(rng);
     if (value == slider->value()) value = (value + slider->maximum() / 2) % (slider->maximum() + 1);
-    decoded = false;
+    decoded = painted = false;
     QTimer timeout;
     timeout.setSingleShot(true);
     QObject::connect(&timeout, &QTimer::timeout, &frame_loop, [&] { ++missed; frame_loop.quit(); });
@@ -112,7 +118,7 @@ int run_bench(const QString& bundle, int moves) {
       slider->setValue(value);  // what a user's drag does: valueChanged -> latent -> decode request
     });
     frame_loop.exec();
-    if (!decoded) continue;
+    if (!painted) continue;
     latencies.push_back(static_cast<double>(clock.nsecsElapsed()) / 1e6);
     to_decoded.push_back(decoded_at);
     to_paint.push_back(painted_at - paints.back() - decoded_at);
@@ -138,6 +144,7 @@ int run_bench(const QString& bundle, int moves) {
   }
   gaps.timer.stop();
   const double median = percentile(latencies, 0.5), p95 = percentile(latencies, 0.95);
+  const double longest_event = application ? application->longestEventMilliseconds() : -1;
   std::cout << "bundle " << bundle.toStdString() << " (" << view->vertexCount() << " vertices, latent "
             << latent->size() << ")\n"
             << "slider move -> new frame on screen over " << latencies.size() << " moves: median " << median
@@ -152,10 +159,12 @@ int run_bench(const QString& bundle, int moves) {
             << "frames during the drag at " << view->quickScale() << " of the resolution per axis; the "
             << "full-resolution frame followed " << settle_ms << " ms after the last move (settle "
             << VtkGlWidget::kSettleMs << " ms)\n"
-            << "longest event-loop block (5 ms timer gap): " << gaps.max_gap << " ms (during move " << gaps.max_gap_move << " of " << moves << ")\n"
+            << "longest event delivery on the UI thread (the event loop blocked): " << longest_event << " ms\n"
+            << "longest gap of a 5 ms timer: " << gaps.max_gap << " ms (during move " << gaps.max_gap_move << " of "
+            << moves << "; timers wait while other events flow, so this spans consecutive moves)\n"
             << "goals: median < " << kLatencyGoalMs << " ms " << (median < kLatencyGoalMs ? "met" : "MISSED")
             << ", event loop never blocked > " << kBlockGoalMs << " ms "
-            << (gaps.max_gap <= kBlockGoalMs ? "met" : "MISSED") << "\n";
+            << (longest_event >= 0 && longest_event <= kBlockGoalMs ? "met" : "MISSED") << "\n";
   if (missed) std::cout << missed << " moves produced no frame within 5 s\n";
   return missed == 0 ? 0 : 1;
 }

@@ -1,8 +1,8 @@
 // demea-studio: the desktop tool over the DEMEA engine.
-#include <QApplication>
 #include <QSurfaceFormat>
 
 #include "demea/process.hpp"
+#include "studio_application.hpp"
 #include "studio_cli.hpp"
 #include "vtk_gl_widget.hpp"
 
@@ -10,6 +10,6 @@ int main(int argc, char** argv) {
   demea::keep_large_allocations();
   QSurfaceFormat::setDefaultFormat(demea::studio::VtkGlWidget::defaultFormat());
   QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
-  QApplication app(argc, argv);
+  demea::studio::StudioApplication app(argc, argv);
   return demea::studio::run_studio(app);
 }

@@ -1,0 +1,27 @@
+#include "studio_application.hpp"
+
+#include <QThread>
+
+namespace demea::studio {
+
+bool StudioApplication::notify(QObject* receiver, QEvent* event) {
+  if (!timing_ || QThread::currentThread() != thread()) return QApplication::notify(receiver, event);
+  const qint64 start = depth_ == 0 ? clock_.nsecsElapsed() : 0;
+  ++depth_;
+  const bool handled = QApplication::notify(receiver, event);
+  if (--depth_ == 0) {
+    const double ms = static_cast<double>(clock_.nsecsElapsed() - start) / 1e6;
+    if (ms > longest_ms_) longest_ms_ = ms;
+  }
+  return handled;
+}
+
+void StudioApplication::startEventTiming() {
+  clock_.start();
+  longest_ms_ = 0;
+  timing_ = true;
+}
+
+double StudioApplication::longestEventMilliseconds() const { return longest_ms_; }
+
+}  // namespace demea::studio
