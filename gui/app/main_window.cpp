@@ -180,6 +180,9 @@ bool MainWindow::openBundle(const QString& path) {
   else view_->setGraph(Vertices(0, 3), {});
   latent_->setEnabled(true);
   latent_->setStats(session->stats());
+  // Decode the mean once more on the worker: it warms the worker thread's first decode and the
+  // view's quick-frame path, which otherwise cost the first slider move about 100 ms of frozen UI.
+  worker_->request(session->meanLatent());
   interpolation_->setSession(session);
   transfer_->setSession(session);
   updateFacts();
