@@ -180,8 +180,8 @@ bool MainWindow::openBundle(const QString& path) {
   else view_->setGraph(Vertices(0, 3), {});
   latent_->setEnabled(true);
   latent_->setStats(session->stats());
-  // Decode the mean once more on the worker: it warms the worker thread's first decode and the
-  // view's quick-frame path, which otherwise cost the first slider move about 100 ms of frozen UI.
+  // Decode the mean once more on the worker: the worker thread's first decode is slow (LibTorch's
+  // per-thread set-up), and with it the first slider move froze the UI for 107 ms (measured).
   worker_->request(session->meanLatent());
   interpolation_->setSession(session);
   transfer_->setSession(session);
