@@ -34,6 +34,7 @@ class SpiralConvImpl : public torch::nn::Module {
   //   folded in, so forward takes coarse features. The linear map then runs on the coarse
   //   vertices, y_i = b + sum_s sum_j (G_s R)_ij (W_s x_j), a quarter of the multiply-adds.
   void resample_input(const SparseMatrix& resampling);
+  bool resamples_input() const { return resampled_; }
 
   int64_t num_vertices() const { return vertices_; }
   torch::nn::Linear linear{nullptr};

@@ -35,7 +35,8 @@ bool is_selection(const SparseMatrix& m) {
 
 void GraphStackImpl::add_pool(const SparseMatrix& matrix) {
   const bool after_spiral = !steps_.empty() && steps_.back().kind == Step::Conv &&
-                            convs_[static_cast<size_t>(steps_.back().index)]->spiral();
+                            convs_[static_cast<size_t>(steps_.back().index)]->spiral() &&
+                            !convs_[static_cast<size_t>(steps_.back().index)]->spiral()->resamples_input();
   if (fold_resampling_ && after_spiral && is_selection(matrix)) {
     convs_[static_cast<size_t>(steps_.back().index)]->spiral()->keep_only_rows(matrix);
     return;
