@@ -105,7 +105,8 @@ TEST(SpiralConv, FoldedResamplingMatchesTheLiteralOrder) {
 
   keep(1, 1) = 0.5;  // a weighted row is not a selection
   nn::SpiralConv weighted(s, 2, 3);
-  EXPECT_THROW(weighted->keep_only_rows(dense_to_sparse(keep)), demea::Error);
+  EXPECT_FALSE(weighted->keep_only_rows(dense_to_sparse(keep)));
+  EXPECT_EQ(weighted->forward(x).sizes(), all.sizes());  // unchanged: still every vertex
 }
 
 TEST(SpiralConv, RejectsOutOfRangeIndex) {

@@ -49,16 +49,15 @@ SpiralConvImpl::SpiralConvImpl(const Spirals& spirals, int in_features, int out_
   linear = register_module("linear", torch::nn::Linear(length_ * in_features, out_features));
 }
 
-void SpiralConvImpl::keep_only_rows(const SparseMatrix& selection) {
-  if (resampled_ || selection.cols() != vertices_)
-    throw Error("spiral convolution: the selection does not match its vertices");
+bool SpiralConvImpl::keep_only_rows(const SparseMatrix& selection) {
+  if (resampled_) return false;
+  if (selection.cols() != vertices_) throw Error("spiral convolution: the selection does not match its vertices");
   SparseMatrix rows = selection;
   rows.makeCompressed();
   std::vector<Eigen::Triplet<double>> picks;
   for (int64_t kept = 0; kept < rows.rows(); ++kept) {
     const auto first = rows.outerIndexPtr()[kept], end = rows.outerIndexPtr()[kept + 1];
-    if (end - first != 1 || rows.valuePtr()[first] != 1.0)
-      throw Error("spiral convolution: the downsampling is not a selection of vertices");
+    if (end - first != 1 || rows.valuePtr()[first] != 1.0) return false;
     const int64_t vertex = rows.innerIndexPtr()[first];
     for (int64_t s = 0; s < length_; ++s)
       picks.emplace_back(static_cast<int>(kept * length_ + s), static_cast<int>(vertex * length_ + s), 1.0);
@@ -68,6 +67,7 @@ void SpiralConvImpl::keep_only_rows(const SparseMatrix& selection) {
   gather_matrix_ = restrict_rows * gather_matrix_;
   gather_ = SparseOperator(gather_matrix_);
   vertices_ = rows.rows();
+  return true;
 }
 
 void SpiralConvImpl::resample_input(const SparseMatrix& resampling) {

@@ -28,13 +28,13 @@ class SpiralConvImpl : public torch::nn::Module {
   // resampling next to the convolution:
   // - keep_only_rows: a following selection (each row one 1, the hierarchy's downsampling) is
   //   folded in, so the convolution runs only on the vertices that survive. An ELU between the two
-  //   commutes with a selection. Throws if the matrix is not a selection.
-  void keep_only_rows(const SparseMatrix& selection);
+  //   commutes with a selection. Returns false, changing nothing, if the matrix is not a selection
+  //   or the input is already resampled.
+  bool keep_only_rows(const SparseMatrix& selection);
   // - resample_input: a preceding resampling R (fine x coarse, the hierarchy's upsampling) is
   //   folded in, so forward takes coarse features. The linear map then runs on the coarse
   //   vertices, y_i = b + sum_s sum_j (G_s R)_ij (W_s x_j), a quarter of the multiply-adds.
   void resample_input(const SparseMatrix& resampling);
-  bool resamples_input() const { return resampled_; }
 
   int64_t num_vertices() const { return vertices_; }
   torch::nn::Linear linear{nullptr};

@@ -12,7 +12,7 @@ void GraphStackImpl::add_conv(const MeshTemplate& t, int level, int order, int i
   const auto& spirals = t.spirals.at(static_cast<size_t>(level));
   const auto& laplacian = t.laplacians.at(static_cast<size_t>(level));
   auto conv = register_module(name, GraphConv(spirals, laplacian, order, in, out));
-  const bool after_pool = !steps_.empty() && steps_.back().kind == Step::Pool;
+  const bool after_pool = !steps_.empty() && steps_.back().kind == Step::Pool && !steps_.back().elu;
   if (fold_resampling_ && after_pool && conv->spiral()) {
     conv->spiral()->resample_input(pool_matrices_[static_cast<size_t>(steps_.back().index)]);
     steps_.pop_back();
@@ -21,26 +21,10 @@ void GraphStackImpl::add_conv(const MeshTemplate& t, int level, int order, int i
   steps_.push_back({Step::Conv, static_cast<int>(convs_.size()) - 1, elu});
 }
 
-namespace {
-
-bool is_selection(const SparseMatrix& m) {
-  if (m.nonZeros() != m.rows()) return false;
-  for (int r = 0; r < m.outerSize(); ++r)
-    for (SparseMatrix::InnerIterator it(m, r); it; ++it)
-      if (it.value() != 1.0) return false;
-  return true;
-}
-
-}  // namespace
-
 void GraphStackImpl::add_pool(const SparseMatrix& matrix) {
-  const bool after_spiral = !steps_.empty() && steps_.back().kind == Step::Conv &&
-                            convs_[static_cast<size_t>(steps_.back().index)]->spiral() &&
-                            !convs_[static_cast<size_t>(steps_.back().index)]->spiral()->resamples_input();
-  if (fold_resampling_ && after_spiral && is_selection(matrix)) {
-    convs_[static_cast<size_t>(steps_.back().index)]->spiral()->keep_only_rows(matrix);
-    return;
-  }
+  const bool after_conv = !steps_.empty() && steps_.back().kind == Step::Conv;
+  SpiralConv spiral = after_conv ? convs_[static_cast<size_t>(steps_.back().index)]->spiral() : nullptr;
+  if (fold_resampling_ && spiral && spiral->keep_only_rows(matrix)) return;
   const auto name = "pool" + std::to_string(pools_.size());
   pools_.push_back(register_module(name, Pool(matrix)));
   pool_matrices_.push_back(matrix);
