@@ -14,7 +14,9 @@ void GraphStackImpl::add_conv(const MeshTemplate& t, int level, int order, int i
   auto conv = register_module(name, GraphConv(spirals, laplacian, order, in, out));
   const bool after_pool = !steps_.empty() && steps_.back().kind == Step::Pool && !steps_.back().elu;
   if (fold_resampling_ && after_pool && conv->spiral()) {
-    conv->spiral()->resample_input(pool_matrices_[static_cast<size_t>(steps_.back().index)]);
+    conv->spiral()->resample_input(last_pool_matrix_);
+    unregister_module("pool" + std::to_string(pools_.size() - 1));  // the convolution does its work
+    pools_.pop_back();
     steps_.pop_back();
   }
   convs_.push_back(conv);
@@ -27,7 +29,7 @@ void GraphStackImpl::add_pool(const SparseMatrix& matrix) {
   if (fold_resampling_ && spiral && spiral->keep_only_rows(matrix)) return;
   const auto name = "pool" + std::to_string(pools_.size());
   pools_.push_back(register_module(name, Pool(matrix)));
-  pool_matrices_.push_back(matrix);
+  last_pool_matrix_ = matrix;
   steps_.push_back({Step::Pool, static_cast<int>(pools_.size()) - 1, false});
 }
 

@@ -40,7 +40,7 @@ class GraphStackImpl : public torch::nn::Module {
   std::vector<Step> steps_;
   std::vector<GraphConv> convs_;
   std::vector<Pool> pools_;
-  std::vector<SparseMatrix> pool_matrices_;  // parallel to pools_
+  SparseMatrix last_pool_matrix_;  // the matrix of pools_.back(), for folding into the next conv
   bool fold_resampling_;
 };
 TORCH_MODULE(GraphStack);
