@@ -2,7 +2,8 @@
 #   demea_core  meshes, IO, hierarchy, spirals, ED graph, skinning, metrics, datasets, containers
 #   demea_nn    networks, EDL, training, evaluation, bundles (the only code that includes torch)
 # demea_engine (top level) links both plus every declared plugin.
-file(GLOB DEMEA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
+file(GLOB DEMEA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/*.cpp)
 add_library(demea_core STATIC ${DEMEA_CORE_SOURCES})
 target_include_directories(demea_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -20,7 +21,8 @@ target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
                                       PRIVATE DEMEA_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}")
 demea_strict_warnings(demea_core)
 
-file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp)
+file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/nn/*.cpp)
 if(DEMEA_NN_SOURCES)
   find_package(Torch REQUIRED)
   add_library(demea_nn STATIC ${DEMEA_NN_SOURCES})
