@@ -4,6 +4,7 @@
 
 #include "command.hpp"
 #include "demea/error.hpp"
+#include "demea/geometry/mesh_topology.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/template.hpp"
 
@@ -22,11 +23,30 @@ int run_template(const Args& args) {
   if (positional.size() != 1) throw Error("expects one mesh file; usage: demea " + std::string(kUsage));
 
   const auto start = std::chrono::steady_clock::now();
-  const MeshTemplate t = build_template(load_mesh(positional[0]), options);
+  options.source = positional[0];
+  // Loaded as every other command loads it (welded at load), so templates and datasets made from
+  // the same file agree vertex for vertex; the welds made at load count as welded vertices.
+  LoadOptions as_stored;
+  as_stored.weld = false;
+  const int stored_vertices = load_mesh(positional[0], as_stored).num_vertices();
+  const TriMesh mesh = load_mesh(positional[0]);
+  MeshTemplate t;
+  try {
+    t = build_template(mesh, options);
+  } catch (const Error& e) {
+    if (!json) throw;
+    // Scripts (the corpus table) learn why a loaded mesh could not serve, with its size.
+    const MeshTopology topology = mesh_topology(mesh);
+    nlohmann::json failure = topology.report();
+    failure.update({{"mesh", positional[0]}, {"vertices", mesh.num_vertices()}, {"error", e.what()}});
+    std::cout << failure.dump() << "\n";
+    return 1;
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!out.empty()) save_template(out, t);
 
   nlohmann::json summary = template_summary(t);
+  summary["welded_vertices"] = summary["welded_vertices"].get<int>() + stored_vertices - t.mesh.num_vertices();
   summary["mesh"] = positional[0];
   summary["seconds"] = seconds;
   if (!out.empty()) summary["out"] = out;
@@ -39,6 +59,11 @@ int run_template(const Args& args) {
             << "  levels          " << summary["levels"].dump() << "\n"
             << "  ED graph        level " << t.graph_level << ", " << t.graph.num_nodes() << " nodes, "
             << t.graph.edges.rows() << " edges\n"
+            << "  parts           " << summary["parts"] << ", " << summary["boundary_edges"] << " boundary edges, "
+            << summary["nonmanifold_edges"] << " non-manifold edges\n"
+            << "  hygiene         " << summary["welded_vertices"] << " welded vertices, " << summary["unreferenced_vertices"]
+            << " unreferenced vertices, " << summary["removed_faces"] << " faces removed\n"
+            << "  level targets   " << summary["level_targets"].dump() << "\n"
             << "  spiral lengths  " << summary["spiral_lengths"].dump() << "\n"
             << "  skinning        " << t.skinning.k() << " nodes per vertex, sigma " << t.skinning.sigma << "\n"
             << "  time            " << seconds << " s\n";

@@ -1,6 +1,10 @@
 // Time of the whole `demea template` pipeline (hierarchy, ED graph, spirals, Laplacians,
 // skinning) on a ~7k-vertex mesh, and of each part on its own, side by side. Goal: under 1 s.
+// Also a 100k-vertex scan (goal: under 15 s on one core, OMP_NUM_THREADS=1) and a 10-part 10k
+// character. peak_rss_MiB is the process's peak so far: run one case alone
+// (--benchmark_filter) to read that case's peak memory.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include "demea/laplacian.hpp"
 #include "demea/template.hpp"
@@ -13,8 +17,31 @@ const demea::TriMesh& body() {
   return mesh;
 }
 
+double peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
 void BM_TemplateTotal(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(demea::build_template(body()));
+}
+
+void BM_Template100kScan(benchmark::State& state) {
+  const demea::TriMesh scan = demea::testing::body_like(100000);
+  int nodes = 0;
+  for (auto _ : state) nodes = demea::build_template(scan).graph.num_nodes();
+  state.counters["graph_nodes"] = nodes;
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+
+void BM_TemplateCharacter10Parts10k(benchmark::State& state) {
+  const demea::TriMesh character = demea::testing::multi_part_character(10, 10000);
+  int nodes = 0;
+  for (auto _ : state) nodes = demea::build_template(character).graph.num_nodes();
+  state.counters["vertices"] = character.num_vertices();
+  state.counters["graph_nodes"] = nodes;
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
 
 void BM_EDGraph431(benchmark::State& state) {
@@ -41,6 +68,8 @@ void BM_Skinning(benchmark::State& state) {
 }
 
 BENCHMARK(BM_TemplateTotal)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_Template100kScan)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_TemplateCharacter10Parts10k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EDGraph431)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Hierarchy)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Spirals)->Unit(benchmark::kMillisecond);

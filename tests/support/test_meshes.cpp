@@ -162,6 +162,40 @@ TriMesh body_like(int target_vertices) {
   return to_mesh(points, triangles);
 }
 
+TriMesh multi_part_character(int parts, int total_vertices) {
+  std::vector<TriMesh> pieces = {body_like(total_vertices * 6 / 10)};
+  const int each = std::max(12, (total_vertices - pieces.front().num_vertices()) / std::max(1, parts - 1));
+  for (int p = 1; p < parts; ++p) {
+    TriMesh piece;
+    if (p % 2 == 1) {
+      piece = body_like(each);
+      piece.V *= 0.2;
+    } else {
+      const int side = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(each))) - 1);
+      piece = grid(side, side);
+    }
+    const double angle = 2.0 * 3.141592653589793 * p / parts;
+    piece.V.rowwise() += Point(1.5 * std::cos(angle), 1.5 * std::sin(angle), 0.3 * p);
+    pieces.push_back(piece);
+  }
+  TriMesh mesh;
+  int vertices = 0, faces = 0;
+  for (const TriMesh& m : pieces) {
+    vertices += m.num_vertices();
+    faces += m.num_faces();
+  }
+  mesh.V.resize(vertices, 3);
+  mesh.F.resize(faces, 3);
+  vertices = faces = 0;
+  for (const TriMesh& m : pieces) {
+    mesh.V.middleRows(vertices, m.num_vertices()) = m.V;
+    mesh.F.middleRows(faces, m.num_faces()) = m.F.array() + vertices;
+    vertices += m.num_vertices();
+    faces += m.num_faces();
+  }
+  return mesh;
+}
+
 std::string human_blend_path() { return "/usr/share/assimp/models/BLEND/HUMAN.blend"; }
 
 }  // namespace demea::testing

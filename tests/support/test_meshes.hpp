@@ -25,6 +25,11 @@ TriMesh two_components();
 // by choosing rings and segments, then splitting faces if needed.
 TriMesh body_like(int target_vertices);
 
+// A character-like mesh of `parts` disjoint parts and about `total_vertices` vertices: a body of
+// 60% of them, the rest split among closed spheres (eyes, teeth) and open sheets (clothing, hair
+// cards) placed around it.
+TriMesh multi_part_character(int parts, int total_vertices);
+
 // Path to assimp-testmodels' HUMAN.blend mannequin (Debian package assimp-testmodels).
 std::string human_blend_path();
 

@@ -168,17 +168,29 @@ TEST(BuildHierarchy, TwoComponentsReduceSeparately) {
   EXPECT_TRUE(std::any_of(coarsest.begin(), coarsest.end(), [](int v) { return v >= 42; }));
 }
 
-TEST(BuildHierarchy, ThrowsWhenComponentsCannotMerge) {
+TEST(BuildHierarchy, EachComponentKeepsAVertexWhenTheTargetIsSmaller) {
   HierarchyOptions options;
-  options.factors = {4, 4, 4, 4};  // 67, 17, 5, 2, 1: one vertex for two components
-  EXPECT_THROW(build_hierarchy(testing::two_components(), options), Error);
+  options.factors = {4, 4, 4, 4};  // targets 17, 5, 2, 1: the last is below one vertex per component
+  const MeshHierarchy h = build_hierarchy(testing::two_components(), options);
+  // Level 3 asks for 2: each part keeps a share, but a part whose last triangle collapsed is left
+  // with two loose vertices that no edge joins, so each part ends with two.
+  EXPECT_EQ(level_sizes(h), (std::vector<int>{67, 17, 5, 4, 4}));
+  EXPECT_EQ(h.targets, (std::vector<int>{17, 5, 2, 1}));
+  expect_nested_levels(h);
+  expect_sampling_matrices(h);
 }
 
-TEST(BuildHierarchy, ThrowsWhenEverythingIsLocked) {
+TEST(BuildHierarchy, LockedVerticesNeverMakeALevelImpossible) {
   const TriMesh sphere = testing::icosphere(1);
   HierarchyOptions options;
   for (int v = 0; v < sphere.num_vertices(); ++v) options.locked_vertices.push_back(v);
   options.locked_down_to = 1;
+  const MeshHierarchy h = build_hierarchy(sphere, options);
+  EXPECT_EQ(h.levels[1].num_vertices(), sphere.num_vertices());  // all locked, all kept
+  EXPECT_EQ(h.targets[0], 11);
+  // Only an exact level that cannot hold its locked vertices is impossible.
+  options.exact_level = 1;
+  options.exact_count = 11;
   EXPECT_THROW(build_hierarchy(sphere, options), Error);
 }
 

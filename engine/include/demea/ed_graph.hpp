@@ -23,9 +23,15 @@ struct EDGraph {
 // Deterministic. Returns the decimated mesh (vertices renumbered).
 TriMesh decimate_quadric(const TriMesh& mesh, int target_vertices);
 
-// Decimates the mesh to `node_count` vertices, then assigns each decimated vertex, in order, to
-// its closest mesh vertex not yet taken (greedy unique assignment), and carries the decimated
-// mesh's edges over to the nodes. Throws demea::Error if node_count is < 4 or > mesh vertices.
+// Places `node_count` nodes over the connected parts in proportion to their surface area (every
+// part gets at least one, so a mesh of more parts than nodes gets one node per part). Each part is
+// decimated to its count, then each decimated vertex, in order, takes its closest vertex of that
+// part not yet taken (greedy unique assignment, supplement S.8); a part the decimation cannot bring
+// to its count gets farthest-point samples instead. Edges come from the decimated meshes; on a mesh
+// of several parts each node is also linked to its 4 nearest nodes (Sumner et al. 2007) and any
+// components still apart are joined through their closest node pair, so an eye or a shirt follows
+// the body. Vertices in no face never become nodes. Throws demea::Error if node_count is < 4 or
+// more than the vertices in faces.
 EDGraph build_ed_graph(const TriMesh& mesh, int node_count);
 
 }  // namespace demea

@@ -21,28 +21,40 @@ struct MeshHierarchy {
   // closest point on the closest coarse triangle (non-negative, summing to 1). Kept vertices get
   // a single 1 on themselves.
   std::vector<SparseMatrix> up;
+  // targets[k]: the size level k+1 was asked to have (its real size is levels[k+1].num_vertices()).
+  std::vector<int> targets;
 
   int num_levels() const { return static_cast<int>(levels.size()); }
 };
 
 struct HierarchyOptions {
-  // Level k+1 has at most ceil(|level k| / factors[k]) vertices. Five levels by default.
+  // Level k+1 aims at ceil(|level k| / factors[k]) vertices. Five levels by default. The sizes are
+  // targets: every connected part keeps its share of the target (largest remainder, at least one
+  // vertex and all its locked vertices), so a level exceeds its target only where parts need
+  // those minimums or a part cannot shrink any further (it is down to isolated vertices). Locked
+  // vertices never make a level impossible. Level 0's size counts only the vertices in faces,
+  // after duplicates are merged.
   std::vector<int> factors = {4, 4, 4, 4};
+  // Optional level-0 representatives (MeshTopology::representative): each duplicate is merged into
+  // its representative first, so seams are closed from level 1 on. Vertices in no face that are no
+  // duplicates are dropped from level 1 on.
+  Eigen::VectorXi representative;
   // Vertex ids of the input mesh that must survive on levels 0..locked_down_to (inclusive); their
   // collapse cost is infinite there, as in the paper for the ED-graph nodes.
   std::vector<int> locked_vertices;
   int locked_down_to = 0;
   // When > 0: level `exact_level` has exactly this many vertices instead of ceil(prev / factor)
-  // (used to make the ED-graph level hold exactly the graph nodes).
+  // (used to make the ED-graph level hold exactly the graph nodes). When the locked vertices are
+  // exactly that many, every part keeps exactly its locked vertices there.
   int exact_level = -1;
   int exact_count = 0;
 };
 
 // Builds the hierarchy with Garland-Heckbert plane quadrics summed per vertex (face-area
 // independent, as in CoMA), collapsing the edge whose cheaper endpoint position has the lowest
-// cost and keeping that endpoint. Deterministic: ties break on vertex ids.
-// Throws demea::Error when the mesh cannot be reduced to the requested count (for example when
-// every remaining vertex is locked).
+// cost and keeping that endpoint; collapses never cross parts. Deterministic: ties break on vertex
+// ids. Throws demea::Error when more vertices are locked than a level may hold, or when the exact
+// level cannot be reached.
 MeshHierarchy build_hierarchy(const TriMesh& mesh, const HierarchyOptions& options = {});
 
 // Closest point on triangle (a, b, c) to p, returned as barycentric coordinates (u, v, w) with
@@ -50,8 +62,11 @@ MeshHierarchy build_hierarchy(const TriMesh& mesh, const HierarchyOptions& optio
 Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
-// Upsampling matrix from `coarse` (vertices are fine[kept]) to `fine` as described above.
-SparseMatrix upsampling_matrix(const TriMesh& fine, const TriMesh& coarse,
-                               const Eigen::VectorXi& kept);
+// Upsampling matrix from `coarse` (vertices are fine[kept]) to `fine` as described above. With
+// `fine_part_of` (a part per fine vertex, -1 for none), a vertex takes the closest coarse triangle
+// of its own part, or the nearest coarse vertex of its part when that part has no coarse triangle
+// left; only a vertex whose part has vanished on the coarse level uses the whole coarse mesh.
+SparseMatrix upsampling_matrix(const TriMesh& fine, const TriMesh& coarse, const Eigen::VectorXi& kept,
+                               const Eigen::VectorXi* fine_part_of = nullptr);
 
 }  // namespace demea

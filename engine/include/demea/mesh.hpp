@@ -20,7 +20,7 @@ struct TriMesh {
 // or the mesh has no triangles.
 void validate_mesh(const TriMesh& mesh, const std::string& where);
 
-// Largest Euclidean distance between any two vertices (exact O(N^2) scan, parallel).
+// Largest Euclidean distance between any two vertices (exact; pruned by distance to the centroid).
 double max_vertex_distance(const Vertices& V);
 
 // Area-weighted smooth vertex normals of unit length; a vertex in no face (or only in degenerate

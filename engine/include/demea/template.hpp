@@ -16,8 +16,11 @@ class TensorFile;
 struct TemplateOptions {
   // ED-graph node count; 0 chooses the paper's rule: the graph is hierarchy level 1, unless level 1
   // would hold more than 1500 vertices (DFaust: 1723), then level 2. Reproduces Table 1's bold
-  // levels for all four datasets.
+  // levels for all four datasets. On level 2 the default is capped at 1256 nodes (CoMA's graph, the
+  // paper's largest), so a 100k-vertex scan gets 1256 nodes rather than 6250.
   int graph_nodes = 0;
+  // Named in errors about the mesh (a file path, or "template mesh").
+  std::string source = "template mesh";
   std::vector<int> factors = {4, 4, 4, 4};
   // Spiral length per level; empty means default_spiral_length() of each level.
   std::vector<int> spiral_lengths;
@@ -25,7 +28,13 @@ struct TemplateOptions {
 };
 
 struct MeshTemplate {
+  // The mesh as given: vertex count and order of the asset (every export uses them) and its faces.
   TriMesh mesh;
+  // Level-0 connectivity the pipeline works on (demea/geometry/mesh_topology.hpp):
+  // hierarchy.levels[0] holds mesh.V with the cleaned faces; a seam duplicate has no faces there
+  // and copies its representative's spiral, Laplacian row, upsampling and skinning.
+  Eigen::VectorXi representative;
+  nlohmann::json hygiene = nlohmann::json::object();  // MeshTopology::report() of the mesh
   MeshHierarchy hierarchy;
   EDGraph graph;
   int graph_level = 1;              // the hierarchy level whose vertices are exactly the graph nodes
@@ -37,7 +46,9 @@ struct MeshTemplate {
   std::vector<int> spiral_lengths() const;
 };
 
-// Builds hierarchy, ED graph, spirals, Laplacians and skinning. Deterministic.
+// Builds hierarchy, ED graph, spirals, Laplacians and skinning. Deterministic. Multi-part meshes,
+// open boundaries, non-manifold edges, seam duplicates and loose vertices are all accepted; a mesh
+// with too few vertices in faces gets one demea::Error naming options.source and what would fix it.
 MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options = {});
 
 // The template as tensors "template.*" plus metadata["template"]; a bundle embeds the same.
@@ -51,7 +62,9 @@ MeshTemplate load_template(const std::string& path);
 // Loads a template file, or builds the template from a mesh file (by extension).
 MeshTemplate load_or_build_template(const std::string& path, const TemplateOptions& options = {});
 
-// vertices, levels, graph_level, graph_nodes, graph_edges, spiral_lengths.
+// vertices, faces, levels, level_targets, graph_level, graph_nodes, graph_edges, spiral_lengths,
+// skinning, and the hygiene report (parts, boundary_edges, nonmanifold_edges, welded_vertices,
+// unreferenced_vertices, removed_faces).
 nlohmann::json template_summary(const MeshTemplate& t);
 
 }  // namespace demea

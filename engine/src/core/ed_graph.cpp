@@ -15,6 +15,8 @@
 #include "core/collapse_queue.hpp"
 #include "core/quadric.hpp"
 #include "demea/error.hpp"
+#include "demea/geometry/apportion.hpp"
+#include "demea/geometry/mesh_topology.hpp"
 
 namespace demea {
 namespace {
@@ -209,57 +211,169 @@ TriMesh decimate_quadric(const TriMesh& mesh, int target_vertices) {
   return QuadricDecimation(mesh).run(target_vertices);
 }
 
-EDGraph build_ed_graph(const TriMesh& mesh, int node_count) {
-  validate_mesh(mesh, "build_ed_graph");
-  if (node_count < 4 || node_count > mesh.num_vertices())
-    throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
-                                      std::to_string(mesh.num_vertices()) + " (the mesh's vertex count)");
-  const TriMesh decimated = decimate_quadric(mesh, node_count);
+namespace {
 
-  // Greedy unique assignment (supplement S.8): each decimated vertex in turn takes its closest
-  // mesh vertex that no earlier one took; ties go to the lower vertex index.
-  std::vector<char> taken(static_cast<size_t>(mesh.num_vertices()), 0);
-  std::vector<int> vertex_of_node(static_cast<size_t>(node_count));
-  for (int node = 0; node < node_count; ++node) {
-    const Eigen::RowVector3d p = decimated.V.row(node);
+// Sumner et al. 2007 link each node to its k nearest nodes; 4 is their smallest k.
+constexpr int kNearestNodeLinks = 4;
+
+using Edge = std::pair<int, int>;
+
+// One part as a mesh of its own: its vertices (mesh ids in `ids`, increasing) and faces.
+TriMesh part_mesh(const TriMesh& mesh, const MeshParts& parts, int part, std::vector<int>& ids) {
+  ids.clear();
+  std::vector<int> local(static_cast<size_t>(mesh.num_vertices()), -1);
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (parts.part_of[v] == part) {
+      local[static_cast<size_t>(v)] = static_cast<int>(ids.size());
+      ids.push_back(v);
+    }
+  TriMesh sub;
+  sub.V.resize(static_cast<Eigen::Index>(ids.size()), 3);
+  for (size_t i = 0; i < ids.size(); ++i) sub.V.row(static_cast<Eigen::Index>(i)) = mesh.V.row(ids[i]);
+  std::vector<Eigen::RowVector3i> faces;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (parts.part_of[mesh.F(f, 0)] == part)
+      faces.emplace_back(local[static_cast<size_t>(mesh.F(f, 0))], local[static_cast<size_t>(mesh.F(f, 1))],
+                         local[static_cast<size_t>(mesh.F(f, 2))]);
+  sub.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f) sub.F.row(static_cast<Eigen::Index>(f)) = faces[f];
+  return sub;
+}
+
+// Farthest-point samples, from the vertex nearest the centroid: node sites for a part too small
+// or too broken for the decimation to reach its count.
+Vertices farthest_points(const Vertices& V, int count) {
+  const Eigen::RowVector3d centroid = V.colwise().mean();
+  std::vector<double> distance(static_cast<size_t>(V.rows()), std::numeric_limits<double>::infinity());
+  int next = 0;
+  for (Eigen::Index v = 1; v < V.rows(); ++v)
+    if ((V.row(v) - centroid).squaredNorm() < (V.row(next) - centroid).squaredNorm()) next = static_cast<int>(v);
+  Vertices sites(count, 3);
+  for (int s = 0; s < count; ++s) {
+    sites.row(s) = V.row(next);
+    int farthest = 0;
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      distance[static_cast<size_t>(v)] = std::min(distance[static_cast<size_t>(v)], (V.row(v) - V.row(next)).squaredNorm());
+      if (distance[static_cast<size_t>(v)] > distance[static_cast<size_t>(farthest)]) farthest = static_cast<int>(v);
+    }
+    next = farthest;
+  }
+  return sites;
+}
+
+// Greedy unique assignment (supplement S.8): each site in turn takes its closest vertex that no
+// earlier site took; ties go to the lower vertex index. Returns indices into V.
+std::vector<int> assign_sites(const Vertices& V, const Vertices& sites) {
+  std::vector<char> taken(static_cast<size_t>(V.rows()), 0);
+  std::vector<int> chosen(static_cast<size_t>(sites.rows()));
+  for (Eigen::Index s = 0; s < sites.rows(); ++s) {
     int best = -1;
     double best_distance = std::numeric_limits<double>::infinity();
-    for (int v = 0; v < mesh.num_vertices(); ++v) {
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
       if (taken[static_cast<size_t>(v)]) continue;
-      const double d = (mesh.V.row(v) - p).squaredNorm();
+      const double d = (V.row(v) - sites.row(s)).squaredNorm();
       if (d < best_distance) {
         best_distance = d;
-        best = v;
+        best = static_cast<int>(v);
       }
     }
     taken[static_cast<size_t>(best)] = 1;
-    vertex_of_node[static_cast<size_t>(node)] = best;
+    chosen[static_cast<size_t>(s)] = best;
+  }
+  return chosen;
+}
+
+// Adds each node's nearest nodes (any part), then joins components that are still apart through
+// their closest node pairs (Kruskal over all pairs), so every part is linked to its neighbours.
+void link_nearest_nodes(const Vertices& positions, std::vector<Edge>& edges) {
+  const int n = static_cast<int>(positions.rows());
+  std::vector<std::pair<double, Edge>> pairs;
+  pairs.reserve(static_cast<size_t>(n) * static_cast<size_t>(std::max(0, n - 1)) / 2);
+  for (int l = 0; l < n; ++l)
+    for (int m = l + 1; m < n; ++m) pairs.push_back({(positions.row(l) - positions.row(m)).squaredNorm(), {l, m}});
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> links(static_cast<size_t>(n), 0);
+  for (const auto& [d, e] : pairs) {
+    (void)d;
+    if (links[static_cast<size_t>(e.first)] < kNearestNodeLinks || links[static_cast<size_t>(e.second)] < kNearestNodeLinks) {
+      edges.push_back(e);
+      ++links[static_cast<size_t>(e.first)];
+      ++links[static_cast<size_t>(e.second)];
+    }
+  }
+  std::vector<int> parent(static_cast<size_t>(n));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int v) {
+    while (parent[static_cast<size_t>(v)] != v) v = parent[static_cast<size_t>(v)] = parent[static_cast<size_t>(parent[static_cast<size_t>(v)])];
+    return v;
+  };
+  for (const Edge& e : edges) parent[static_cast<size_t>(root(e.first))] = root(e.second);
+  for (const auto& [d, e] : pairs) {
+    (void)d;
+    if (root(e.first) == root(e.second)) continue;
+    parent[static_cast<size_t>(root(e.first))] = root(e.second);
+    edges.push_back(e);
+  }
+}
+
+}  // namespace
+
+EDGraph build_ed_graph(const TriMesh& mesh, int node_count) {
+  validate_mesh(mesh, "build_ed_graph");
+  const MeshParts parts = connected_parts(mesh.F, mesh.num_vertices());
+  const int surface = std::accumulate(parts.vertices.begin(), parts.vertices.end(), 0);
+  if (node_count < 4 || node_count > surface)
+    throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
+                                      std::to_string(surface) + " (the mesh's vertices in faces)");
+  const std::vector<int> counts = apportion(std::max(node_count, parts.count), part_areas(mesh.V, mesh.F, parts),
+                                            std::vector<int>(static_cast<size_t>(parts.count), 1), parts.vertices);
+
+  std::vector<int> vertex_of_site;  // mesh vertex of each node before sorting
+  std::vector<Edge> site_edges;
+  bool sampled_without_edges = false;
+  std::vector<int> ids;
+  for (int p = 0; p < parts.count; ++p) {
+    const TriMesh sub = part_mesh(mesh, parts, p, ids);
+    const int count = counts[static_cast<size_t>(p)];
+    TriMesh decimated;
+    try {
+      decimated = count == sub.num_vertices() ? sub : decimate_quadric(sub, count);
+    } catch (const Error&) {
+      decimated = TriMesh{farthest_points(sub.V, count), Faces(0, 3)};
+      sampled_without_edges = true;
+    }
+    const int first = static_cast<int>(vertex_of_site.size());
+    for (int local : assign_sites(sub.V, decimated.V)) vertex_of_site.push_back(ids[static_cast<size_t>(local)]);
+    const auto decimated_edges = unique_edges(decimated.F);
+    for (Eigen::Index e = 0; e < decimated_edges.rows(); ++e)
+      site_edges.emplace_back(first + decimated_edges(e, 0), first + decimated_edges(e, 1));
   }
 
-  std::vector<int> order(static_cast<size_t>(node_count));
+  const int nodes = static_cast<int>(vertex_of_site.size());
+  std::vector<int> order(static_cast<size_t>(nodes));
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int l, int m) {
-    return vertex_of_node[static_cast<size_t>(l)] < vertex_of_node[static_cast<size_t>(m)];
+    return vertex_of_site[static_cast<size_t>(l)] < vertex_of_site[static_cast<size_t>(m)];
   });
-  std::vector<int> rank(static_cast<size_t>(node_count));
+  std::vector<int> rank(static_cast<size_t>(nodes));
   EDGraph graph;
-  graph.node_vertex.resize(node_count);
-  graph.positions.resize(node_count, 3);
-  for (int l = 0; l < node_count; ++l) {
-    const int node = order[static_cast<size_t>(l)];
-    rank[static_cast<size_t>(node)] = l;
-    graph.node_vertex(l) = vertex_of_node[static_cast<size_t>(node)];
+  graph.node_vertex.resize(nodes);
+  graph.positions.resize(nodes, 3);
+  for (int l = 0; l < nodes; ++l) {
+    const int site = order[static_cast<size_t>(l)];
+    rank[static_cast<size_t>(site)] = l;
+    graph.node_vertex(l) = vertex_of_site[static_cast<size_t>(site)];
     graph.positions.row(l) = mesh.V.row(graph.node_vertex(l));
   }
 
-  const auto decimated_edges = unique_edges(decimated.F);
-  std::vector<std::pair<int, int>> edges;
-  edges.reserve(static_cast<size_t>(decimated_edges.rows()));
-  for (Eigen::Index e = 0; e < decimated_edges.rows(); ++e) {
-    const int l = rank[static_cast<size_t>(decimated_edges(e, 0))];
-    const int m = rank[static_cast<size_t>(decimated_edges(e, 1))];
+  std::vector<Edge> edges;
+  edges.reserve(site_edges.size());
+  for (const Edge& e : site_edges) {
+    const int l = rank[static_cast<size_t>(e.first)], m = rank[static_cast<size_t>(e.second)];
     edges.emplace_back(std::min(l, m), std::max(l, m));
   }
+  // A single closed part keeps the paper's graph: the decimated mesh's edges alone.
+  if (parts.count > 1 || sampled_without_edges) link_nearest_nodes(graph.positions, edges);
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   graph.edges.resize(static_cast<Eigen::Index>(edges.size()), 2);

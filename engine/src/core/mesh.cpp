@@ -31,20 +31,40 @@ void validate_mesh(const TriMesh& mesh, const std::string& where) {
 }
 
 double max_vertex_distance(const Vertices& V) {
+  // Exact, with pruning: |p_i - p_j| <= r_i + r_j for r the distance to the centroid, so with the
+  // points sorted by r (largest first) a pair, and then a whole row, is skipped once r_i + r_j
+  // cannot beat the best distance found. Typical meshes test a few rows instead of N^2 / 2 pairs.
   const Eigen::Index n = V.rows();
-  const double* xyz = V.data();  // row-major: plain loops stay fast in Debug builds too
-  double largest_squared = 0.0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(max : largest_squared)
+  if (n < 2) return 0.0;
+  const Eigen::RowVector3d centroid = V.colwise().mean();
+  std::vector<std::pair<double, Eigen::Index>> by_radius(static_cast<size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) by_radius[static_cast<size_t>(i)] = {(V.row(i) - centroid).norm(), i};
+  std::sort(by_radius.begin(), by_radius.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  Vertices sorted(n, 3);
+  std::vector<double> radius(static_cast<size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double xi = xyz[3 * i], yi = xyz[3 * i + 1], zi = xyz[3 * i + 2];
-    double row_largest = 0.0;
-    for (Eigen::Index j = i + 1; j < n; ++j) {
-      const double dx = xyz[3 * j] - xi, dy = xyz[3 * j + 1] - yi, dz = xyz[3 * j + 2] - zi;
-      row_largest = std::max(row_largest, dx * dx + dy * dy + dz * dz);
-    }
-    largest_squared = std::max(largest_squared, row_largest);
+    sorted.row(i) = V.row(by_radius[static_cast<size_t>(i)].second);
+    radius[static_cast<size_t>(i)] = by_radius[static_cast<size_t>(i)].first;
   }
-  return std::sqrt(largest_squared);
+  const double* xyz = sorted.data();  // row-major: plain loops stay fast in Debug builds too
+  double best = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (2.0 * radius[static_cast<size_t>(i)] <= best) break;  // rows below pair smaller radii only
+    const double xi = xyz[3 * i], yi = xyz[3 * i + 1], zi = xyz[3 * i + 2];
+    double best_squared = best * best;
+    for (Eigen::Index j = i + 1; j < n; ++j) {
+      if (radius[static_cast<size_t>(i)] + radius[static_cast<size_t>(j)] <= best) break;
+      const double dx = xyz[3 * j] - xi, dy = xyz[3 * j + 1] - yi, dz = xyz[3 * j + 2] - zi;
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 > best_squared) {
+        best_squared = d2;
+        best = std::sqrt(d2);
+      }
+    }
+  }
+  return best;
 }
 
 Vertices vertex_normals(const Vertices& V, const Faces& F) {

@@ -202,14 +202,21 @@ class SpiralWalker {
 int default_spiral_length(const TriMesh& mesh) {
   const int n = mesh.num_vertices();
   if (n == 0) return 1;
-  long long valence_sum = 0;
-  for (const auto& list : sorted_neighbour_sets(mesh)) valence_sum += static_cast<long long>(list.size());
-  const long long mean_valence_ceil = (valence_sum + n - 1) / n;
+  // Vertices in no face (loose vertices, seam duplicates) would only shorten every spiral.
+  long long valence_sum = 0, connected = 0;
+  for (const auto& list : sorted_neighbour_sets(mesh)) {
+    valence_sum += static_cast<long long>(list.size());
+    connected += list.empty() ? 0 : 1;
+  }
+  if (connected == 0) return 1;
+  const long long mean_valence_ceil = (valence_sum + connected - 1) / connected;
   return static_cast<int>(std::min<long long>(1 + mean_valence_ceil + 2, n + 1LL));
 }
 
 Spirals compute_spirals(const TriMesh& mesh, int length, int dilation) {
-  validate_mesh(mesh, "spirals");
+  // A coarse level may have lost every triangle of a part, or all of them: its vertices then get
+  // spirals of themselves and padding.
+  if (mesh.num_faces() > 0) validate_mesh(mesh, "spirals");
   if (length < 1) throw Error("spirals", "spiral length must be at least 1, got " + std::to_string(length));
   if (dilation < 1) throw Error("spirals", "dilation must be at least 1, got " + std::to_string(dilation));
   const int n = mesh.num_vertices();

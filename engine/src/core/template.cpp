@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "demea/error.hpp"
+#include "demea/geometry/mesh_topology.hpp"
 #include "demea/laplacian.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/tensor_file.hpp"
@@ -12,10 +13,15 @@ namespace demea {
 
 namespace {
 
-constexpr int kTemplateFormat = 1;
+// Format 2 adds the level-0 topology (cleaned faces, seam representatives); format 1 files have
+// neither and read as clean meshes.
+constexpr int kTemplateFormat = 2;
 // Above this many level-1 vertices the graph moves to level 2 (DFaust: 1723 -> 431 nodes), so
 // Table 1's bold levels come out for DFaust, CoMA, SynHand5M and Cloth alike.
 constexpr int kLargestLevelOneGraph = 1500;
+// The paper's largest graph (CoMA, 1256 nodes): a default graph on level 2 holds no more, since
+// more nodes make the EDL and every drag slower without a visible gain on meshes of that size.
+constexpr int kLargestDefaultGraph = 1256;
 
 std::vector<int> natural_level_sizes(int vertices, const std::vector<int>& factors) {
   std::vector<int> sizes = {vertices};
@@ -87,32 +93,72 @@ std::vector<int> MeshTemplate::spiral_lengths() const {
   return lengths;
 }
 
+namespace {
+
+// Level-0 Laplacian: a seam duplicate copies its representative's row, so it sees the same
+// neighbourhood (isolated rows would make it a vertex of its own).
+SparseMatrix level_zero_laplacian(const Faces& faces, const Eigen::VectorXi& representative) {
+  const int n = static_cast<int>(representative.size());
+  const SparseMatrix base = scaled_laplacian(faces, n);
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(static_cast<size_t>(base.nonZeros()));
+  for (int r = 0; r < n; ++r)
+    for (SparseMatrix::InnerIterator it(base, representative[r]); it; ++it)
+      entries.emplace_back(r, static_cast<int>(it.col()), it.value());
+  SparseMatrix laplacian(n, n);
+  laplacian.setFromTriplets(entries.begin(), entries.end());
+  laplacian.makeCompressed();
+  return laplacian;
+}
+
+Spirals level_zero_spirals(const TriMesh& level, int length, int dilation, const Eigen::VectorXi& representative) {
+  Spirals spirals = compute_spirals(level, length, dilation);
+  for (Eigen::Index v = 0; v < representative.size(); ++v)
+    if (representative[v] != v) spirals.row(v) = spirals.row(representative[v]);
+  return spirals;
+}
+
+}  // namespace
+
 MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options) {
-  validate_mesh(mesh, "template mesh");
+  validate_mesh(mesh, options.source);
   if (options.factors.size() < 2) throw Error("template: the hierarchy needs at least two coarser levels");
-  const std::vector<int> sizes = natural_level_sizes(mesh.num_vertices(), options.factors);
+  const MeshTopology topology = mesh_topology(mesh);
+  const int surface = topology.surface_vertices();
+  const std::vector<int> sizes = natural_level_sizes(surface, options.factors);
 
   MeshTemplate t;
   t.mesh = mesh;
+  t.representative = topology.representative;
+  t.hygiene = topology.report();
+  const TriMesh level_zero{mesh.V, topology.faces};
   int nodes = options.graph_nodes;
   if (nodes == 0) {
     t.graph_level = sizes[1] > kLargestLevelOneGraph ? 2 : 1;
-    nodes = sizes[static_cast<size_t>(t.graph_level)];
+    nodes = t.graph_level == 2 ? std::min(sizes[2], kLargestDefaultGraph) : sizes[1];
   } else {
     t.graph_level = std::abs(sizes[2] - nodes) < std::abs(sizes[1] - nodes) ? 2 : 1;
   }
+  if (topology.faces.rows() == 0)
+    throw Error(options.source, "has no triangle left after dropping degenerate faces: a template needs a surface");
+  if (options.graph_nodes == 0 && nodes < 4)
+    throw Error(options.source, "has " + std::to_string(surface) +
+                                    " vertices in triangles, too few for a template: the ED graph needs 4 nodes on "
+                                    "level 1, so at least 13 vertices (subdivide the mesh)");
   if (nodes < 4 || nodes >= sizes[static_cast<size_t>(t.graph_level) - 1])
-    throw Error("template: " + std::to_string(nodes) + " graph nodes do not fit a mesh of " +
-                std::to_string(mesh.num_vertices()) + " vertices");
-  t.graph = build_ed_graph(mesh, nodes);
+    throw Error(options.source, std::to_string(nodes) + " graph nodes do not fit a mesh of " + std::to_string(surface) +
+                                    " vertices in triangles (use --graph-nodes between 4 and " +
+                                    std::to_string(std::max(4, sizes[static_cast<size_t>(t.graph_level) - 1] - 1)) + ")");
+  t.graph = build_ed_graph(level_zero, nodes);
 
   HierarchyOptions h;
   h.factors = options.factors;
+  h.representative = topology.representative;
   h.locked_vertices.assign(t.graph.node_vertex.data(), t.graph.node_vertex.data() + t.graph.node_vertex.size());
   h.locked_down_to = t.graph_level;
   h.exact_level = t.graph_level;
-  h.exact_count = nodes;
-  t.hierarchy = build_hierarchy(mesh, h);
+  h.exact_count = t.graph.num_nodes();
+  t.hierarchy = build_hierarchy(level_zero, h);
   if (level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)] != t.graph.node_vertex)
     throw Error("template: hierarchy level " + std::to_string(t.graph_level) +
                 " does not consist of exactly the graph nodes");
@@ -125,8 +171,10 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
     const TriMesh& level = t.hierarchy.levels[static_cast<size_t>(k)];
     const int length = options.spiral_lengths.empty() ? default_spiral_length(level)
                                                       : options.spiral_lengths[static_cast<size_t>(k)];
-    t.spirals.push_back(compute_spirals(level, length, options.spiral_dilation));
-    t.laplacians.push_back(scaled_laplacian(level.F, level.num_vertices()));
+    t.spirals.push_back(k == 0 ? level_zero_spirals(level, length, options.spiral_dilation, t.representative)
+                               : compute_spirals(level, length, options.spiral_dilation));
+    t.laplacians.push_back(k == 0 ? level_zero_laplacian(level.F, t.representative)
+                                  : scaled_laplacian(level.F, level.num_vertices()));
   }
   t.skinning = compute_skinning(mesh.V, t.graph.positions, skinning_neighbours_for_level(t.graph_level));
   return t;
@@ -135,6 +183,8 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
 void write_template(const MeshTemplate& t, TensorFile& file) {
   file.put_matrix("template.vertices", t.mesh.V, DType::F64);
   file.put_int_matrix("template.faces", t.mesh.F);
+  file.put_int_matrix("template.representative", t.representative);
+  file.put_int_matrix("template.level0.faces", t.hierarchy.levels[0].F);
   for (int k = 0; k < t.hierarchy.num_levels(); ++k) {
     const std::string level = "template.level" + std::to_string(k);
     if (k > 0) file.put_int_matrix(level + ".faces", t.hierarchy.levels[static_cast<size_t>(k)].F);
@@ -152,7 +202,9 @@ void write_template(const MeshTemplate& t, TensorFile& file) {
                                {"levels", t.level_sizes()},
                                {"graph_level", t.graph_level},
                                {"skinning_sigma", t.skinning.sigma},
-                               {"spiral_lengths", t.spiral_lengths()}};
+                               {"spiral_lengths", t.spiral_lengths()},
+                               {"level_targets", t.hierarchy.targets},
+                               {"hygiene", t.hygiene}};
 }
 
 MeshTemplate read_template(const TensorFile& file) {
@@ -181,8 +233,32 @@ MeshTemplate read_template(const TensorFile& file) {
   if (t.mesh.V.cols() != 3 || t.mesh.F.cols() != 3 || t.mesh.V.rows() != sizes[0])
     throw Error(src, "template mesh shape does not match the metadata");
   check_faces(t.mesh.F, sizes[0], src, "template.faces");
+  TriMesh level_zero = t.mesh;
+  t.representative = Eigen::VectorXi::LinSpaced(sizes[0], 0, sizes[0] - 1);
+  if (meta.value("format", 0) >= 2) {
+    t.representative = file.get_int_matrix("template.representative");
+    level_zero.F = file.get_int_matrix("template.level0.faces");
+    check_faces(level_zero.F, sizes[0], src, "template.level0.faces");
+    if (t.representative.size() != sizes[0])
+      throw Error(src, "template.representative has the wrong length");
+    for (int v = 0; v < sizes[0]; ++v) {
+      const int r = t.representative[v];
+      if (r < 0 || r >= sizes[0] || t.representative[r] != r)
+        throw Error(src, "template.representative of vertex " + std::to_string(v) + " is not a representative");
+    }
+    if (level_zero.F.size() > 0 && !(level_zero.F.unaryExpr([&](int v) { return t.representative[v]; }).array() == level_zero.F.array()).all())
+      throw Error(src, "template.level0.faces use a vertex that is not a representative");
+  }
+  if (meta.contains("level_targets") && meta["level_targets"].is_array()) {
+    try {
+      t.hierarchy.targets = meta["level_targets"].get<std::vector<int>>();
+    } catch (const std::exception& e) {
+      throw Error(src, std::string("template metadata 'level_targets' is malformed: ") + e.what());
+    }
+  }
+  if (meta.contains("hygiene") && meta["hygiene"].is_object()) t.hygiene = meta["hygiene"];
 
-  t.hierarchy.levels.push_back(t.mesh);
+  t.hierarchy.levels.push_back(level_zero);
   for (int k = 0; k < levels; ++k) {
     const std::string level = "template.level" + std::to_string(k);
     const int n = sizes[static_cast<size_t>(k)];
@@ -211,7 +287,8 @@ MeshTemplate read_template(const TensorFile& file) {
     if (spirals.rows() != n || spirals.size() == 0 || spirals.minCoeff() < 0 || spirals.maxCoeff() > n)
       throw Error(src, level + ".spirals has the wrong shape or an index out of range");
     t.spirals.push_back(std::move(spirals));
-    t.laplacians.push_back(scaled_laplacian(t.hierarchy.levels.back().F, n));
+    t.laplacians.push_back(k == 0 ? level_zero_laplacian(level_zero.F, t.representative)
+                                  : scaled_laplacian(t.hierarchy.levels.back().F, n));
   }
 
   t.graph.node_vertex = file.get_int_matrix("template.graph.node_vertex");
@@ -253,15 +330,18 @@ MeshTemplate load_or_build_template(const std::string& path, const TemplateOptio
 }
 
 nlohmann::json template_summary(const MeshTemplate& t) {
-  return {{"vertices", t.mesh.num_vertices()},
+  nlohmann::json summary = {{"vertices", t.mesh.num_vertices()},
           {"faces", t.mesh.num_faces()},
           {"levels", t.level_sizes()},
+          {"level_targets", t.hierarchy.targets},
           {"graph_level", t.graph_level},
           {"graph_nodes", t.graph.num_nodes()},
           {"graph_edges", t.graph.edges.rows()},
           {"spiral_lengths", t.spiral_lengths()},
           {"skinning_neighbours", t.skinning.k()},
           {"skinning_sigma", t.skinning.sigma}};
+  for (const auto& [key, value] : t.hygiene.items()) summary[key] = value;
+  return summary;
 }
 
 }  // namespace demea
