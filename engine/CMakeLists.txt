@@ -3,6 +3,7 @@
 #   demea_nn    networks, EDL, training, evaluation, bundles (the only code that includes torch)
 # demea_engine (top level) links both plus every declared plugin.
 file(GLOB DEMEA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/*.cpp)
 add_library(demea_core STATIC ${DEMEA_CORE_SOURCES})
 target_include_directories(demea_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -22,6 +23,7 @@ target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
 demea_strict_warnings(demea_core)
 
 file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/src/pipeline/*.cpp
                                           ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/nn/*.cpp)
 if(DEMEA_NN_SOURCES)
   find_package(Torch REQUIRED)

@@ -102,11 +102,16 @@ struct PoseDatasetOptions {
   double test_fraction = 0.1;
   uint64_t seed = 0;
   std::string units = "m";       // the asset's units (recorded, not converted)
+  bool use_clips = false;        // the asset's own animation frames first (see below)
 };
 
 // Random poses of any skinned asset: each joint with a parent gets a local rotation
-// Rx(a) Ry(b) Rz(c), a, b, c uniform in +-max_degrees * scale; roots stay fixed. Same split rule
-// as the hand dataset; the template is the rest mesh.
+// Rx(a) Ry(b) Rz(c), a, b, c uniform in +-max_degrees * scale; roots stay fixed. None of the
+// formats Assimp reads hands joint limits over, so the limit is this one box for every joint.
+// With use_clips, the frames of the asset's animation clips come first (all of them, or an even
+// spread of them when they are more than half the training samples), labelled with the clip name.
+// Same split rule as the hand dataset (the last samples, random poses, are the test set); the
+// template is the skinned rest mesh.
 void generate_pose_dataset(const std::string& asset_path, const std::string& out_dir,
                            const PoseDatasetOptions& options, const Progress& progress = {});
 

@@ -35,7 +35,31 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
   TriMesh template_mesh = asset.rest;
   template_mesh.V = linear_blend_skinning(asset, rest);
   const int64_t vertices = asset.rest.num_vertices();
+  // The asset's own clip frames come first (at most half the samples, so random poses still cover
+  // every joint); the test split takes the last samples, which stay random poses.
+  std::vector<std::pair<size_t, size_t>> clip_frames;  // (clip, frame)
+  if (options.use_clips)
+    for (size_t c = 0; c < asset.clips.size(); ++c)
+      for (size_t f = 0; f < asset.clips[c].frames.size(); ++f) clip_frames.emplace_back(c, f);
+  const int64_t test_count = detail::test_count_for(options.count, options.test_fraction);
+  if (static_cast<int64_t>(clip_frames.size()) > (options.count - test_count) / 2) {
+    std::vector<std::pair<size_t, size_t>> spread;  // evenly over all clips' frames
+    const int64_t keep = (options.count - test_count) / 2;
+    for (int64_t k = 0; k < keep; ++k) spread.push_back(clip_frames[static_cast<size_t>(k * static_cast<int64_t>(clip_frames.size()) / keep)]);
+    clip_frames = std::move(spread);
+  }
+  meta.provenance["clip_frames"] = clip_frames.size();
   const auto make = [&](int64_t i, float* xyz) {
+    if (i < static_cast<int64_t>(clip_frames.size())) {
+      const auto [clip, frame] = clip_frames[static_cast<size_t>(i)];
+      std::vector<Affine> local = rest;
+      const AnimationClip& c = asset.clips[clip];
+      for (size_t j = 0; j < local.size() && j < c.frames[frame].size(); ++j)
+        if (j < c.animated.size() && c.animated[j]) local[j] = c.frames[frame][j];
+      const Vertices V = linear_blend_skinning(asset, local);
+      for (int64_t k = 0; k < vertices * 3; ++k) xyz[k] = static_cast<float>(V.data()[k]);
+      return SampleLabel{identity, c.name.empty() ? "clip" + std::to_string(clip) : c.name, static_cast<int>(frame)};
+    }
     detail::RandomStream random(options.seed, uint64_t(i));
     std::vector<Affine> local = rest;
     for (size_t j : posable) {
@@ -47,8 +71,7 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
     for (int64_t k = 0; k < vertices * 3; ++k) xyz[k] = static_cast<float>(V.data()[k]);
     return SampleLabel{identity, "random", static_cast<int>(i)};
   };
-  detail::write_generated_dataset(out_dir, template_mesh, meta, options.count,
-                                  detail::test_count_for(options.count, options.test_fraction), make, progress);
+  detail::write_generated_dataset(out_dir, template_mesh, meta, options.count, test_count, make, progress);
 }
 
 }  // namespace demea

@@ -1,0 +1,78 @@
+// demea character ASSET --out MODEL.demea: a rigged asset to a trained, evaluated bundle.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "command.hpp"
+#include "demea/character.hpp"
+#include "demea/error.hpp"
+#include "demea/training.hpp"
+
+namespace demea::cli {
+namespace {
+
+const char* kUsage =
+    "character ASSET --out MODEL.demea [--poses N] [--latent 8|32] [--epochs E] [--model demea|ca|mca|fca|fced] "
+    "[--units m|cm|mm] [--scale S] [--seed S] [--no-clips] [--threads T] [--resume] [--json]";
+
+int run_character(const Args& args) {
+  ArgParser parser(args, kUsage);
+  CharacterOptions options;
+  const std::string out = parser.option("--out");
+  options.poses = parser.int_option("--poses", 2000);
+  options.pose_scale = parser.double_option("--scale", 1.0);
+  options.units = parser.option("--units", "m");
+  options.seed = static_cast<uint64_t>(parser.int_option("--seed", 0));
+  options.use_clips = !parser.flag("--no-clips");
+  options.resume = parser.flag("--resume");
+  options.training.network.model = parser.option("--model", "demea");
+  options.training.network.latent = parser.int_option("--latent", 8);
+  options.training.epochs = parser.int_option("--epochs", 0);
+  const int threads = parser.int_option("--threads", 0);
+  const bool json = parser.flag("--json");
+  const auto positional = parser.positionals();
+  if (positional.size() != 1 || out.empty()) throw Error("expects one asset and --out; usage: demea " + std::string(kUsage));
+  if (options.training.epochs < 0) throw Error("--epochs must be positive");
+  if (!options.training.network.uses_edl()) options.training.network.variant.clear();
+  set_compute_threads(threads);
+
+  std::unique_ptr<TerminalProgress> bar;
+  const auto stage_progress = [&](CharacterStage stage) {
+    if (bar) bar->finish();
+    bar = std::make_unique<TerminalProgress>(stage_name(stage));
+    return bar->progress();
+  };
+  const CharacterReport report = build_character_model(positional[0], out, options, stage_progress);
+  if (bar) bar->finish();
+
+  const nlohmann::json& e = report.training.test_errors;
+  if (json) {
+    std::cout << nlohmann::json{{"asset", positional[0]},
+                                {"bundle", out},
+                                {"work_dir", report.work_dir},
+                                {"template", report.template_summary},
+                                {"epochs_run", report.training.epochs_run},
+                                {"final_train_loss", report.training.final_train_loss},
+                                {"test_errors", e},
+                                {"reused_dataset", report.reused_dataset},
+                                {"reused_template", report.reused_template}}
+                     .dump()
+              << "\n";
+    return 0;
+  }
+  const nlohmann::json& t = report.template_summary;
+  std::cout << std::setprecision(6) << "wrote " << out << "\n"
+            << "  template   " << t["vertices"] << " vertices, " << t["parts"] << " parts, levels "
+            << t["levels"].dump() << ", " << t["graph_nodes"] << " graph nodes\n"
+            << "  training   " << report.training.epochs_run << " epochs run, final loss " << report.training.final_train_loss
+            << "\n"
+            << "  test error mean " << e.value("mean", 0.0) << " " << e.value("units", "") << ", median "
+            << e.value("median", 0.0) << ", max " << e.value("max", 0.0) << " (" << e.value("samples", 0) << " poses)\n"
+            << "  dataset and template in " << report.work_dir << "\n";
+  return 0;
+}
+
+Registrar reg({"character", kUsage, "pose a rigged asset, build its template, train and evaluate a model", run_character});
+
+}  // namespace
+}  // namespace demea::cli

@@ -1,0 +1,47 @@
+#pragma once
+// From a rigged asset to an editable model in one call: pose the rig, check the dataset, build the
+// template, train, evaluate, write the bundle. The command line (`demea character`) and Studio
+// (File > New model from character) run this same function.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "demea/progress.hpp"
+#include "demea/training.hpp"
+
+namespace demea {
+
+enum class CharacterStage { Poses, Check, Template, Training };
+const char* stage_name(CharacterStage stage);  // "poses", "check", "template", "training"
+
+struct CharacterOptions {
+  int poses = 2000;                  // samples in all (train + test)
+  double test_fraction = 0.1;
+  double pose_scale = 1.0;           // times the +-30 degree box per joint axis
+  bool use_clips = true;             // the asset's animation frames join the random poses
+  std::string units = "m";           // the asset's units, recorded in the bundle
+  uint64_t seed = 0;
+  TrainOptions training;             // model, latent, epochs (0: 50), batch size, seed
+  bool resume = false;               // reuse a finished dataset and template, continue training
+};
+
+struct CharacterReport {
+  std::string bundle;
+  std::string work_dir;              // dataset and template, beside the bundle
+  nlohmann::json template_summary;
+  TrainReport training;
+  bool reused_dataset = false, reused_template = false;
+};
+
+// Where the intermediate files of `out` live: OUT.work/ (data/, template.demea-template).
+std::string character_work_dir(const std::string& out);
+
+// Runs every stage; `stage_progress(stage)` gives the Progress for that stage (a terminal bar, a
+// dialog), and a Progress that cancels stops the run with Cancelled at the next safe point. With
+// options.resume a dataset whose provenance matches the options and a template that loads are
+// reused, and training continues from its checkpoint, so a killed run picks up where it was.
+// Throws demea::Error naming the asset when it has no rig to pose or no mesh that can serve.
+CharacterReport build_character_model(const std::string& asset, const std::string& out, const CharacterOptions& options,
+                                      const std::function<Progress(CharacterStage)>& stage_progress = {});
+
+}  // namespace demea

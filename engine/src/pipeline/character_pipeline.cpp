@@ -1,0 +1,96 @@
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "demea/character.hpp"
+#include "demea/dataset.hpp"
+#include "demea/error.hpp"
+#include "demea/generators.hpp"
+#include "demea/template.hpp"
+
+namespace demea {
+namespace {
+
+namespace fs = std::filesystem;
+
+Progress progress_for(const std::function<Progress(CharacterStage)>& stage_progress, CharacterStage stage) {
+  return stage_progress ? stage_progress(stage) : Progress{};
+}
+
+// A dataset from an earlier run serves again only when it was made from the same options.
+bool dataset_matches(const std::string& dir, const PoseDatasetOptions& pose, const std::string& asset) {
+  if (!fs::exists(fs::path(dir) / "meta.json")) return false;
+  try {
+    const nlohmann::json p = Dataset::open(dir).meta().provenance;
+    return p.value("asset", "") == fs::path(asset).filename().string() && p.value("seed", uint64_t{0}) == pose.seed &&
+           p.value("count", int64_t{0}) == pose.count && p.value("max_degrees", 0.0) == pose.max_degrees * pose.scale &&
+           p.value("test_fraction", 0.0) == pose.test_fraction && p.contains("clip_frames") == pose.use_clips;
+  } catch (const Error&) {
+    return false;  // unreadable: make it again
+  }
+}
+
+}  // namespace
+
+const char* stage_name(CharacterStage stage) {
+  switch (stage) {
+    case CharacterStage::Poses: return "poses";
+    case CharacterStage::Check: return "check";
+    case CharacterStage::Template: return "template";
+    case CharacterStage::Training: return "training";
+  }
+  return "?";
+}
+
+std::string character_work_dir(const std::string& out) { return out + ".work"; }
+
+CharacterReport build_character_model(const std::string& asset, const std::string& out, const CharacterOptions& options,
+                                      const std::function<Progress(CharacterStage)>& stage_progress) {
+  if (options.poses < 10) throw Error(asset, "--poses must be at least 10, got " + std::to_string(options.poses));
+  CharacterReport report;
+  report.bundle = out;
+  report.work_dir = character_work_dir(out);
+  const std::string data_dir = (fs::path(report.work_dir) / "data").string();
+  const std::string template_path = (fs::path(report.work_dir) / "template.demea-template").string();
+  fs::create_directories(report.work_dir);
+
+  PoseDatasetOptions pose;
+  pose.count = options.poses;
+  pose.scale = options.pose_scale;
+  pose.test_fraction = options.test_fraction;
+  pose.seed = options.seed;
+  pose.units = options.units;
+  pose.use_clips = options.use_clips;
+  report.reused_dataset = options.resume && dataset_matches(data_dir, pose, asset);
+  if (!report.reused_dataset) {
+    fs::remove_all(data_dir);
+    generate_pose_dataset(asset, data_dir, pose, progress_for(stage_progress, CharacterStage::Poses));
+  }
+
+  const nlohmann::json check = check_dataset(data_dir, progress_for(stage_progress, CharacterStage::Check));
+  if (!check.value("ok", false))
+    throw Error(data_dir, "the posed dataset of " + asset + " does not pass its check: " + check["errors"].dump());
+
+  MeshTemplate mesh_template;
+  if (options.resume && fs::exists(template_path) && fs::last_write_time(template_path) >= fs::last_write_time(fs::path(data_dir) / "template.ply")) {
+    mesh_template = load_template(template_path);
+    report.reused_template = true;
+  } else {
+    const Progress progress = progress_for(stage_progress, CharacterStage::Template);
+    progress.update(0, 1, "hierarchy, ED graph, spirals");
+    TemplateOptions template_options;
+    template_options.source = asset;
+    mesh_template = build_template(Dataset::open(data_dir).template_mesh(), template_options);
+    save_template(template_path, mesh_template);
+    progress.update(1, 1);
+  }
+  report.template_summary = template_summary(mesh_template);
+
+  TrainOptions training = options.training;
+  training.template_source = template_path;
+  training.resume = options.resume;
+  if (training.epochs == 0) training.epochs = 50;  // the paper's DFaust and CoMA epochs
+  report.training = train_model(data_dir, mesh_template, out, training, progress_for(stage_progress, CharacterStage::Training));
+  return report;
+}
+
+}  // namespace demea
