@@ -11,50 +11,41 @@
 namespace demea::cli {
 namespace {
 
-const char* kUsage = "template MESH [--graph-nodes N] [--out FILE] [--json]";
+const char* kUsage = "template MESH... [--graph-nodes N] [--out FILE] [--json]";
 
-int run_template(const Args& args) {
-  ArgParser parser(args, kUsage);
-  TemplateOptions options;
-  options.graph_nodes = parser.int_option("--graph-nodes", 0);
-  const std::string out = parser.option("--out");
-  const bool json = parser.flag("--json");
-  const auto positional = parser.positionals();
-  if (positional.size() != 1) throw Error("expects one mesh file; usage: demea " + std::string(kUsage));
-
+// One mesh: the summary, or (with `report_failure`) a summary of why a loaded mesh cannot serve.
+// Load errors always throw: a file nobody can read has no size to report.
+nlohmann::json template_of(const std::string& path, TemplateOptions options, const std::string& out,
+                           bool report_failure, MeshTemplate* built) {
   const auto start = std::chrono::steady_clock::now();
-  options.source = positional[0];
+  options.source = path;
   // Loaded as every other command loads it (welded at load), so templates and datasets made from
   // the same file agree vertex for vertex; the welds made at load count as welded vertices.
   LoadOptions as_stored;
   as_stored.weld = false;
-  const int stored_vertices = load_mesh(positional[0], as_stored).num_vertices();
-  const TriMesh mesh = load_mesh(positional[0]);
-  MeshTemplate t;
+  const int stored_vertices = load_mesh(path, as_stored).num_vertices();
+  const TriMesh mesh = load_mesh(path);
+  MeshTemplate& t = *built;
   try {
     t = build_template(mesh, options);
   } catch (const Error& e) {
-    if (!json) throw;
-    // Scripts (the corpus table) learn why a loaded mesh could not serve, with its size.
-    const MeshTopology topology = mesh_topology(mesh);
-    nlohmann::json failure = topology.report();
-    failure.update({{"mesh", positional[0]}, {"vertices", mesh.num_vertices()}, {"error", e.what()}});
-    std::cout << failure.dump() << "\n";
-    return 1;
+    if (!report_failure) throw;
+    nlohmann::json failure = mesh_topology(mesh).report();
+    failure.update({{"mesh", path}, {"vertices", mesh.num_vertices()}, {"error", e.what()},
+                    {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}});
+    return failure;
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!out.empty()) save_template(out, t);
-
   nlohmann::json summary = template_summary(t);
   summary["welded_vertices"] = summary["welded_vertices"].get<int>() + stored_vertices - t.mesh.num_vertices();
-  summary["mesh"] = positional[0];
-  summary["seconds"] = seconds;
+  summary["mesh"] = path;
+  summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!out.empty()) summary["out"] = out;
-  if (json) {
-    std::cout << summary.dump() << "\n";
-    return 0;
-  }
-  std::cout << "template " << positional[0] << "\n"
+  return summary;
+}
+
+void print_summary(const nlohmann::json& summary, const MeshTemplate& t) {
+  std::cout << "template " << summary["mesh"].get<std::string>() << "\n"
             << "  vertices        " << summary["vertices"] << " (" << summary["faces"] << " faces)\n"
             << "  levels          " << summary["levels"].dump() << "\n"
             << "  ED graph        level " << t.graph_level << ", " << t.graph.num_nodes() << " nodes, "
@@ -66,9 +57,42 @@ int run_template(const Args& args) {
             << "  level targets   " << summary["level_targets"].dump() << "\n"
             << "  spiral lengths  " << summary["spiral_lengths"].dump() << "\n"
             << "  skinning        " << t.skinning.k() << " nodes per vertex, sigma " << t.skinning.sigma << "\n"
-            << "  time            " << seconds << " s\n";
-  if (!out.empty()) std::cout << "  written to      " << out << "\n";
-  return 0;
+            << "  time            " << summary["seconds"] << " s\n";
+  if (summary.contains("out")) std::cout << "  written to      " << summary["out"].get<std::string>() << "\n";
+}
+
+// Several meshes (JSON only) give one line each, a file that fails to load included ({"mesh",
+// "load_error"}), so a corpus runs in one process; the exit code is 1 when any mesh failed.
+int run_template(const Args& args) {
+  ArgParser parser(args, kUsage);
+  TemplateOptions options;
+  options.graph_nodes = parser.int_option("--graph-nodes", 0);
+  const std::string out = parser.option("--out");
+  const bool json = parser.flag("--json");
+  const auto positional = parser.positionals();
+  if (positional.empty()) throw Error("expects a mesh file; usage: demea " + std::string(kUsage));
+  if (positional.size() > 1 && (!json || !out.empty()))
+    throw Error("several meshes need --json and no --out; usage: demea " + std::string(kUsage));
+
+  MeshTemplate t;
+  if (positional.size() == 1) {
+    const nlohmann::json summary = template_of(positional[0], options, out, json, &t);
+    if (json) std::cout << summary.dump() << std::endl;
+    else print_summary(summary, t);
+    return summary.contains("error") ? 1 : 0;
+  }
+  bool all_built = true;
+  for (const std::string& path : positional) {
+    nlohmann::json line;
+    try {
+      line = template_of(path, options, "", true, &t);
+    } catch (const Error& e) {
+      line = {{"mesh", path}, {"load_error", e.what()}};
+    }
+    all_built = all_built && !line.contains("error") && !line.contains("load_error");
+    std::cout << line.dump() << std::endl;  // flushed: a crash later keeps the lines so far
+  }
+  return all_built ? 0 : 1;
 }
 
 Registrar reg({"template", kUsage, "compute hierarchy, ED graph, spirals and skinning of a template mesh",

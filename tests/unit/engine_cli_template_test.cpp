@@ -12,33 +12,15 @@
 
 #include "demea/mesh_io.hpp"
 #include "demea/template.hpp"
+#include "cli_run.hpp"
 #include "test_meshes.hpp"
 
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string out, err;
-};
+using demea::testing::CliRun;
+using demea::testing::run_cli;
 
-CliRun run_cli(const std::string& arguments) {
-  const auto dir = std::filesystem::temp_directory_path();
-  // ctest runs these tests as parallel processes: every file name carries the process id.
-  const std::string tag = std::to_string(::getpid());
-  const std::string out = (dir / ("demea_cli_out_" + tag + ".txt")).string();
-  const std::string err = (dir / ("demea_cli_err_" + tag + ".txt")).string();
-  const std::string command = std::string(DEMEA_CLI_PATH) + " " + arguments + " >" + out + " 2>" + err;
-  const int status = std::system(command.c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream f(p);
-    return std::string((std::istreambuf_iterator<char>(f)), {});
-  };
-  return {WEXITSTATUS(status), slurp(out), slurp(err)};
-}
-
-std::string temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("demea_cli_" + std::to_string(::getpid()) + "_" + name)).string();
-}
+std::string temp(const std::string& name) { return demea::testing::temp_path(name); }
 
 TEST(CliTemplate, VersionPrints) {
   const CliRun r = run_cli("--version");

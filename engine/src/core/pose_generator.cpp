@@ -48,6 +48,7 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
     for (int64_t k = 0; k < keep; ++k) spread.push_back(clip_frames[static_cast<size_t>(k * static_cast<int64_t>(clip_frames.size()) / keep)]);
     clip_frames = std::move(spread);
   }
+  meta.provenance["use_clips"] = options.use_clips;
   meta.provenance["clip_frames"] = clip_frames.size();
   const auto make = [&](int64_t i, float* xyz) {
     if (i < static_cast<int64_t>(clip_frames.size())) {

@@ -23,7 +23,7 @@ bool dataset_matches(const std::string& dir, const PoseDatasetOptions& pose, con
     const nlohmann::json p = Dataset::open(dir).meta().provenance;
     return p.value("asset", "") == fs::path(asset).filename().string() && p.value("seed", uint64_t{0}) == pose.seed &&
            p.value("count", int64_t{0}) == pose.count && p.value("max_degrees", 0.0) == pose.max_degrees * pose.scale &&
-           p.value("test_fraction", 0.0) == pose.test_fraction && p.contains("clip_frames") == pose.use_clips;
+           p.value("test_fraction", 0.0) == pose.test_fraction && p.value("use_clips", false) == pose.use_clips;
   } catch (const Error&) {
     return false;  // unreadable: make it again
   }
