@@ -47,6 +47,13 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(core_dataset_import_test PRIVATE hdf5::hdf5)
 
+# Every mesh of Debian's assimp-testmodels with >= 300 vertices in triangles gets a template, or a
+# one-line reason naming the file; at least 95% must succeed (docs/template-corpus.md is its table).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME template_corpus_assimp_testmodels
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/template_corpus.py $<TARGET_FILE:demea> --jobs 1)
+set_tests_properties(template_corpus_assimp_testmodels PROPERTIES TIMEOUT 1800)
+
 # Exported glTF files must pass the Khronos validator (npm gltf-validator, installed by
 # packaging/install-deps.sh into .cache/npm-tools).
 find_program(DEMEA_NODE node REQUIRED)
