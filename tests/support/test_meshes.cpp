@@ -178,16 +178,20 @@ TriMesh multi_part_character(int parts, int total_vertices) {
     piece.V.rowwise() += Point(1.5 * std::cos(angle), 1.5 * std::sin(angle), 0.3 * p);
     pieces.push_back(piece);
   }
+  return concatenate(pieces);
+}
+
+TriMesh concatenate(const std::vector<TriMesh>& meshes) {
   TriMesh mesh;
   int vertices = 0, faces = 0;
-  for (const TriMesh& m : pieces) {
+  for (const TriMesh& m : meshes) {
     vertices += m.num_vertices();
     faces += m.num_faces();
   }
   mesh.V.resize(vertices, 3);
   mesh.F.resize(faces, 3);
   vertices = faces = 0;
-  for (const TriMesh& m : pieces) {
+  for (const TriMesh& m : meshes) {
     mesh.V.middleRows(vertices, m.num_vertices()) = m.V;
     mesh.F.middleRows(faces, m.num_faces()) = m.F.array() + vertices;
     vertices += m.num_vertices();

@@ -1,6 +1,7 @@
 #pragma once
 // Generated meshes for tests and benchmarks: exact, deterministic, no files needed.
 #include <string>
+#include <vector>
 
 #include "demea/mesh.hpp"
 
@@ -24,6 +25,9 @@ TriMesh two_components();
 // obtained from a UV sphere with rings x segments + 2 vertices; adjusts to hit the count exactly
 // by choosing rings and segments, then splitting faces if needed.
 TriMesh body_like(int target_vertices);
+
+// The meshes side by side as one mesh (vertices and faces appended in order).
+TriMesh concatenate(const std::vector<TriMesh>& meshes);
 
 // A character-like mesh of `parts` disjoint parts and about `total_vertices` vertices: a body of
 // 60% of them, the rest split among closed spheres (eyes, teeth) and open sheets (clothing, hair

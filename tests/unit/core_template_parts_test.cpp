@@ -22,24 +22,7 @@ TriMesh translated(TriMesh mesh, const Eigen::RowVector3d& offset) {
   return mesh;
 }
 
-TriMesh concatenate(const std::vector<TriMesh>& meshes) {
-  TriMesh out;
-  int vertices = 0, faces = 0;
-  for (const TriMesh& m : meshes) {
-    vertices += m.num_vertices();
-    faces += m.num_faces();
-  }
-  out.V.resize(vertices, 3);
-  out.F.resize(faces, 3);
-  int v = 0, f = 0;
-  for (const TriMesh& m : meshes) {
-    out.V.middleRows(v, m.num_vertices()) = m.V;
-    out.F.middleRows(f, m.num_faces()) = m.F.array() + v;
-    v += m.num_vertices();
-    f += m.num_faces();
-  }
-  return out;
-}
+using testing::concatenate;
 
 TriMesh one_triangle(const Eigen::RowVector3d& at) {
   TriMesh t;
