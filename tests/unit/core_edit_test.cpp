@@ -3,6 +3,7 @@
 // against finite differences, and one symbolic analysis for any number of moves.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
@@ -117,6 +118,15 @@ TEST(FreeED, JacobianMatchesFiniteDifferencesAndTheSolversNormalEquations) {
   const Eigen::MatrixXd expected_H = dense.transpose() * dense;
   EXPECT_LT((Eigen::MatrixXd(H) - expected_H).cwiseAbs().maxCoeff(), 1e-9 * expected_H.cwiseAbs().maxCoeff());
   EXPECT_LT((b - dense.transpose() * f).cwiseAbs().maxCoeff(), 1e-9 * (dense.transpose() * f).cwiseAbs().maxCoeff());
+
+  // The solver's step (Schur complement on the translations) is the dense damped Gauss-Newton step.
+  const double damping = 1e-3, s = bounding_box_diagonal(p.vertices);
+  Eigen::VectorXd metric = Eigen::VectorXd::Ones(12 * L);
+  for (int l = 0; l < L; ++l) metric.segment<3>(12 * l + 9).setConstant(1.0 / (s * s));
+  const Eigen::MatrixXd damped = expected_H + Eigen::MatrixXd(damping * metric.asDiagonal());
+  const Eigen::VectorXd expected_step = damped.ldlt().solve(-(dense.transpose() * f));
+  const Eigen::VectorXd step = solver.gauss_newton_step(handles, x, w, damping);
+  EXPECT_LT((step - expected_step).cwiseAbs().maxCoeff(), 1e-8 * expected_step.cwiseAbs().maxCoeff());
 }
 
 TEST(FreeED, HandlesAreMetToOneTenThousandthOfTheDiagonal) {
@@ -125,8 +135,8 @@ TEST(FreeED, HandlesAreMetToOneTenThousandthOfTheDiagonal) {
   const Eigen::Vector3d pull = 0.1 * diagonal * Eigen::Vector3d(1, 1, 0).normalized();
   std::vector<Handle> handles = {{3, false, p.nodes.row(3).transpose() + pull},
                                  {20, false, p.nodes.row(20).transpose() - 0.5 * pull},
-                                 {41, true, {}},
-                                 {55, true, {}}};
+                                 pin_handle(41),
+                                 pin_handle(55)};
   hold_pins(handles, p.nodes);
   FreeEDSolver solver(p);
   FreeEDReport report;

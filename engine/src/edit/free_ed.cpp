@@ -1,5 +1,6 @@
 #include "demea/edit/free_ed.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -142,50 +143,77 @@ void FreeEDSolver::build_pattern() {
   // A graph may list an edge twice; one block serves both.
   std::sort(block_nodes_.begin() + nodes, block_nodes_.end());
   block_nodes_.erase(std::unique(block_nodes_.begin() + nodes, block_nodes_.end()), block_nodes_.end());
+  blocks_.assign(block_nodes_.size(), Matrix12::Zero());
+
+  rings_.assign(static_cast<size_t>(nodes), {});
+  for (int l = 0; l < nodes; ++l) rings_[static_cast<size_t>(l)].push_back(l);
+  for (size_t b = static_cast<size_t>(nodes); b < block_nodes_.size(); ++b) {
+    rings_[static_cast<size_t>(block_nodes_[b].first)].push_back(block_nodes_[b].second);
+    rings_[static_cast<size_t>(block_nodes_[b].second)].push_back(block_nodes_[b].first);
+  }
+  for (auto& ring : rings_) std::sort(ring.begin(), ring.end());
+
+  // Schur blocks: every pair of nodes in some closed 1-ring (the graph's 2-ring).
+  schur_blocks_.clear();
+  for (const auto& ring : rings_)
+    for (size_t a = 0; a < ring.size(); ++a)
+      for (size_t b = 0; b <= a; ++b) schur_blocks_.emplace_back(ring[a], ring[b]);
+  std::sort(schur_blocks_.begin(), schur_blocks_.end());
+  schur_blocks_.erase(std::unique(schur_blocks_.begin(), schur_blocks_.end()), schur_blocks_.end());
+  auto schur_block = [&](int a, int b) {
+    const auto key = std::make_pair(std::max(a, b), std::min(a, b));
+    return static_cast<int>(std::lower_bound(schur_blocks_.begin(), schur_blocks_.end(), key) - schur_blocks_.begin());
+  };
+  ring_blocks_.assign(static_cast<size_t>(nodes), {});
+  for (int k = 0; k < nodes; ++k) {
+    const auto& ring = rings_[static_cast<size_t>(k)];
+    for (size_t a = 0; a < ring.size(); ++a)
+      for (size_t b = 0; b <= a; ++b) ring_blocks_[static_cast<size_t>(k)].push_back(schur_block(ring[a], ring[b]));
+  }
 
   std::vector<Eigen::Triplet<double>> pattern;
-  for (const auto& [r, c] : block_nodes_)
-    for (int i = 0; i < 12; ++i)
-      for (int j = 0; j < 12; ++j)
-        if (r != c || i >= j) pattern.emplace_back(12 * r + i, 12 * c + j, 1.0);
-  normal_.resize(12 * nodes, 12 * nodes);
-  normal_.setFromTriplets(pattern.begin(), pattern.end());
-  normal_.makeCompressed();
-
+  for (const auto& [r, c] : schur_blocks_)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (r != c || i >= j) pattern.emplace_back(3 * r + i, 3 * c + j, 1.0);
+  schur_.resize(3 * nodes, 3 * nodes);
+  schur_.setFromTriplets(pattern.begin(), pattern.end());
+  schur_.makeCompressed();
   auto value_index = [&](int row, int col) {
-    const int* begin = normal_.innerIndexPtr() + normal_.outerIndexPtr()[col];
-    const int* end = normal_.innerIndexPtr() + normal_.outerIndexPtr()[col + 1];
-    return static_cast<int>(std::lower_bound(begin, end, row) - normal_.innerIndexPtr());
+    const int* begin = schur_.innerIndexPtr() + schur_.outerIndexPtr()[col];
+    const int* end = schur_.innerIndexPtr() + schur_.outerIndexPtr()[col + 1];
+    return static_cast<int>(std::lower_bound(begin, end, row) - schur_.innerIndexPtr());
   };
-  block_offsets_.assign(block_nodes_.size(), std::vector<int>(144, -1));
-  for (size_t b = 0; b < block_nodes_.size(); ++b) {
-    const auto [r, c] = block_nodes_[b];
-    for (int i = 0; i < 12; ++i)
-      for (int j = 0; j < 12; ++j)
-        if (r != c || i >= j) block_offsets_[b][static_cast<size_t>(12 * i + j)] = value_index(12 * r + i, 12 * c + j);
+  schur_offsets_.assign(schur_blocks_.size(), {});
+  for (size_t b = 0; b < schur_blocks_.size(); ++b) {
+    const auto [r, c] = schur_blocks_[b];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        schur_offsets_[b][static_cast<size_t>(3 * i + j)] = (r != c || i >= j) ? value_index(3 * r + i, 3 * c + j) : -1;
   }
-  cholesky_.analyzePattern(normal_);
+  cholesky_.analyzePattern(schur_);
   ++analyses_;
 }
 
-// Fills normal_'s values with the lower triangle of J^T J at x and gradient with J^T f, in
-// normalised lengths (unknowns: A_l and t_l / s).
+size_t FreeEDSolver::edge_block(int a, int b) const {
+  const auto nodes = static_cast<std::ptrdiff_t>(problem_.nodes.rows());
+  const auto key = std::make_pair(std::max(a, b), std::min(a, b));
+  return static_cast<size_t>(std::lower_bound(block_nodes_.begin() + nodes, block_nodes_.end(), key) -
+                             block_nodes_.begin());
+}
+
+// Fills blocks_ with J^T J at x (node blocks full, edge block (r, c) = rows of node r, columns of
+// node c) and gradient with J^T f, in normalised lengths (unknowns: A_l and t_l / s).
 void FreeEDSolver::assemble(const std::vector<Handle>& handles, const NodeTransforms& x, const FreeEDWeights& weights,
                             Eigen::VectorXd& gradient) {
   const int nodes = static_cast<int>(problem_.nodes.rows());
-  std::vector<Matrix12> blocks(block_nodes_.size(), Matrix12::Zero());
+  for (auto& block : blocks_) block.setZero();
   gradient.setZero(12 * nodes);
   for (int l = 0; l < nodes; ++l) {
     const auto term = terms::rotation_term(x.linear.row(l).data());
-    blocks[static_cast<size_t>(l)].topLeftCorner<9, 9>() += weights.rot * term.jacobian.transpose() * term.jacobian;
+    blocks_[static_cast<size_t>(l)].topLeftCorner<9, 9>() += weights.rot * term.jacobian.transpose() * term.jacobian;
     gradient.segment<9>(12 * l) += weights.rot * term.jacobian.transpose() * term.residual;
   }
-  // The edge block of (max, min) sits after the node blocks, found by binary search once per edge.
-  auto edge_block = [&](int a, int b) {
-    const auto key = std::make_pair(std::max(a, b), std::min(a, b));
-    return static_cast<size_t>(std::lower_bound(block_nodes_.begin() + nodes, block_nodes_.end(), key) -
-                               block_nodes_.begin());
-  };
   Eigen::Matrix<double, 3, 12> to;  // d residual / d (A_m, t_m) = (0, -I)
   to.setZero();
   to.rightCols<3>() = -Eigen::Matrix3d::Identity();
@@ -195,29 +223,95 @@ void FreeEDSolver::assemble(const std::vector<Handle>& handles, const NodeTransf
                                                  scaled_row(problem_.nodes.row(m), scale_),
                                                  scaled_row(x.translation.row(m), scale_));
     const auto& from = term.jacobian_from;
-    blocks[static_cast<size_t>(l)] += weights.reg * from.transpose() * from;
-    blocks[static_cast<size_t>(m)].bottomRightCorner<3, 3>() += weights.reg * Eigen::Matrix3d::Identity();
-    const size_t b = edge_block(l, m);
+    blocks_[static_cast<size_t>(l)] += weights.reg * from.transpose() * from;
+    blocks_[static_cast<size_t>(m)].bottomRightCorner<3, 3>() += weights.reg * Eigen::Matrix3d::Identity();
+    Matrix12& shared = blocks_[edge_block(l, m)];
     if (l > m)
-      blocks[b] += weights.reg * from.transpose() * to;
+      shared += weights.reg * from.transpose() * to;
     else
-      blocks[b] += weights.reg * to.transpose() * from;
+      shared += weights.reg * to.transpose() * from;
     gradient.segment<12>(12 * l) += weights.reg * from.transpose() * term.residual;
     gradient.segment<3>(12 * m + 9) -= weights.reg * term.residual;
   }
   for (const Handle& h : handles) {
     const Eigen::Vector3d r = terms::constraint_residual(scaled_row(problem_.nodes.row(h.node), scale_),
                                                          scaled_row(x.translation.row(h.node), scale_), h.target / scale_);
-    blocks[static_cast<size_t>(h.node)].bottomRightCorner<3, 3>() += weights.con * Eigen::Matrix3d::Identity();
+    blocks_[static_cast<size_t>(h.node)].bottomRightCorner<3, 3>() += weights.con * Eigen::Matrix3d::Identity();
     gradient.segment<3>(12 * h.node + 9) += weights.con * r;
   }
-  double* values = normal_.valuePtr();
-  for (size_t b = 0; b < blocks.size(); ++b)
-    for (int i = 0; i < 12; ++i)
-      for (int j = 0; j < 12; ++j) {
-        const int offset = block_offsets_[b][static_cast<size_t>(12 * i + j)];
-        if (offset >= 0) values[offset] = blocks[b](i, j);
+}
+
+bool FreeEDSolver::damped_step(const Eigen::VectorXd& gradient, double damping, Eigen::VectorXd& step) {
+  using Matrix9 = Eigen::Matrix<double, 9, 9>;
+  using Matrix9x3 = Eigen::Matrix<double, 9, 3>;
+  const int nodes = static_cast<int>(problem_.nodes.rows());
+  // H_{A_k, t_j} for j in k's closed 1-ring.
+  auto coupling = [&](int k, int j) -> Matrix9x3 {
+    if (j == k) return blocks_[static_cast<size_t>(k)].block<9, 3>(0, 9);
+    const Matrix12& b = blocks_[edge_block(k, j)];
+    return k > j ? Matrix9x3(b.block<9, 3>(0, 9)) : Matrix9x3(b.block<3, 9>(9, 0).transpose());
+  };
+  double* values = schur_.valuePtr();
+  std::fill(values, values + schur_.nonZeros(), 0.0);
+  auto add_block = [&](int block, const Eigen::Matrix3d& m) {
+    const auto& offsets = schur_offsets_[static_cast<size_t>(block)];
+    for (int e = 0; e < 9; ++e)
+      if (offsets[static_cast<size_t>(e)] >= 0) values[offsets[static_cast<size_t>(e)]] += m(e / 3, e % 3);
+  };
+  Eigen::VectorXd reduced(3 * nodes);
+  std::vector<Eigen::LLT<Matrix9>> inverse_a(static_cast<size_t>(nodes));
+  std::vector<std::vector<Matrix9x3>> couplings(static_cast<size_t>(nodes));
+  for (int k = 0; k < nodes; ++k) {
+    const Matrix12& own = blocks_[static_cast<size_t>(k)];
+    reduced.segment<3>(3 * k) = gradient.segment<3>(12 * k + 9);
+    Matrix9 a = own.topLeftCorner<9, 9>();
+    a.diagonal().array() += damping;
+    inverse_a[static_cast<size_t>(k)].compute(a);
+    if (inverse_a[static_cast<size_t>(k)].info() != Eigen::Success) return false;
+  }
+  for (int k = 0; k < nodes; ++k) {
+    const auto& ring = rings_[static_cast<size_t>(k)];
+    const auto& solver = inverse_a[static_cast<size_t>(k)];
+    auto& c = couplings[static_cast<size_t>(k)];
+    c.clear();
+    for (int j : ring) c.push_back(coupling(k, j));
+    const Eigen::Matrix<double, 9, 1> solved_gradient = solver.solve(gradient.segment<9>(12 * k));
+    std::vector<Matrix9x3> w;
+    for (const auto& cj : c) w.push_back(solver.solve(cj));
+    size_t pair = 0;
+    for (size_t a = 0; a < ring.size(); ++a) {
+      reduced.segment<3>(3 * ring[a]) -= c[a].transpose() * solved_gradient;
+      for (size_t b = 0; b <= a; ++b, ++pair) {
+        // ring is sorted, so ring[a] >= ring[b]: the block's rows belong to ring[a].
+        add_block(ring_blocks_[static_cast<size_t>(k)][pair], -(c[a].transpose() * w[b]));
       }
+    }
+  }
+  // H_tt: node blocks on the diagonal (plus damping), edge blocks below it.
+  for (int k = 0; k < nodes; ++k) {
+    Eigen::Matrix3d d = blocks_[static_cast<size_t>(k)].bottomRightCorner<3, 3>();
+    d.diagonal().array() += damping;
+    const auto key = std::make_pair(k, k);
+    add_block(static_cast<int>(std::lower_bound(schur_blocks_.begin(), schur_blocks_.end(), key) - schur_blocks_.begin()), d);
+  }
+  for (size_t b = static_cast<size_t>(nodes); b < block_nodes_.size(); ++b) {
+    const auto key = block_nodes_[b];
+    add_block(static_cast<int>(std::lower_bound(schur_blocks_.begin(), schur_blocks_.end(), key) - schur_blocks_.begin()),
+              blocks_[b].block<3, 3>(9, 9));
+  }
+  cholesky_.factorize(schur_);
+  if (cholesky_.info() != Eigen::Success) return false;
+  const Eigen::VectorXd dt = cholesky_.solve(-reduced);
+  if (!dt.allFinite()) return false;
+  step.resize(12 * nodes);
+  for (int k = 0; k < nodes; ++k) {
+    Eigen::Matrix<double, 9, 1> rhs = -gradient.segment<9>(12 * k);
+    const auto& ring = rings_[static_cast<size_t>(k)];
+    for (size_t a = 0; a < ring.size(); ++a) rhs -= couplings[static_cast<size_t>(k)][a] * dt.segment<3>(3 * ring[a]);
+    step.segment<9>(12 * k) = inverse_a[static_cast<size_t>(k)].solve(rhs);
+    step.segment<3>(12 * k + 9) = dt.segment<3>(3 * k);
+  }
+  return true;
 }
 
 void FreeEDSolver::normal_equations(const std::vector<Handle>& handles, const NodeTransforms& x,
@@ -227,12 +321,32 @@ void FreeEDSolver::normal_equations(const std::vector<Handle>& handles, const No
   assemble(handles, x, weights, b);
   // Unknowns here are (A_l, t_l / s); in the unscaled t_l of free_ed_jacobian the t rows and
   // columns carry one factor 1 / s each.
-  Eigen::VectorXd unscale = Eigen::VectorXd::Ones(normal_.rows());
-  for (Eigen::Index l = 0; l < problem_.nodes.rows(); ++l) unscale.segment<3>(12 * l + 9).setConstant(1.0 / scale_);
-  const Eigen::SparseMatrix<double> lower = normal_.triangularView<Eigen::Lower>();
-  const Eigen::SparseMatrix<double> full = Eigen::SparseMatrix<double>(lower.selfadjointView<Eigen::Lower>());
-  H = unscale.asDiagonal() * full * unscale.asDiagonal();
-  b = unscale.asDiagonal() * b;
+  auto unscale = [&](int i) { return i >= 9 ? 1.0 / scale_ : 1.0; };
+  std::vector<Eigen::Triplet<double>> entries;
+  for (size_t k = 0; k < blocks_.size(); ++k) {
+    const auto [r, c] = block_nodes_[k];
+    for (int i = 0; i < 12; ++i)
+      for (int j = 0; j < 12; ++j) {
+        const double v = blocks_[k](i, j) * unscale(i) * unscale(j);
+        if (v == 0) continue;
+        entries.emplace_back(12 * r + i, 12 * c + j, v);
+        if (r != c) entries.emplace_back(12 * c + j, 12 * r + i, v);
+      }
+  }
+  H.resize(b.size(), b.size());
+  H.setFromTriplets(entries.begin(), entries.end());
+  for (Eigen::Index l = 0; l < problem_.nodes.rows(); ++l) b.segment<3>(12 * l + 9) /= scale_;
+}
+
+Eigen::VectorXd FreeEDSolver::gauss_newton_step(const std::vector<Handle>& handles, const NodeTransforms& x,
+                                                const FreeEDWeights& weights, double damping) {
+  check_transforms(problem_, x);
+  validate_handles(handles, static_cast<int>(problem_.nodes.rows()), "free ED");
+  Eigen::VectorXd gradient, step;
+  assemble(handles, x, weights, gradient);
+  if (!damped_step(gradient, damping, step)) throw Error("free ED: the damped Gauss-Newton system is not positive definite");
+  for (Eigen::Index l = 0; l < problem_.nodes.rows(); ++l) step.segment<3>(12 * l + 9) *= scale_;
+  return step;
 }
 
 double FreeEDSolver::energy(const std::vector<Handle>& handles, const NodeTransforms& x,
@@ -250,8 +364,7 @@ NodeTransforms FreeEDSolver::solve(const std::vector<Handle>& handles, const Nod
   FreeEDWeights weights = options.weights;
   NodeTransforms x = start;
   double cost = energy(handles, x, weights);
-  const Eigen::Index unknowns = normal_.rows();
-  Eigen::VectorXd gradient;
+  Eigen::VectorXd gradient, step;
   // Levenberg-style damping on top of Gauss-Newton: without handles on every rigid degree of
   // freedom (one handle leaves a rotation about it free) J^T J is singular.
   double damping = -1.0;
@@ -260,29 +373,18 @@ NodeTransforms FreeEDSolver::solve(const std::vector<Handle>& handles, const Nod
   };
   while (out.iterations < options.max_iterations) {
     assemble(handles, x, weights, gradient);
-    double* values = normal_.valuePtr();
-    std::vector<double> diagonal(static_cast<size_t>(unknowns));
-    for (Eigen::Index l = 0; l < problem_.nodes.rows(); ++l)
-      for (int i = 0; i < 12; ++i)
-        diagonal[static_cast<size_t>(12 * l + i)] = values[block_offsets_[static_cast<size_t>(l)][static_cast<size_t>(13 * i)]];
     if (damping < 0) {
-      double mean = 0;
-      for (double d : diagonal) mean += d;
-      damping = 1e-6 * std::max(1e-12, mean / static_cast<double>(unknowns));
+      double trace = 0;
+      for (size_t l = 0; l < static_cast<size_t>(problem_.nodes.rows()); ++l) trace += blocks_[l].trace();
+      damping = 1e-6 * std::max(1e-12, trace / static_cast<double>(gradient.size()));
     }
     bool accepted = false;
     double new_cost = cost;
     for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
-      for (Eigen::Index l = 0; l < problem_.nodes.rows(); ++l)
-        for (int i = 0; i < 12; ++i)
-          values[block_offsets_[static_cast<size_t>(l)][static_cast<size_t>(13 * i)]] =
-              diagonal[static_cast<size_t>(12 * l + i)] + damping;
-      cholesky_.factorize(normal_);
-      if (cholesky_.info() != Eigen::Success) {
+      if (!damped_step(gradient, damping, step)) {
         damping *= 10;
         continue;
       }
-      const Eigen::VectorXd step = cholesky_.solve(-gradient);
       NodeTransforms candidate = x;
       for (Eigen::Index l = 0; l < problem_.nodes.rows(); ++l) {
         candidate.linear.row(l) += step.segment<9>(12 * l).transpose();
@@ -299,11 +401,18 @@ NodeTransforms FreeEDSolver::solve(const std::vector<Handle>& handles, const Nod
     }
     if (!accepted) break;
     ++out.iterations;
-    // Sumner's termination test: the energy changed by less than 1e-6 (1 + E).
-    const bool converged = cost - new_cost < 1e-6 * (1 + new_cost);
+    // Sumner's termination test: the energy changed by less than 1e-6 (1 + E). While the handles
+    // are not met, the weights relax as soon as the energy falls by less than 1e-3 of itself (Li
+    // et al.'s test): converging fully at weights about to be halved would be wasted steps.
+    const double decrease = cost - new_cost;
     cost = new_cost;
-    if (!converged) continue;
-    if (residual_met() || out.relaxations >= options.max_relaxations) break;
+    const bool met = residual_met();
+    if (met && decrease < 1e-6 * (1 + new_cost)) break;
+    if (met || decrease >= 1e-3 * new_cost) continue;
+    if (out.relaxations >= options.max_relaxations) {
+      if (decrease < 1e-6 * (1 + new_cost)) break;
+      continue;
+    }
     weights.rot /= 2;
     weights.reg /= 2;
     ++out.relaxations;

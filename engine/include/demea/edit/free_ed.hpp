@@ -5,6 +5,7 @@
 // the formula the EDL uses.
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <array>
 #include <vector>
 
 #include "demea/edit/handles.hpp"
@@ -31,12 +32,12 @@ struct FreeEDWeights {
 
 struct FreeEDOptions {
   FreeEDWeights weights;
-  int max_iterations = 50;  // accepted Gauss-Newton steps, relaxations included
+  int max_iterations = 100;  // accepted Gauss-Newton steps, relaxations included
   // E_con is a soft constraint: at Sumner's weights a handle stops short of its target where the
   // regularisers pull back. While the largest handle residual exceeds handle_tolerance (relative
-  // to the nodes' bounding-box diagonal) after convergence, w_rot and w_reg are halved and the
-  // solve continues (the relaxation schedule of Li, Sumner, Pauly 2008), at most max_relaxations
-  // times. 0 relaxations solve Sumner's energy exactly as weighted.
+  // to the mesh's bounding-box diagonal) and a step lowers the energy by less than 1e-3 of itself,
+  // w_rot and w_reg are halved and the solve continues (the relaxation schedule of Li, Sumner,
+  // Pauly 2008), at most max_relaxations times. 0 relaxations solve Sumner's energy as weighted.
   double handle_tolerance = 1e-4;
   int max_relaxations = 20;
 };
@@ -58,10 +59,13 @@ Eigen::VectorXd free_ed_residuals(const FreeEDProblem& problem, const std::vecto
 Eigen::SparseMatrix<double> free_ed_jacobian(const FreeEDProblem& problem, const std::vector<Handle>& handles,
                                              const NodeTransforms& x, const FreeEDWeights& weights);
 
-// A Gauss-Newton solver for one problem. The normal matrix J^T J has one dense 12 x 12 block per
-// node and per graph edge whatever the handles are (E_con only adds to diagonal blocks), so its
-// sparsity pattern, and with it the Cholesky's symbolic analysis, is computed once per solver
-// and reused for every move, whatever the handle set.
+// A Gauss-Newton solver for one problem. J^T J has a dense 12 x 12 block per node and per graph
+// edge; its A-A part is block diagonal (A_l meets only t_l and its neighbours' t_m), so each step
+// eliminates the 9 x 9 A blocks and factorises the Schur complement on the translations (3 L
+// unknowns, one 3 x 3 block per pair of nodes sharing a closed 1-ring) with a sparse Cholesky:
+// the same Gauss-Newton step as factorising J^T J, measured 20x cheaper for 300 nodes. That
+// pattern depends only on the graph, not on the handles, so its symbolic analysis runs once per
+// solver and serves every move, whatever the handle set.
 class FreeEDSolver {
  public:
   // Throws demea::Error if the problem's sizes disagree or an edge names a node outside it.
@@ -76,6 +80,12 @@ class FreeEDSolver {
   // normalised lengths. What solve factorises, exposed for tests.
   void normal_equations(const std::vector<Handle>& handles, const NodeTransforms& x,
                         const FreeEDWeights& weights, Eigen::SparseMatrix<double>& H, Eigen::VectorXd& b);
+
+  // One damped Gauss-Newton step at x, (A_l, t_l) per node in unscaled lengths, as solve takes
+  // it: the solution of (H + damping D^2) step = -b with H, b from normal_equations and D = 1 on
+  // the A entries, 1 / s on the t entries (s = the mesh's bounding-box diagonal). For tests.
+  Eigen::VectorXd gauss_newton_step(const std::vector<Handle>& handles, const NodeTransforms& x,
+                                    const FreeEDWeights& weights, double damping);
 
   // Replaces the mesh and node positions (same graph, skinning and counts), keeping the symbolic
   // analysis: free ED on top of a newly decoded pose. Throws demea::Error if a count differs.
@@ -92,16 +102,26 @@ class FreeEDSolver {
   void build_pattern();
   void assemble(const std::vector<Handle>& handles, const NodeTransforms& x, const FreeEDWeights& weights,
                 Eigen::VectorXd& gradient);
+  size_t edge_block(int a, int b) const;
+  // The damped Gauss-Newton step (J^T J + damping I) step = -gradient, by the Schur complement;
+  // false if the factorisation fails.
+  bool damped_step(const Eigen::VectorXd& gradient, double damping, Eigen::VectorXd& step);
   double energy(const std::vector<Handle>& handles, const NodeTransforms& x, const FreeEDWeights& weights) const;
 
   FreeEDProblem problem_;
-  double scale_ = 1.0;  // the nodes' bounding-box diagonal
+  double scale_ = 1.0;  // the mesh's bounding-box diagonal: lengths are solved in units of it
   std::vector<std::pair<int, int>> directed_edges_;  // (l, m) both ways
-  // Lower triangle of J^T J, pattern fixed at construction; block_offsets_[b] holds, for block b
-  // (node blocks first, then one per undirected edge), the value index of each of its stored entries.
-  Eigen::SparseMatrix<double> normal_;
-  std::vector<std::vector<int>> block_offsets_;
-  std::vector<std::pair<int, int>> block_nodes_;  // (row node, column node), row >= column
+  std::vector<std::pair<int, int>> block_nodes_;  // (row node, column node), row >= column: nodes, then edges
+  std::vector<Eigen::Matrix<double, 12, 12>> blocks_;  // J^T J per block, in normalised lengths
+  std::vector<std::vector<int>> rings_;             // per node its closed 1-ring, sorted
+  // The Schur complement on the translations: lower triangle, 3 x 3 blocks, pattern fixed at
+  // construction. ring_blocks_[k] lists, for each pair (a >= b) of positions in rings_[k], the
+  // index of its block in schur_offsets_, which holds the 9 value indices of each block (-1 above
+  // the diagonal of a diagonal block).
+  Eigen::SparseMatrix<double> schur_;
+  std::vector<std::pair<int, int>> schur_blocks_;
+  std::vector<std::array<int, 9>> schur_offsets_;
+  std::vector<std::vector<int>> ring_blocks_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> cholesky_;
   int analyses_ = 0;
 };

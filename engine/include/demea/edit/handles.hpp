@@ -28,6 +28,10 @@ struct Handle {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
 };
 
+// A handle pulling `node` to `target`, and a pin on `node` (its target set by hold_pins).
+inline Handle target_handle(int node, const Eigen::Vector3d& target) { return {node, false, target}; }
+inline Handle pin_handle(int node) { return {node, true, Eigen::Vector3d::Zero()}; }
+
 // Sets the target of every pin to its node's row of current_positions (L x 3). Throws
 // demea::Error if a pinned node is outside current_positions.
 void hold_pins(std::vector<Handle>& handles, const Vertices& current_positions);
