@@ -52,9 +52,24 @@ class Model {
   // Deformed ED-graph node positions g_l + t_l for a latent (EDL models only).
   Vertices deformed_nodes(const std::vector<float>& latent) const;
 
-  // Handle editing: moves the latent so that the dragged nodes reach their targets, by gradient
-  // descent on sum |node(z) - target|^2 + regularisation * |z - z0|^2 through the differentiable
-  // decoder and EDL. Other nodes stay where the learned model puts them.
+  // Positions of the given handle nodes (ED-graph nodes g_l + t_l for EDL models, mesh vertices
+  // otherwise) at a latent: 3 H values, node-major (x, y, z). Throws demea::Error for a node out of
+  // range or a latent of the wrong size.
+  Eigen::VectorXd handle_positions(const std::vector<float>& latent, const std::vector<int>& nodes) const;
+  // Their Jacobian with respect to the latent, 3 H x D, through the differentiable decoder (exact,
+  // not finite differences), and the positions themselves when `positions` is given. Reverse mode
+  // (one backward pass per output row, batched) for 3 H <= D, otherwise forward mode (one
+  // Jacobian-vector product per latent dimension, batched, by double backward): the cost grows
+  // with min(3 H, D).
+  Eigen::MatrixXd handle_jacobian(const std::vector<float>& latent, const std::vector<int>& nodes,
+                                  Eigen::VectorXd* positions = nullptr) const;
+  // Number of handle nodes: graph nodes for EDL models, mesh vertices otherwise.
+  int handle_count() const;
+
+  // Handle editing: moves the latent so that the dragged nodes reach their targets, minimising
+  // sum |node(z) - target|^2 + regularisation * |z - z0|^2 through the differentiable decoder and
+  // EDL by the Levenberg-Marquardt of demea::edit::solve_latent (demea/edit/learned.hpp, which
+  // adds pins and a prior on the training distribution). Other nodes go where the model puts them.
   std::vector<float> solve_handles(const std::vector<float>& start,
                                    const std::vector<NodeHandle>& handles, int iterations = 30,
                                    double regularisation = 1e-3) const;

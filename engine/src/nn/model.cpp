@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "demea/edit/learned.hpp"
 #include "demea/error.hpp"
 #include "nn/bundle.hpp"
 
@@ -76,74 +77,63 @@ Vertices Model::deformed_nodes(const std::vector<float>& latent) const {
   return nn::to_vertices(impl_->bundle.network->decode_nodes(impl_->latent_tensor({latent}))[0]);
 }
 
+int Model::handle_count() const {
+  return has_ed_graph() ? mesh_template().graph.num_nodes() : mesh_template().mesh.num_vertices();
+}
+
+namespace {
+
+at::Tensor node_ids(const std::vector<int>& nodes, int limit, const std::string& path) {
+  std::vector<int64_t> ids;
+  for (int n : nodes) {
+    if (n < 0 || n >= limit)
+      throw Error(path, "handle node " + std::to_string(n) + " is out of range (" + std::to_string(limit) + " nodes)");
+    ids.push_back(n);
+  }
+  return at::tensor(ids, at::kLong);
+}
+
+Eigen::VectorXd to_eigen(const at::Tensor& t) {
+  auto d = t.to(at::kDouble).contiguous().view(-1);
+  return Eigen::Map<const Eigen::VectorXd>(d.data_ptr<double>(), d.numel());
+}
+
+}  // namespace
+
+Eigen::VectorXd Model::handle_positions(const std::vector<float>& latent, const std::vector<int>& nodes) const {
+  const auto z = impl_->latent_tensor({latent});
+  const auto ids = node_ids(nodes, handle_count(), impl_->path);
+  if (nodes.empty()) return {};
+  at::NoGradGuard no_grad;
+  return to_eigen(impl_->network().handle_positions(z, ids));
+}
+
+Eigen::MatrixXd Model::handle_jacobian(const std::vector<float>& latent, const std::vector<int>& nodes,
+                                       Eigen::VectorXd* positions) const {
+  const auto z = impl_->latent_tensor({latent});
+  const auto ids = node_ids(nodes, handle_count(), impl_->path);
+  const auto rows = static_cast<Eigen::Index>(3 * nodes.size());
+  if (positions) *positions = handle_positions(latent, nodes);
+  if (nodes.empty()) return Eigen::MatrixXd(0, latent_size());
+  auto g = impl_->network().handle_jacobian(z, ids).to(at::kDouble).contiguous();
+  return Eigen::Map<const Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(g.data_ptr<double>(), rows, latent_size());
+}
+
 std::vector<float> Model::solve_handles(const std::vector<float>& start, const std::vector<NodeHandle>& handles,
                                         int iterations, double regularisation) const {
   impl_->latent_tensor({start});  // validates size and values
   if (handles.empty() || iterations <= 0) return start;
-  const int limit = has_ed_graph() ? mesh_template().graph.num_nodes() : mesh_template().mesh.num_vertices();
-  std::vector<int64_t> ids;
-  Eigen::VectorXd target(static_cast<Eigen::Index>(3 * handles.size()));
+  edit::LatentLeastSquares problem;
+  problem.targets.resize(static_cast<Eigen::Index>(3 * handles.size()));
   for (size_t h = 0; h < handles.size(); ++h) {
-    if (handles[h].node < 0 || handles[h].node >= limit)
-      throw Error(impl_->path, "handle node " + std::to_string(handles[h].node) + " is out of range");
     if (!handles[h].target.allFinite()) throw Error(impl_->path, "handle target is not finite");
-    ids.push_back(handles[h].node);
-    target.segment<3>(static_cast<Eigen::Index>(3 * h)) = handles[h].target;
+    problem.nodes.push_back(handles[h].node);
+    problem.targets.segment<3>(static_cast<Eigen::Index>(3 * h)) = handles[h].target;
   }
-  const auto id_tensor = at::tensor(ids, at::kLong);
-  const auto residual_count = static_cast<int64_t>(3 * handles.size());
-  const int dims = latent_size();
-  const Eigen::VectorXd start_z = Eigen::Map<const Eigen::VectorXf>(start.data(), dims).cast<double>();
-
-  auto positions_at = [&](const Eigen::VectorXd& z) {
-    at::NoGradGuard no_grad;
-    auto zt = at::from_blob(const_cast<double*>(z.data()), {1, dims}, at::kDouble).to(at::kFloat);
-    auto p = impl_->network().handle_positions(zt, id_tensor).to(at::kDouble).contiguous().view(-1);
-    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(p.data_ptr<double>(), residual_count));
-  };
-  auto cost_of = [&](const Eigen::VectorXd& z, const Eigen::VectorXd& p) {
-    return (p - target).squaredNorm() + regularisation * (z - start_z).squaredNorm();
-  };
-  auto jacobian_at = [&](const Eigen::VectorXd& z) {
-    auto zt = at::from_blob(const_cast<double*>(z.data()), {1, dims}, at::kDouble).to(at::kFloat);
-    auto g = impl_->network().handle_jacobian(zt, id_tensor).to(at::kDouble).contiguous();
-    return Eigen::MatrixXd(Eigen::Map<const Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(
-        g.data_ptr<double>(), residual_count, dims));
-  };
-
-  // Levenberg-Marquardt on the regularised least-squares problem.
-  Eigen::VectorXd z = start_z;
-  Eigen::VectorXd p = positions_at(z);
-  double cost = cost_of(z, p), damping = -1;
-  for (int it = 0; it < iterations; ++it) {
-    const Eigen::MatrixXd J = jacobian_at(z);
-    Eigen::MatrixXd normal = J.transpose() * J;
-    normal.diagonal().array() += regularisation;
-    const Eigen::VectorXd gradient = J.transpose() * (p - target) + regularisation * (z - start_z);
-    if (damping < 0) damping = 1e-3 * std::max(1e-12, normal.diagonal().mean());
-    bool improved = false;
-    for (int attempt = 0; attempt < 10 && !improved; ++attempt) {
-      Eigen::MatrixXd damped = normal;
-      damped.diagonal().array() += damping;
-      const Eigen::VectorXd step = damped.ldlt().solve(-gradient);
-      const Eigen::VectorXd candidate = z + step;
-      const Eigen::VectorXd candidate_p = positions_at(candidate);
-      const double candidate_cost = cost_of(candidate, candidate_p);
-      if (std::isfinite(candidate_cost) && candidate_cost < cost) {
-        z = candidate;
-        p = candidate_p;
-        cost = candidate_cost;
-        damping = std::max(1e-12, damping / 3);
-        improved = true;
-      } else {
-        damping *= 4;
-      }
-    }
-    if (!improved) break;
-  }
-  std::vector<float> out(static_cast<size_t>(dims));
-  for (int d = 0; d < dims; ++d) out[static_cast<size_t>(d)] = static_cast<float>(z(d));
-  return out;
+  problem.center = Eigen::Map<const Eigen::VectorXf>(start.data(), latent_size()).cast<double>();
+  problem.inverse_scale = Eigen::VectorXd::Ones(latent_size());
+  problem.prior_weight = regularisation;
+  return edit::solve_latent_least_squares(*this, problem, start, iterations);
 }
 
 }  // namespace demea

@@ -189,12 +189,23 @@ at::Tensor AutoencoderImpl::handle_positions(const at::Tensor& latent, const at:
 }
 
 at::Tensor AutoencoderImpl::handle_jacobian(const at::Tensor& latent, const at::Tensor& ids) {
-  // The latent repeated once per output coordinate, each copy differentiated for its own output:
-  // one batched backward pass instead of one pass per coordinate.
   const int64_t outputs = 3 * ids.size(0), dims = latent.size(1);
-  auto z = latent.detach().expand({outputs, dims}).clone().requires_grad_(true);
-  auto p = handle_positions(z, ids).reshape({outputs, outputs});
-  return torch::autograd::grad({p.diagonal().sum()}, {z})[0];
+  if (outputs <= dims) {
+    // Reverse mode: the latent repeated once per output coordinate, each copy differentiated for
+    // its own output: one batched backward pass instead of one pass per coordinate.
+    auto z = latent.detach().expand({outputs, dims}).clone().requires_grad_(true);
+    auto p = handle_positions(z, ids).reshape({outputs, outputs});
+    return torch::autograd::grad({p.diagonal().sum()}, {z})[0];
+  }
+  // Forward mode by double backward, one copy per latent dimension: g_b = u_b^T J is linear in
+  // u_b, so d g_b[b] / d u_b = J e_b, column b of the Jacobian. Cheaper than reverse mode when
+  // there are more outputs than latent dimensions (all graph nodes pinned or targeted).
+  auto z = latent.detach().expand({dims, dims}).clone().requires_grad_(true);
+  auto p = handle_positions(z, ids).reshape({dims, outputs});
+  auto u = at::zeros({dims, outputs}, p.options()).requires_grad_(true);
+  auto g = torch::autograd::grad({p}, {z}, {u}, /*retain_graph=*/true, /*create_graph=*/true)[0];
+  auto columns = torch::autograd::grad({g.diagonal().sum()}, {u})[0];  // [D, 3H], row b = J e_b
+  return columns.t().contiguous();
 }
 
 at::Tensor AutoencoderImpl::loss(const Decoded& decoded, const at::Tensor& target) const {

@@ -61,7 +61,8 @@ class AutoencoderImpl : public torch::nn::Module {
   // latent [B, D] -> [B, H, 3].
   at::Tensor handle_positions(const at::Tensor& latent, const at::Tensor& ids);
   // d handle_positions / d latent at one latent [1, D] -> [3H, D] (rows: handle-major, xyz).
-  // Only the latent's gradient is computed, not the weights'.
+  // Only the latent's gradient is computed, not the weights'. Batched reverse mode for 3H <= D,
+  // batched forward mode (double backward) otherwise.
   at::Tensor handle_jacobian(const at::Tensor& latent, const at::Tensor& ids);
 
   // The training loss: per-vertex L1 on the mesh, or on the graph nodes for the GL variant.

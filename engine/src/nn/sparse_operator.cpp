@@ -4,6 +4,7 @@
 #include <torch/autograd.h>
 
 #include <algorithm>
+#include <string>
 
 #include "demea/error.hpp"
 
@@ -109,26 +110,39 @@ at::Tensor multiply(const SparseOperator::Rows& m, int64_t rows, int64_t cols, c
   return y;
 }
 
-// The transposed matrix travels in the autograd context, so a graph stays valid on its own.
+void save_rows(torch::autograd::AutogradContext* ctx, const std::string& prefix, const SparseOperator::Rows& m) {
+  ctx->saved_data[prefix + "offsets"] = m.offsets;
+  ctx->saved_data[prefix + "columns"] = m.columns;
+  ctx->saved_data[prefix + "values_float"] = m.values_float;
+  ctx->saved_data[prefix + "values_double"] = m.values_double;
+}
+
+SparseOperator::Rows saved_rows(torch::autograd::AutogradContext* ctx, const std::string& prefix) {
+  return {ctx->saved_data[prefix + "offsets"].toTensor(), ctx->saved_data[prefix + "columns"].toTensor(),
+          ctx->saved_data[prefix + "values_float"].toTensor(), ctx->saved_data[prefix + "values_double"].toTensor()};
+}
+
+// Both matrices travel in the autograd context, so a graph stays valid on its own. The backward
+// pass is itself differentiable (a SparseProduct with the roles swapped) when a graph of the
+// gradient is asked for: Model::handle_jacobian's forward mode differentiates a gradient.
 struct SparseProduct : torch::autograd::Function<SparseProduct> {
   static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& x,
                             const SparseOperator::Rows& forward_rows,
                             const SparseOperator::Rows& transposed_rows, int64_t rows) {
     const int64_t cols = x.size(1);
-    ctx->saved_data["offsets"] = transposed_rows.offsets;
-    ctx->saved_data["columns"] = transposed_rows.columns;
-    ctx->saved_data["values_float"] = transposed_rows.values_float;
-    ctx->saved_data["values_double"] = transposed_rows.values_double;
+    save_rows(ctx, "", transposed_rows);
+    save_rows(ctx, "forward_", forward_rows);
     ctx->saved_data["rows"] = rows;
     ctx->saved_data["cols"] = cols;
     return multiply(forward_rows, rows, cols, x);
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grad) {
-    SparseOperator::Rows transposed{ctx->saved_data["offsets"].toTensor(), ctx->saved_data["columns"].toTensor(),
-                                    ctx->saved_data["values_float"].toTensor(),
-                                    ctx->saved_data["values_double"].toTensor()};
+    const SparseOperator::Rows transposed = saved_rows(ctx, "");
     const int64_t rows = ctx->saved_data["rows"].toInt(), cols = ctx->saved_data["cols"].toInt();
+    if (at::GradMode::is_enabled() && grad[0].requires_grad())
+      return {SparseProduct::apply(grad[0], transposed, saved_rows(ctx, "forward_"), cols), at::Tensor(),
+              at::Tensor(), at::Tensor()};
     return {multiply(transposed, cols, rows, grad[0]), at::Tensor(), at::Tensor(), at::Tensor()};
   }
 };

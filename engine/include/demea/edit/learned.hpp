@@ -1,0 +1,63 @@
+#pragma once
+// The learned solver: a latent code whose decoded graph meets the handles and pins, kept near the
+// training distribution by a Mahalanobis prior. Levenberg-Marquardt with the network's exact
+// handle Jacobian (Model::handle_jacobian). Model::solve_handles runs the same iteration.
+#include <vector>
+
+#include "demea/edit/handles.hpp"
+#include "demea/model.hpp"
+
+namespace demea::edit {
+
+// Default weight of the prior. The cost is
+//   sum_h |p_h(z) - q_h|^2 / u^2 + w sum_d ((z_d - mean_d) / std_d)^2,   u = 1% of the template's
+// bounding-box diagonal,
+// i.e. the MAP estimate under the prior N(mean, diag std^2) of the training latents (the bundle's
+// latent statistics) and isotropic Gaussian handle noise of std u / sqrt(w). w = 1 trades one
+// standard deviation of latent motion against a handle residual of 1% of the model's size.
+// Measured on the demo hand (tools/edit_plausibility): with w = 1, 100 random one-node drags of
+// 5-15% of the diagonal ended inside the prior bound (see README); lower weights let single drags
+// leave the training distribution, which is the crumpling issue 11 reports.
+constexpr double kDefaultPriorWeight = 1.0;
+
+struct LatentSolveOptions {
+  double prior_weight = kDefaultPriorWeight;
+  int max_iterations = 20;  // Levenberg-Marquardt steps
+  // The handle length unit u; 0 means 1% of the template's bounding-box diagonal.
+  double length_unit = 0.0;
+};
+
+struct LatentSolveReport {
+  int iterations = 0;  // accepted steps
+  double cost = 0.0;   // final value of the cost above
+};
+
+// The least-squares problem behind both latent solvers:
+//   handle_weight |p(z) - targets|^2 + prior_weight |(z - center) .* inverse_scale|^2
+// with p the 3 H positions of `nodes` (Model::handle_positions).
+struct LatentLeastSquares {
+  std::vector<int> nodes;
+  Eigen::VectorXd targets;                // 3 H, node-major xyz
+  Eigen::VectorXd center, inverse_scale;  // D each
+  double handle_weight = 1.0, prior_weight = 0.0;
+};
+
+// Levenberg-Marquardt from `start`: each step linearises the handle positions with
+// Model::handle_jacobian, accepts a step only if the cost falls, and stops after max_iterations
+// steps, when no damping finds a lower cost, or when the cost falls by less than 1e-9 of itself.
+// Throws demea::Error for sizes that disagree with the model.
+std::vector<float> solve_latent_least_squares(const Model& model, const LatentLeastSquares& problem,
+                                              const std::vector<float>& start, int max_iterations,
+                                              LatentSolveReport* report = nullptr);
+
+// The learned solver: handles and pins (pins holding their targets, see hold_pins) on the graph
+// nodes, the prior from model.latent_stats(), warm-started at `start`. Throws demea::Error for a
+// handle out of range or a latent of the wrong size.
+std::vector<float> solve_latent(const Model& model, const std::vector<Handle>& handles,
+                                const std::vector<float>& start, const LatentSolveOptions& options = {},
+                                LatentSolveReport* report = nullptr);
+
+// sqrt(sum_d ((z_d - mean_d) / std_d)^2) over the bundle's latent statistics (std 0 counts as 1).
+double mahalanobis_radius(const LatentStats& stats, const std::vector<float>& latent);
+
+}  // namespace demea::edit
