@@ -1,4 +1,5 @@
 #include <cstdlib>
+#include <sstream>
 
 #include "command.hpp"
 #include "demea/error.hpp"
@@ -82,6 +83,19 @@ std::vector<std::string> ArgParser::positionals() {
     rest.push_back(args_[i]);
   }
   return rest;
+}
+
+std::vector<float> parse_float_list(const std::string& option, const std::string& text) {
+  std::vector<float> values;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    char* end = nullptr;
+    const float v = std::strtof(item.c_str(), &end);
+    if (item.empty() || *end != '\0') throw Error(option + ": '" + item + "' is not a number");
+    values.push_back(v);
+  }
+  return values;
 }
 
 }  // namespace demea::cli

@@ -24,6 +24,13 @@ int run_inspect(const Args& args) {
                       {"normalisation", info.normalisation},   {"dataset", info.dataset},
                       {"test_errors", info.test_errors},       {"epochs_trained", info.training_curve.size()},
                       {"template", template_summary(model->mesh_template())}};
+  // Each graph node's template vertex and canonical position, so handle files can be written.
+  const EDGraph& graph = model->mesh_template().graph;
+  nlohmann::json positions = nlohmann::json::array();
+  for (int l = 0; l < graph.num_nodes(); ++l)
+    positions.push_back({graph.positions(l, 0), graph.positions(l, 1), graph.positions(l, 2)});
+  j["graph_vertex_indices"] = std::vector<int>(graph.node_vertex.data(), graph.node_vertex.data() + graph.num_nodes());
+  j["graph_positions"] = positions;
   j["latent_stats"] = {{"mean", model->latent_stats().mean}, {"std", model->latent_stats().std},
                        {"min", model->latent_stats().min},   {"max", model->latent_stats().max}};
   if (json) {

@@ -1,7 +1,6 @@
 // demea encode / demea decode: between meshes and latent codes of a bundle.
 #include <iomanip>
 #include <iostream>
-#include <sstream>
 
 #include "command.hpp"
 #include "demea/error.hpp"
@@ -30,19 +29,6 @@ int run_encode(const Args& args) {
   return 0;
 }
 
-std::vector<float> parse_latent(const std::string& text) {
-  std::vector<float> values;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
-    char* end = nullptr;
-    const float v = std::strtof(item.c_str(), &end);
-    if (item.empty() || *end != '\0') throw Error("--latent: '" + item + "' is not a number");
-    values.push_back(v);
-  }
-  return values;
-}
-
 int run_decode(const Args& args) {
   ArgParser parser(args, kDecodeUsage);
   const std::string latent_text = parser.option("--latent"), out = parser.option("--out");
@@ -50,7 +36,7 @@ int run_decode(const Args& args) {
   if (positional.size() != 1 || latent_text.empty() || out.empty()) throw Error("usage: demea " + std::string(kDecodeUsage));
   const auto model = Model::load(positional[0]);
   TriMesh mesh;
-  mesh.V = model->decode(parse_latent(latent_text));
+  mesh.V = model->decode(parse_float_list("--latent", latent_text));
   mesh.F = model->mesh_template().mesh.F;
   save_mesh_in_units(out, mesh, model->info().units);
   std::cout << "wrote " << out << " (" << mesh.num_vertices() << " vertices)\n";

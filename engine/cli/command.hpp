@@ -43,4 +43,7 @@ class ArgParser {
   std::string usage_;
 };
 
+// "v1,v2,..." -> numbers; throws demea::Error naming `option` and the item that is not a number.
+std::vector<float> parse_float_list(const std::string& option, const std::string& text);
+
 }  // namespace demea::cli
