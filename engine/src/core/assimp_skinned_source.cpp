@@ -110,13 +110,19 @@ std::vector<Joint> build_joints(const std::vector<SceneNode>& nodes, const Colle
     node_of_joint->push_back(static_cast<int>(n));
     joints.push_back(joint);
   }
-  if (joints.size() != collected.inverse_binds.size()) {
-    for (const auto& name : collected.bone_order) {
-      const bool found = std::any_of(joints.begin(), joints.end(), [&](const Joint& j) { return j.name == name; });
-      if (!found) throw Error(path, "bone '" + name + "' has no node in the scene");
-    }
-    throw Error(path, "two scene nodes share a bone name");
+  // A bone that names no scene node (some exporters drop end joints) has nothing to pose: it
+  // becomes a fixed root at its bind pose, so the vertices it weights still skin to where they are.
+  for (const auto& name : collected.bone_order) {
+    const bool found = std::any_of(joints.begin(), joints.end(), [&](const Joint& j) { return j.name == name; });
+    if (found) continue;
+    Joint joint;
+    joint.name = name;
+    joint.inverse_bind = collected.inverse_binds.at(name);
+    joint.rest_local = joint.inverse_bind.inverse();
+    node_of_joint->push_back(-1);
+    joints.push_back(joint);
   }
+  if (joints.size() != collected.inverse_binds.size()) throw Error(path, "two scene nodes share a bone name");
   return joints;
 }
 
@@ -197,10 +203,16 @@ AnimationClip sample_clip(const aiAnimation& animation, const std::vector<Joint>
     for (size_t j = 0; j < joints.size(); ++j)
       if (joints[j].name == animation.mChannels[c]->mNodeName.C_Str()) channel_of_joint[j] = animation.mChannels[c];
   clip.animated.resize(joints.size());
+  for (size_t j = 0; j < joints.size(); ++j)
+    if (node_of_joint[j] < 0) channel_of_joint[j] = nullptr;  // a bone without a node stays fixed
   for (size_t j = 0; j < joints.size(); ++j) clip.animated[j] = channel_of_joint[j] != nullptr;
   clip.frames.assign(size_t(frame_count), std::vector<Affine>(joints.size()));
   for (size_t j = 0; j < joints.size(); ++j) {
     const aiNodeAnim* channel = channel_of_joint[j];
+    if (!channel) {
+      for (auto& frame : clip.frames) frame[j] = joints[j].rest_local;
+      continue;
+    }
     const SceneNode& node = nodes[size_t(node_of_joint[j])];
     // Transform from the parent joint (or scene root) to this node's parent, fixed during the clip.
     const Affine node_local = to_affine(node.node->mTransformation);
@@ -209,10 +221,6 @@ AnimationClip sample_clip(const aiAnimation& animation, const std::vector<Joint>
     const Eigen::Quaterniond rest_rotation(node_local.linear() * node_local.linear().colwise().norm().cwiseInverse().asDiagonal());
     const Eigen::Vector3d rest_scale = node_local.linear().colwise().norm();
     for (int f = 0; f < frame_count; ++f) {
-      if (!channel) {
-        clip.frames[size_t(f)][j] = joints[j].rest_local;
-        continue;
-      }
       const double time = f / kClipFramesPerSecond * ticks_per_second;
       Affine local = Affine::Identity();
       local.translate(vector_at(channel->mPositionKeys, channel->mNumPositionKeys, time, rest_translation));
