@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demea/mesh_io.hpp"
+#include "demea/model.hpp"
 
 namespace {
 
@@ -74,7 +75,8 @@ TEST(CliSolve, DragWithPinsWritesTheMeshAndReportsTheContractKeys) {
   for (int l = 0; l < nodes; l += 9) handles.push_back({{"node", l}, {"pin", true}});
   const std::string h = temp("handles.json"), out = temp("solved.obj");
   std::ofstream(h) << handles.dump();
-  for (const char* solver : {"learned", "ed", "hybrid"}) {
+  // The free-ED solver alone is tested in the library (engine_edit_test); here learned and hybrid.
+  for (const char* solver : {"learned", "hybrid"}) {
     std::remove(out.c_str());
     const CliRun r = run_cli("solve " + kHand + " --handles " + h + " --solver " + solver + " --out " + out + " --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -93,16 +95,21 @@ TEST(CliSolve, DragWithPinsWritesTheMeshAndReportsTheContractKeys) {
     const demea::TriMesh mesh = demea::load_mesh(out, options);
     EXPECT_EQ(mesh.num_vertices(), info["template"]["vertices"].get<int>());
   }
-  // --latent and --prior are taken; a latent of the wrong length is an error.
+}
+
+TEST(CliSolve, TakesLatentAndPriorAndRejectsALatentOfTheWrongLength) {
+  const int latent = demea::Model::load(kHand)->latent_size();
+  const std::string h = temp("pins.json"), out = temp("solved.obj");
+  std::ofstream(h) << R"([{"node": 3, "pin": true}, {"node": 5, "pin": true}])";
   std::string zeros = "0";
-  for (int d = 1; d < info["latent"].get<int>(); ++d) zeros += ",0";
+  for (int d = 1; d < latent; ++d) zeros += ",0";
   CliRun r = run_cli("solve " + kHand + " --handles " + h + " --latent " + zeros + " --prior 10 --out " + out + " --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   r = run_cli("solve " + kHand + " --handles " + h + " --latent 0,0 --out " + out);
   EXPECT_NE(r.exit_code, 0);
 }
 
-TEST(CliSolve, BadInputExitsNonZeroWithOneLineNamingTheFile) {
+TEST(CliSolve, BadHandleFilesExitNonZeroWithOneLineNamingTheFile) {
   const std::string out = temp("bad.obj");
   auto expect_one_line_naming = [&](const std::string& args, const std::string& name) {
     const CliRun r = run_cli(args);
@@ -118,6 +125,16 @@ TEST(CliSolve, BadInputExitsNonZeroWithOneLineNamingTheFile) {
   const std::string out_of_range = temp("range.json");
   std::ofstream(out_of_range) << R"([{"node": 100000, "target": [0, 0, 0]}])";
   expect_one_line_naming("solve " + kHand + " --handles " + out_of_range + " --out " + out, out_of_range);
+}
+
+TEST(CliSolve, MissingBundleUnknownSolverAndMissingOptionsFail) {
+  const std::string out = temp("bad.obj");
+  auto expect_one_line_naming = [&](const std::string& args, const std::string& name) {
+    const CliRun r = run_cli(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  };
   const std::string no_bundle = temp("missing.demea");
   std::ofstream(temp("ok.json")) << R"([{"node": 1, "pin": true}])";
   expect_one_line_naming("solve " + no_bundle + " --handles " + temp("ok.json") + " --out " + out, no_bundle);

@@ -49,7 +49,8 @@ TEST(LearnedSolve, HandlesOnAllNodesAtASamplesPositionsRecoverItsMesh) {
               << "), " << r.iterations << " iterations, " << r.seconds << " s\n";
     worst_factor = std::min(worst_factor, before / after);
   }
-  EXPECT_GT(worst_factor, 20.0);
+  // Measured with the default prior weight 5: factors 315, 237, 221 (at weight 1: 1563, 1175, 1094).
+  EXPECT_GT(worst_factor, 100.0);
 }
 
 TEST(LearnedSolve, PinnedThirdOfTheNodesStaysWhileOneNodeIsDragged) {

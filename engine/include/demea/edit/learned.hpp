@@ -13,12 +13,15 @@ namespace demea::edit {
 //   sum_h |p_h(z) - q_h|^2 / u^2 + w sum_d ((z_d - mean_d) / std_d)^2,   u = 1% of the template's
 // bounding-box diagonal,
 // i.e. the MAP estimate under the prior N(mean, diag std^2) of the training latents (the bundle's
-// latent statistics) and isotropic Gaussian handle noise of std u / sqrt(w). w = 1 trades one
-// standard deviation of latent motion against a handle residual of 1% of the model's size.
-// Measured on the demo hand (tools/edit_plausibility): with w = 1, 100 random one-node drags of
-// 5-15% of the diagonal ended inside the prior bound (see README); lower weights let single drags
-// leave the training distribution, which is the crumpling issue 11 reports.
-constexpr double kDefaultPriorWeight = 1.0;
+// latent statistics) and isotropic Gaussian handle noise of std u / sqrt(w): w trades w squared
+// standard deviations of latent motion against a squared handle residual of 1% of the model.
+// w = 5 is the smallest of the weights measured (0.01, 0.1, 1, 2, 3, 5, 10) for which 100 random
+// one-node drags of 5-15% of the diagonal on the demo hand (tests/tools/edit_plausibility) all
+// ended inside the prior's 99% radius and within the edge distortion of the worst of 1000 poses
+// decoded from the prior; at w = 1, 14 of 100 left that radius (up to 6.0, the crumpling issue 11
+// reports). The learned solve then follows a median 20% of such a drag on its own; the hybrid
+// solver meets the rest with free ED.
+constexpr double kDefaultPriorWeight = 5.0;
 
 struct LatentSolveOptions {
   double prior_weight = kDefaultPriorWeight;
