@@ -1,0 +1,131 @@
+// Editing solver timings. One learned-solver update per mouse move (warm start from the previous
+// move's latent, the dragged node moved by 0.5% of the bounding-box diagonal, 8 pins) on the demo
+// hand (resources/models/hand-demea-8.demea) and on a DFaust-sized model (6890 vertices, 431
+// graph nodes on level 2, latent 32; untrained weights, which cost the same), as one
+// Levenberg-Marquardt step and as a full solve; and one free-ED Gauss-Newton iteration for a
+// 300-node graph. Goals (issue 11): a move under 16 ms, a free-ED iteration under 5 ms.
+#include <benchmark/benchmark.h>
+
+#include <torch/utils.h>
+
+#include <filesystem>
+#include <memory>
+#include <unistd.h>
+
+#include "demea/edit/editor.hpp"
+#include "demea/process.hpp"
+#include "demea/template.hpp"
+#include "demea/training.hpp"
+#include "nn/bundle.hpp"
+#include "test_meshes.hpp"
+
+namespace {
+
+using namespace demea;
+using namespace demea::edit;
+
+const Model& hand_model() {
+  static const auto model = Model::load(std::string(DEMEA_RESOURCE_DIR) + "/models/hand-demea-8.demea");
+  return *model;
+}
+
+// An untrained DEMEA bundle on a DFaust-sized template, written once to a temporary file.
+const Model& dfaust_model() {
+  static const std::unique_ptr<Model> model = [] {
+    const MeshTemplate t = build_template(testing::body_like(6890));
+    NetworkConfig c;
+    c.model = "demea";
+    c.variant = "edl";
+    c.latent = 32;
+    torch::manual_seed(1);
+    nn::Autoencoder network(t, c, t.mesh.V, 0.2);
+    nn::BundleContent content;
+    content.network = c;
+    content.info.units = "m";
+    content.normalisation = {t.mesh.V, 0.2};
+    content.latent = {std::vector<float>(32, 0.0f), std::vector<float>(32, 1.0f), std::vector<float>(32, -3.0f),
+                      std::vector<float>(32, 3.0f)};
+    const auto path = (std::filesystem::temp_directory_path() / ("bench_edit_" + std::to_string(::getpid()) + ".demea")).string();
+    nn::make_bundle_file(content, t, network).save(path);
+    auto loaded = Model::load(path);
+    std::filesystem::remove(path);
+    return loaded;
+  }();
+  return *model;
+}
+
+// Mouse moves: the dragged node walks back and forth by 0.5% of the diagonal per move, 8 pins
+// spread over the graph hold the start pose; each move warm-starts from the last latent.
+void mouse_moves(benchmark::State& state, const Model& model, int iterations_per_move) {
+  set_compute_threads(static_cast<int>(state.range(0)));
+  Editor editor(model);
+  const auto start = model.latent_stats().mean;
+  const Vertices nodes = editor.current_nodes(start);
+  const int L = static_cast<int>(nodes.rows());
+  const double step = 0.005 * bounding_box_diagonal(model.mesh_template().mesh.V);
+  std::vector<Handle> handles;
+  for (int k = 0; k < 8; ++k) handles.push_back({(k * L) / 8, true, {}});
+  hold_pins(handles, nodes);
+  const int dragged = L / 8 / 2;
+  handles.push_back({dragged, false, nodes.row(dragged).transpose()});
+  SolveOptions options;
+  options.learned.max_iterations = iterations_per_move;
+  std::vector<float> latent = start;
+  int move = 0, iterations = 0;
+  double residual = 0;
+  for (auto _ : state) {
+    handles.back().target.y() += ((move++ / 10) % 2 ? -step : step);
+    const SolveResult r = editor.solve(handles, latent, options);
+    latent = r.latent;
+    iterations += r.iterations;
+    residual = r.residual_max;
+  }
+  state.counters["lm_steps"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["residual_pct"] = 100 * residual / bounding_box_diagonal(model.mesh_template().mesh.V);
+}
+
+void BM_LearnedMoveOneStep_Hand(benchmark::State& state) { mouse_moves(state, hand_model(), 1); }
+void BM_LearnedMoveFullSolve_Hand(benchmark::State& state) { mouse_moves(state, hand_model(), 20); }
+void BM_LearnedMoveOneStep_DFaust(benchmark::State& state) { mouse_moves(state, dfaust_model(), 1); }
+void BM_LearnedMoveFullSolve_DFaust(benchmark::State& state) { mouse_moves(state, dfaust_model(), 20); }
+
+// One Gauss-Newton iteration (assembly, numeric factorisation, solve, energy) of free ED on a
+// 300-node graph of a 6890-vertex body, 12 skinning neighbours, one handle and 10 pins, warm.
+void BM_FreeEDIteration_300Nodes(benchmark::State& state) {
+  const TriMesh mesh = testing::body_like(6890);
+  const EDGraph graph = build_ed_graph(mesh, 300);
+  FreeEDSolver solver({mesh.V, graph.positions, graph.edges, compute_skinning(mesh.V, graph.positions, 12)});
+  std::vector<Handle> handles;
+  for (int k = 0; k < 10; ++k) handles.push_back({k * 30, true, graph.positions.row(k * 30).transpose()});
+  const Eigen::Vector3d pull(0.0, 0.05 * bounding_box_diagonal(mesh.V), 0.0);
+  handles.push_back({155, false, graph.positions.row(155).transpose() + pull});
+  FreeEDOptions one;
+  one.max_iterations = 1;
+  one.max_relaxations = 0;
+  NodeTransforms x = solver.solve(handles, NodeTransforms::identity(300));  // converged start
+  int move = 0;
+  for (auto _ : state) {
+    handles.back().target.z() += (move++ % 2 ? -1e-3 : 1e-3);
+    x = solver.solve(handles, x, one);
+    benchmark::DoNotOptimize(x.translation.data());
+  }
+  state.counters["analyses"] = solver.symbolic_analyses();
+  state.counters["unknowns"] = 12 * 300;
+}
+
+BENCHMARK(BM_LearnedMoveOneStep_Hand)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LearnedMoveFullSolve_Hand)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LearnedMoveOneStep_DFaust)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LearnedMoveFullSolve_DFaust)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FreeEDIteration_300Nodes)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  keep_large_allocations();  // as the demea and demea-studio executables do
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
