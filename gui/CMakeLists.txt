@@ -14,8 +14,13 @@ target_include_directories(demea_vtkbridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vt
 target_link_libraries(demea_vtkbridge PUBLIC Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets ${VTK_LIBRARIES})
 demea_strict_warnings(demea_vtkbridge)
 
-# The application as a library, so the GUI tests drive the very same widgets.
-file(GLOB STUDIO_SOURCES CONFIGURE_DEPENDS app/*.cpp app/*.hpp)
+# The application as a library, so the GUI tests drive the very same widgets. Sources by role:
+# app/ (main window, older panels and workers), app/dialogs/ (dialogs), app/panels/ (dock panels),
+# app/views/ (3D view parts), app/workers/ (background threads), app/editing/ (editing state,
+# undo commands, sessions, keyframes: no widgets).
+file(GLOB STUDIO_SOURCES CONFIGURE_DEPENDS app/*.cpp app/*.hpp app/dialogs/*.cpp app/dialogs/*.hpp
+     app/panels/*.cpp app/panels/*.hpp app/views/*.cpp app/views/*.hpp app/workers/*.cpp app/workers/*.hpp
+     app/editing/*.cpp app/editing/*.hpp)
 list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 # The model session is the only Studio code that calls demea::Model, which demea_nn implements;
 # a build whose demea_nn does not define Model::load yet opens mesh files only.

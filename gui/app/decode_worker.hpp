@@ -2,15 +2,13 @@
 // DecodeWorker: runs latent -> mesh decoding on one background thread with request coalescing.
 // request() never blocks: it replaces any request not yet started, so while the user drags a
 // slider only the newest latent is decoded. Results arrive on the GUI thread via `decoded`.
+// The thread and the coalescing are LatestJobRunner's (workers/), shared with the solve worker.
 #include <QObject>
-#include <condition_variable>
 #include <functional>
-#include <mutex>
-#include <optional>
-#include <thread>
 #include <vector>
 
 #include "demea/mesh.hpp"
+#include "workers/latest_job_runner.hpp"
 
 namespace demea::studio {
 
@@ -36,16 +34,8 @@ class DecodeWorker : public QObject {
   void failed(const QString& message);
 
  private:
-  void loop();
-
   DecodeFunction decode_;
-  mutable std::mutex mutex_;
-  std::condition_variable wake_;
-  mutable std::condition_variable idle_;
-  std::optional<std::pair<std::vector<float>, long long>> pending_;
-  bool running_ = false, stop_ = false;
-  long long decodes_ = 0, dropped_ = 0;
-  std::thread thread_;
+  LatestJobRunner runner_;  // last member: its thread stops before decode_ goes
 };
 
 }  // namespace demea::studio

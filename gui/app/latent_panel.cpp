@@ -85,6 +85,8 @@ void LatentPanel::setStats(const LatentStats& stats) {
     connect(slider, &QSlider::valueChanged, this, [this, dim](int position) {
       if (!updating_) setValue(dim, static_cast<float>(sliderValue(dim, position)));
     });
+    connect(slider, &QSlider::sliderPressed, this, &LatentPanel::sliderGestureStarted);
+    connect(slider, &QSlider::sliderReleased, this, &LatentPanel::sliderGestureFinished);
     connect(field, &QDoubleSpinBox::valueChanged, this, [this, dim](double value) {
       if (!updating_) setValue(dim, static_cast<float>(value));
     });

@@ -29,6 +29,9 @@ class LatentPanel : public QWidget {
 
  signals:
   void latentChanged(const std::vector<float>& z);
+  // A slider is pressed / released: the changes in between form one gesture (one undo step).
+  void sliderGestureStarted();
+  void sliderGestureFinished();
   void encodeFileRequested();
   void encodeSampleRequested();
 

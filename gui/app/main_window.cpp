@@ -36,6 +36,8 @@
 #include "mesh_view.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "comparison_window.hpp"
+#include "editing/edit_controller.hpp"
+#include "editing/session_manager.hpp"
 #include "interpolation_panel.hpp"
 #include "model_session.hpp"
 #include "transfer_panel.hpp"
@@ -75,34 +77,22 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       statusBar()->showMessage(text);
     }
   });
-#if DEMEA_STUDIO_WITH_MODEL
-  // Handle solving runs gradient descent through the decoder: off the UI thread.
-  connect(view_, &MeshView::handleDragged, this, [this](int node, const Eigen::Vector3d& target) {
-    if (!session_ || !session_->hasGraph()) return;
-    statusBar()->showMessage(tr("Solving for node %1…").arg(node));
-    QPointer<MainWindow> self(this);
-    auto session = session_;
-    const std::vector<float> start = latent_->latent();
-    QThread* thread = QThread::create([self, session, start, node, target] {
-      try {
-        const std::vector<float> z = session->solveHandles(start, {NodeHandle{node, target}});
-        QMetaObject::invokeMethod(qApp, [self, z] { if (self) self->latent_->setLatent(z); });
-      } catch (const std::exception& e) {
-        const QString message = QString::fromStdString(e.what());
-        QMetaObject::invokeMethod(qApp, [self, message] { if (self) self->showError(tr("Handle solve failed"), message); });
-      }
-    });
-    connect(thread, &QThread::finished, thread, &QObject::deleteLater);
-    thread->start();
-  });
-#endif
+  buildEditing();  // main_window_editing.cpp
   QSettings settings;
   restoreGeometry(settings.value("window/geometry").toByteArray());
   restoreState(settings.value("window/state").toByteArray());
   if (!settings.contains("window/geometry")) resize(1400, 900);
 }
 
-MainWindow::~MainWindow() { worker_.reset(); }
+MainWindow::~MainWindow() {
+  worker_.reset();
+#if DEMEA_STUDIO_WITH_MODEL
+  delete sessions_;  // before the controller it saves from
+  sessions_ = nullptr;
+  delete edit_;
+  edit_ = nullptr;
+#endif
+}
 
 QDockWidget* MainWindow::dock(const QString& name) const { return findChild<QDockWidget*>(name); }
 
@@ -130,6 +120,8 @@ bool MainWindow::openMesh(const QString& path) {
   worker_.reset();
   session_.reset();
 #if DEMEA_STUDIO_WITH_MODEL
+  edit_->setSession(nullptr);
+  sessions_->documentChanged();
   interpolation_->setSession(nullptr);
   transfer_->setSession(nullptr);
 #endif
@@ -143,7 +135,7 @@ bool MainWindow::openMesh(const QString& path) {
   latent_->setStats({});
   latent_->setEnabled(false);
   updateFacts();
-  setWindowTitle(tr("%1 — DEMEA Studio").arg(QFileInfo(path).fileName()));
+  setWindowTitle(tr("%1[*] — DEMEA Studio").arg(QFileInfo(path).fileName()));
   statusBar()->showMessage(tr("Opened %1: %2 vertices, %3 triangles")
                                .arg(path).arg(mesh_.num_vertices()).arg(mesh_.num_faces()));
   addRecentFile(path);
@@ -163,8 +155,8 @@ bool MainWindow::openBundle(const QString& path) {
   session_ = session;
   worker_ = std::make_unique<DecodeWorker>([session](const std::vector<float>& z) { return session->decode(z); });
   connect(worker_.get(), &DecodeWorker::decoded, this,
-          [this](const Vertices& V, const std::vector<float>&, long long, double ms) {
-            showDecoded(V);
+          [this](const Vertices& V, const std::vector<float>& latent, long long, double ms) {
+            showDecoded(V, latent);
             frame_label_->setText(tr("decode %1 ms").arg(ms, 0, 'f', 1));
           });
   connect(worker_.get(), &DecodeWorker::failed, this,
@@ -185,8 +177,10 @@ bool MainWindow::openBundle(const QString& path) {
   worker_->request(session->meanLatent());
   interpolation_->setSession(session);
   transfer_->setSession(session);
+  edit_->setSession(session);
+  sessions_->documentChanged();
   updateFacts();
-  setWindowTitle(tr("%1 — DEMEA Studio").arg(QFileInfo(path).fileName()));
+  setWindowTitle(tr("%1[*] — DEMEA Studio").arg(QFileInfo(path).fileName()));
   statusBar()->showMessage(tr("Opened model %1 (%2)").arg(path, session->displayName()));
   addRecentFile(path);
   return true;
@@ -208,13 +202,16 @@ void MainWindow::requestDecode(const std::vector<float>& z) {
   if (worker_->waitForIdle(kDecodeWaitMs)) QCoreApplication::sendPostedEvents(this, QEvent::MetaCall);
 }
 
-void MainWindow::showDecoded(const Vertices& V) {
-  view_->setPositions(V);
+void MainWindow::showDecoded(const Vertices& V, const std::vector<float>& latent) {
 #if DEMEA_STUDIO_WITH_MODEL
-  if (session_ && session_->hasGraph() && view_->graphVisible())
-    view_->setGraph(session_->deformedNodes(latent_->latent()), session_->meshTemplate().graph.edges);
-#endif
+  // The edit controller draws the mesh with the graph of the latent that was decoded, and only
+  // while that latent is still the pose being edited.
+  edit_->showDecoded(V, latent);
+#else
+  (void)latent;
+  view_->setPositions(V);
   heatmap_->refresh();
+#endif
 }
 
 bool MainWindow::loadReference(const QString& path) {
@@ -272,6 +269,7 @@ bool MainWindow::showTestSample(int index) {
       latent_->setLatent(session_->encode(truth));
       latent_->blockSignals(false);
       view_->setPositions(session_->decode(latent_->latent()));
+      edit_->adoptLatent(latent_->latent(), tr("Show test sample %1").arg(index));
     } else {
       view_->setPositions(truth);
     }

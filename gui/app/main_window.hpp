@@ -24,6 +24,10 @@ inline constexpr const char* kMeshFilter =
 
 class ComparisonWindow;
 class DecodeWorker;
+class EditController;
+class SessionManager;
+class SolverPanel;
+class TimelinePanel;
 class HeatmapPanel;
 class InterpolationPanel;
 class TransferPanel;
@@ -48,6 +52,16 @@ class MainWindow : public QMainWindow {
   // sample itself as the heatmap's ground truth.
   bool showTestSample(int index);
   bool exportMesh(const QString& path);
+  // Editing sessions (.demea-session): false after a dialog naming the file.
+  bool saveSession(const QString& path);
+  bool openSession(const QString& path);
+  // The session's keyframes as an animation: one .glb (morph targets) or OBJ frames in a folder.
+  // Runs in the background; lastKeyframeExport() lists the files once done.
+  void exportKeyframes(const QString& target);
+  const std::vector<std::string>& lastKeyframeExport() const { return last_export_; }
+  TimelinePanel* timelinePanel() const { return timeline_; }
+  // After a crash: asks Restore or Discard for the autosave left behind; true if restored.
+  bool offerRecovery();
   // Opens the shipped demo model, or shows a hint when none is installed.
   void openDefaultDocument();
 
@@ -55,6 +69,9 @@ class MainWindow : public QMainWindow {
   HeatmapPanel* heatmapPanel() const { return heatmap_; }
   LatentPanel* latentPanel() const { return latent_; }
   DecodeWorker* decodeWorker() const { return worker_.get(); }
+  // Editing the pose with ED handles and its editing sessions (nullptr without the model library).
+  EditController* editController() const { return edit_; }
+  SessionManager* sessionManager() const { return sessions_; }
   // Model-only panels (nullptr in a build without the engine's model library).
   InterpolationPanel* interpolationPanel() const { return interpolation_; }
   TransferPanel* transferPanel() const { return transfer_; }
@@ -87,11 +104,13 @@ class MainWindow : public QMainWindow {
   void addRecentFile(const QString& path);
   void updateRecentMenu();
   void updateFacts();
-  void showDecoded(const Vertices& V);
+  void showDecoded(const Vertices& V, const std::vector<float>& latent);
+  void buildEditing();
   void requestDecode(const std::vector<float>& z);
   void encodeMeshFile();
   void encodeTestSample();
   void saveScreenshotDialog();
+  void saveSessionDialog();
   void exportMeshDialog();
 
   MeshView* view_ = nullptr;
@@ -99,6 +118,11 @@ class MainWindow : public QMainWindow {
   LatentPanel* latent_ = nullptr;
   InterpolationPanel* interpolation_ = nullptr;
   TransferPanel* transfer_ = nullptr;
+  SolverPanel* solver_panel_ = nullptr;
+  EditController* edit_ = nullptr;
+  SessionManager* sessions_ = nullptr;
+  TimelinePanel* timeline_ = nullptr;
+  std::vector<std::string> last_export_;
   ComparisonWindow* comparison_ = nullptr;
   QTextBrowser* facts_ = nullptr;
   QSpinBox* sample_index_ = nullptr;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <QMouseEvent>
+#include <QRubberBand>
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
@@ -176,6 +177,8 @@ MeshView::MeshView(QWidget* parent) : VtkGlWidget(parent) {
   renderer_->AddActor2D(scalar_bar_);
   renderer_->AddActor2D(caption_);
 
+  overlay_ = std::make_unique<EditOverlay>(renderer_);
+
   picker_ = vtkSmartPointer<vtkCellPicker>::New();
   picker_->SetTolerance(0.0005);
   picker_->PickFromListOn();
@@ -185,6 +188,7 @@ MeshView::MeshView(QWidget* parent) : VtkGlWidget(parent) {
 }
 
 MeshView::~MeshView() {
+  overlay_.reset();
   if (camera_observer_) renderer_->GetActiveCamera()->RemoveObserver(camera_observer_);
 }
 
@@ -280,24 +284,60 @@ void MeshView::setGraph(const Vertices& nodes,
   graph_->SetLines(lines);
   graph_->Modified();
   updateGraphGlyphScale();
+  updateOverlay();
   update();
 }
 
-void MeshView::updateGraphGlyphScale() {
-  if (!vertex_count_) return;
+double MeshView::graphGlyphSize() const {
+  if (!vertex_count_) return 0.0;
   double bounds[6];
   surface_->GetBounds(bounds);
   const double diagonal = std::sqrt(std::pow(bounds[1] - bounds[0], 2) + std::pow(bounds[3] - bounds[2], 2) +
                                     std::pow(bounds[5] - bounds[4], 2));
+  return diagonal * 0.012;
+}
+
+void MeshView::updateGraphGlyphScale() {
+  if (!vertex_count_) return;
   auto* mapper = vtkGlyph3DMapper::SafeDownCast(node_actor_->GetMapper());
-  mapper->SetScaleFactor(diagonal * 0.012);
+  mapper->SetScaleFactor(graphGlyphSize());
 }
 
 void MeshView::setGraphVisible(bool on) {
   graph_visible_ = on && graph_nodes_.rows() > 0;
   node_actor_->SetVisibility(graph_visible_);
   edge_actor_->SetVisibility(graph_visible_);
+  updateOverlay();
   update();
+}
+
+void MeshView::setEditMarkers(const EditMarkers& markers) {
+  markers_ = markers;
+  updateOverlay();
+  update();
+}
+
+void MeshView::updateOverlay() {
+  overlay_->setVisible(graph_visible_);
+  if (graph_visible_) overlay_->show(graph_nodes_, markers_, graphGlyphSize());
+}
+
+QPoint MeshView::nodeScreenPosition(int node) const {
+  if (node < 0 || node >= graph_nodes_.rows()) return {-1, -1};
+  renderer_->SetWorldPoint(graph_nodes_(node, 0), graph_nodes_(node, 1), graph_nodes_(node, 2), 1.0);
+  renderer_->WorldToDisplay();
+  const double* d = renderer_->GetDisplayPoint();
+  const double ratio = renderPixelRatio();
+  const int* size = renderWindow()->GetSize();
+  return QPoint(static_cast<int>(std::lround(d[0] / ratio)), static_cast<int>(std::lround((size[1] - 1 - d[1]) / ratio)));
+}
+
+std::vector<int> MeshView::nodesInRect(const QRect& rect) const {
+  std::vector<int> inside;
+  const QRect box = rect.normalized();
+  for (int l = 0; l < graph_nodes_.rows(); ++l)
+    if (box.contains(nodeScreenPosition(l))) inside.push_back(l);
+  return inside;
 }
 
 void MeshView::setGhost(const TriMesh& mesh) {
@@ -426,21 +466,37 @@ Eigen::Vector3d MeshView::worldAtDepthOf(const Eigen::Vector3d& anchor, const QP
 void MeshView::mousePressEvent(QMouseEvent* event) {
   press_position_ = event->position().toPoint();
   if (handle_mode_ && graph_visible_ && event->button() == Qt::LeftButton) {
-    dragged_node_ = nodeNear(press_position_, 14);
-    if (dragged_node_ >= 0) return;
+    const bool additive = event->modifiers() & Qt::ShiftModifier;
+    if (event->modifiers() & Qt::ControlModifier) {
+      if (!rubber_band_) rubber_band_ = new QRubberBand(QRubberBand::Rectangle, this);
+      rubber_band_->setGeometry(QRect(press_position_, QSize()));
+      rubber_band_->show();
+      return;
+    }
+    pressed_node_ = nodeNear(press_position_, 14);
+    if (pressed_node_ >= 0) {
+      drag_anchor_ = graph_nodes_.row(pressed_node_).transpose();
+      dragging_selection_ = false;
+      emit nodePressed(pressed_node_, additive);
+      return;
+    }
   }
   VtkGlWidget::mousePressEvent(event);
 }
 
 void MeshView::mouseMoveEvent(QMouseEvent* event) {
   const QPoint position = event->position().toPoint();
-  if (dragged_node_ >= 0) {
-    const Eigen::Vector3d target = worldAtDepthOf(graph_nodes_.row(dragged_node_).transpose(), position);
-    graph_nodes_.row(dragged_node_) = target.transpose();
-    graph_->GetPoints()->SetPoint(dragged_node_, target.data());
-    graph_->GetPoints()->Modified();
-    graph_->Modified();
-    update();
+  if (rubber_band_ && rubber_band_->isVisible()) {
+    rubber_band_->setGeometry(QRect(press_position_, position).normalized());
+    return;
+  }
+  if (pressed_node_ >= 0) {
+    if (!dragging_selection_ && (position - press_position_).manhattanLength() < 3) return;
+    if (!dragging_selection_) {
+      dragging_selection_ = true;
+      emit selectionDragStarted(pressed_node_);
+    }
+    emit selectionDragMoved(worldAtDepthOf(drag_anchor_, position) - drag_anchor_);
     return;
   }
   VtkGlWidget::mouseMoveEvent(event);
@@ -449,13 +505,24 @@ void MeshView::mouseMoveEvent(QMouseEvent* event) {
 
 void MeshView::mouseReleaseEvent(QMouseEvent* event) {
   const QPoint position = event->position().toPoint();
-  if (dragged_node_ >= 0) {
-    const int node = dragged_node_;
-    dragged_node_ = -1;
-    emit handleDragged(node, graph_nodes_.row(node).transpose());
+  const bool additive = event->modifiers() & Qt::ShiftModifier;
+  if (rubber_band_ && rubber_band_->isVisible()) {
+    rubber_band_->hide();
+    emit nodesBoxSelected(nodesInRect(QRect(press_position_, position)), additive);
+    return;
+  }
+  if (pressed_node_ >= 0) {
+    pressed_node_ = -1;
+    if (dragging_selection_) {
+      dragging_selection_ = false;
+      emit selectionDragFinished();
+    }
     return;
   }
   VtkGlWidget::mouseReleaseEvent(event);
+  if (handle_mode_ && graph_visible_ && event->button() == Qt::LeftButton &&
+      (position - press_position_).manhattanLength() < 4)
+    emit emptySpaceClicked(additive);
   if (event->button() == Qt::LeftButton && (position - press_position_).manhattanLength() < 4)
     emit vertexClicked(pickVertex(position));
 }

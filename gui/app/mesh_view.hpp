@@ -1,15 +1,23 @@
 #pragma once
 // MeshView: one 3D view of a triangle mesh with the overlays Studio needs: smooth shading,
 // wireframe, per-vertex scalar colouring with a scalar bar, the ED graph (node spheres and edge
-// lines), a translucent template ghost, camera presets, hover/click picking and ED-node dragging.
+// lines), a translucent template ghost, camera presets, hover/click picking, and in handle mode
+// the editing gestures on ED nodes (click, Shift-click, Ctrl-drag box, dragging the selection in
+// the view plane) with the editing marks (views/edit_overlay). The view reports gestures as
+// signals; what they mean to the edit is decided elsewhere (editing/).
 #include <Eigen/Core>
 #include <QString>
+#include <memory>
+#include <vector>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
 #include "color_maps.hpp"
 #include "demea/mesh.hpp"
+#include "views/edit_overlay.hpp"
 #include "vtk_gl_widget.hpp"
+
+class QRubberBand;
 
 class vtkActor;
 class vtkCamera;
@@ -54,9 +62,19 @@ class MeshView : public VtkGlWidget {
   void setGhostVisible(bool on);
   // Caption in the top-left corner (e.g. the model name in a comparison grid).
   void setCaption(const QString& text);
-  // Handle mode: left-dragging a graph node moves it in the view plane instead of the camera.
+  // Handle mode: left-clicking a graph node selects it (Shift adds), Ctrl+left-drag selects the
+  // nodes in a rectangle, and left-dragging a node drags the selection in the view plane instead
+  // of turning the camera.
   void setHandleMode(bool on);
   bool handleMode() const { return handle_mode_; }
+  const Vertices& graphNodes() const { return graph_nodes_; }
+  // The editing marks over the graph (drawn while the graph is visible).
+  void setEditMarkers(const EditMarkers& markers);
+  const EditMarkers& editMarkers() const { return markers_; }
+  // Where node `node` appears in the widget (logical pixels); (-1, -1) when there is none.
+  QPoint nodeScreenPosition(int node) const;
+  // Graph nodes whose centre projects into `rect` (logical pixels).
+  std::vector<int> nodesInRect(const QRect& rect) const;
 
   void setCameraPreset(CameraPreset preset);
   void resetCamera();
@@ -77,7 +95,14 @@ class MeshView : public VtkGlWidget {
  signals:
   void vertexHovered(int vertex);   // -1 when the cursor leaves the mesh
   void vertexClicked(int vertex);
-  void handleDragged(int node, const Eigen::Vector3d& target);
+  // Handle mode gestures. nodePressed comes first for every press on a node; a drag that follows
+  // reports offsets of the pressed node in the view plane at its depth at mouse-down.
+  void nodePressed(int node, bool additive);
+  void nodesBoxSelected(const std::vector<int>& nodes, bool additive);
+  void emptySpaceClicked(bool additive);
+  void selectionDragStarted(int node);
+  void selectionDragMoved(const Eigen::Vector3d& offset);
+  void selectionDragFinished();
 
  protected:
   void mousePressEvent(QMouseEvent* event) override;
@@ -89,6 +114,8 @@ class MeshView : public VtkGlWidget {
   Eigen::Vector3d worldAtDepthOf(const Eigen::Vector3d& anchor, const QPoint& position) const;
   void updateNormals();
   void updateGraphGlyphScale();
+  void updateOverlay();
+  double graphGlyphSize() const;
 
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkPolyData> surface_, graph_, ghost_;
@@ -102,7 +129,12 @@ class MeshView : public VtkGlWidget {
   int vertex_count_ = 0;
   bool has_scalars_ = false, graph_visible_ = false, ghost_visible_ = false, wireframe_ = false;
   bool handle_mode_ = false;
-  int dragged_node_ = -1;
+  int pressed_node_ = -1;  // handle mode: the node under the press, while the button is down
+  bool dragging_selection_ = false;
+  Eigen::Vector3d drag_anchor_ = Eigen::Vector3d::Zero();
+  QRubberBand* rubber_band_ = nullptr;  // while a Ctrl-drag box selection is open
+  std::unique_ptr<EditOverlay> overlay_;
+  EditMarkers markers_;
   QPoint press_position_;
   unsigned long camera_observer_ = 0;
 };

@@ -24,6 +24,8 @@ class ModelSession {
   const MeshTemplate& meshTemplate() const { return model_->mesh_template(); }
   int latentSize() const { return model_->latent_size(); }
   bool hasGraph() const { return model_->has_ed_graph(); }
+  // The model itself, for the engine's editor (demea::edit::Editor), which the solve worker owns.
+  const Model& model() const { return *model_; }
 
   Vertices decode(const std::vector<float>& z) const { return model_->decode(z); }
   std::vector<Vertices> decodeBatch(const std::vector<std::vector<float>>& zs) const {

@@ -45,6 +45,7 @@ int run_studio(QApplication& app) {
   QTimer::singleShot(0, &window, [&window, file] {
     if (file.isEmpty()) window.openDefaultDocument();
     else window.openFile(file);
+    window.offerRecovery();  // an autosave left by a crash: Restore or Discard
   });
   return app.exec();
 }

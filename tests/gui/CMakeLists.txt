@@ -37,3 +37,16 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   set_tests_properties(gui_panels_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED tiny_bundle
     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea;DEMEA_TEST_DATA=${tiny_dir}/hand")
 endif()
+
+# Editing the shipped demo hand (issue 11): selection, pins, drags, undo, sessions, crash recovery.
+if(STUDIO_WITH_MODEL)
+  add_executable(gui_editing_test editing_test.cpp)
+  set_target_properties(gui_editing_test PROPERTIES AUTOMOC ON)
+  target_link_libraries(gui_editing_test PRIVATE demea_studio_app Qt6::Test)
+  demea_strict_warnings(gui_editing_test)
+  vtk_module_autoinit(TARGETS gui_editing_test MODULES ${VTK_LIBRARIES})
+  add_test(NAME gui_editing_test
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_editing_test>)
+  set_tests_properties(gui_editing_test PROPERTIES TIMEOUT 300
+    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+endif()

@@ -1,0 +1,330 @@
+#include "editing/edit_controller.hpp"
+
+#include <QCoreApplication>
+#include <QSignalBlocker>
+
+#include "async_task.hpp"
+#include "demea/edit/editor.hpp"
+#include "editing/edit_commands.hpp"
+#include "latent_panel.hpp"
+#include "mesh_view.hpp"
+#include "model_session.hpp"
+#include "panels/solver_panel.hpp"
+
+namespace demea::studio {
+
+namespace {
+
+QString nodes_text(size_t count) {
+  return count == 1 ? QObject::tr("1 node") : QObject::tr("%1 nodes").arg(count);
+}
+
+}  // namespace
+
+EditController::EditController(MeshView* view, LatentPanel* latent, SolverPanel* solver, QObject* parent)
+    : QObject(parent), view_(view), latent_(latent), solver_panel_(solver) {
+  connect(view_, &MeshView::nodePressed, this, &EditController::onNodePressed);
+  connect(view_, &MeshView::nodesBoxSelected, this, &EditController::onBoxSelected);
+  connect(view_, &MeshView::emptySpaceClicked, this, [this](bool additive) {
+    if (!additive) state_.clearSelection();
+  });
+  connect(view_, &MeshView::selectionDragStarted, this, &EditController::onDragStarted);
+  connect(view_, &MeshView::selectionDragMoved, this, &EditController::onDragMoved);
+  connect(view_, &MeshView::selectionDragFinished, this, &EditController::onDragFinished);
+  connect(latent_, &LatentPanel::latentChanged, this, &EditController::onLatentEdited);
+  connect(latent_, &LatentPanel::sliderGestureStarted, this, [this] {
+    slider_gesture_ = true;
+    slider_before_ = state_.snapshot();
+  });
+  connect(latent_, &LatentPanel::sliderGestureFinished, this, &EditController::onSliderGestureFinished);
+  connect(solver_panel_, &SolverPanel::settingsEdited, this, &EditController::setSolver);
+  connect(solver_panel_, &SolverPanel::pinRequested, this, &EditController::pinSelected);
+  connect(solver_panel_, &SolverPanel::unpinRequested, this, &EditController::unpinSelected);
+  connect(solver_panel_, &SolverPanel::clearHandlesRequested, this, &EditController::clearHandles);
+  connect(solver_panel_, &SolverPanel::reencodeRequested, this, &EditController::reencode);
+  connect(solver_panel_, &SolverPanel::cancelRequested, this, &EditController::cancelSolve);
+  connect(&state_, &EditState::selectionChanged, this, &EditController::refreshMarkers);
+  connect(&state_, &EditState::changed, this, [this] {
+    refreshMarkers();
+    emit edited();
+  });
+}
+
+EditController::~EditController() { worker_.reset(); }
+
+void EditController::setSession(std::shared_ptr<const ModelSession> session) {
+  worker_.reset();
+  session_ = std::move(session);
+  undo_.clear();
+  dragging_ = drag_finishing_ = slider_gesture_ = false;
+  shown_ = last_solve_ = PoseUpdate{};
+  first_valid_request_ = 0;
+  if (!session_) {
+    state_.reset({});
+    return;
+  }
+  worker_ = std::make_unique<SolveWorker>(session_);
+  connect(worker_.get(), &SolveWorker::updated, this, &EditController::onUpdate);
+  connect(worker_.get(), &SolveWorker::failed, this, [this](long long request, const QString& message) {
+    if (request < first_valid_request_) return;
+    solver_panel_->setSolving(false);
+    if (drag_finishing_ && request == last_drag_request_) {  // the drag ends where it last was shown
+      drag_finishing_ = false;
+      state_.restore(drag_before_);
+      display(state_.pose());
+    }
+    emit failed(tr("Solve failed"), message);
+  });
+  state_.reset(session_->meanLatent());
+  solver_panel_->setSettings(state_.solver());
+  shown_.pose = state_.pose();
+  shown_.nodes = session_->hasGraph() ? session_->deformedNodes(state_.pose().latent) : Vertices(0, 3);
+  refreshMarkers();
+  undo_.setClean();
+}
+
+bool EditController::busy() const {
+  return dragging_ || drag_finishing_ || (worker_ && worker_->busy());
+}
+
+bool EditController::showDecoded(const Vertices& vertices, const std::vector<float>& latent) {
+  if (!session_) return false;
+  if (state_.pose().ed || latent != state_.pose().latent || dragging_ || drag_finishing_) return false;
+  shown_ = PoseUpdate{};
+  shown_.pose.latent = latent;
+  shown_.vertices = vertices;
+  shown_.nodes = session_->hasGraph() ? session_->deformedNodes(latent) : Vertices(0, 3);
+  view_->setPositions(vertices);
+  if (session_->hasGraph()) view_->setGraph(shown_.nodes, session_->meshTemplate().graph.edges);
+  refreshMarkers();
+  emit meshShown();
+  return true;
+}
+
+void EditController::onNodePressed(int node, bool additive) {
+  if (!session_) return;
+  if (additive) state_.toggleSelected(node);
+  else if (!state_.selection().count(node)) state_.select({node}, SelectionMode::Replace);
+}
+
+void EditController::onBoxSelected(const std::vector<int>& nodes, bool additive) {
+  if (!session_) return;
+  state_.select(nodes, additive ? SelectionMode::Add : SelectionMode::Replace);
+}
+
+void EditController::onDragStarted(int node) {
+  if (!session_ || !session_->hasGraph() || drag_finishing_) return;
+  if (!state_.selection().count(node)) state_.select({node}, SelectionMode::Add);
+  dragging_ = true;
+  ++gesture_;
+  drag_before_ = state_.snapshot();
+  drag_start_.clear();
+  for (int l : state_.selection()) {
+    if (l < 0 || l >= shown_.nodes.rows()) continue;
+    const auto handle = state_.handles().find(l);
+    drag_start_[l] = handle != state_.handles().end() ? handle->second : Eigen::Vector3d(shown_.nodes.row(l).transpose());
+  }
+  drag_targets_ = drag_start_;
+}
+
+void EditController::onDragMoved(const Eigen::Vector3d& offset) {
+  if (!dragging_) return;
+  for (const auto& [node, start] : drag_start_) drag_targets_[node] = start + offset;
+  SolveRequest request;
+  request.gesture = gesture_;
+  request.handles = state_.constraintsWith(drag_targets_);
+  request.start = state_.pose();
+  request.solver = state_.solver();
+  last_drag_request_ = worker_->solve(std::move(request));
+  solver_panel_->setSolving(true);
+  refreshMarkers();
+}
+
+void EditController::onDragFinished() {
+  if (!dragging_) return;
+  dragging_ = false;
+  drag_finishing_ = true;
+  if (last_solve_.request == last_drag_request_ && (last_solve_.final || last_solve_.interrupted)) commitDrag();
+}
+
+void EditController::commitDrag() {
+  drag_finishing_ = false;
+  state_.setPose(last_solve_.pose);
+  state_.setHandleTargets(drag_targets_);
+  drag_targets_.clear();
+  push(tr("Drag %1").arg(nodes_text(drag_start_.size())), drag_before_);
+}
+
+void EditController::onUpdate(const PoseUpdate& update) {
+  if (update.request < first_valid_request_ || update.request < shown_.request) return;
+  shown_ = update;
+  view_->setPositions(update.vertices);
+  if (session_->hasGraph()) view_->setGraph(update.nodes, session_->meshTemplate().graph.edges);
+  const bool is_solve = update.gesture != 0;
+  if (is_solve) {
+    last_solve_ = update;
+    reportSolve(update);
+  }
+  refreshMarkers();
+  emit meshShown();
+  if (is_solve && (dragging_ || drag_finishing_)) showLatentInPanel(update.pose.latent);
+  const bool done = update.final || update.interrupted;
+  if (done && update.request == worker_->latestRequest()) solver_panel_->setSolving(false);
+  if (is_solve && done && drag_finishing_ && update.request == last_drag_request_) commitDrag();
+}
+
+void EditController::reportSolve(const PoseUpdate& update) {
+  const QString units = QString::fromStdString(session_->info().units);
+  solver_panel_->setReport(tr("%1: residual max %2 %3, mean %4 %3; %5 iterations, %6 ms%7")
+                               .arg(edit::solver_kind_name(state_.solver().kind))
+                               .arg(update.residual_max, 0, 'g', 3).arg(units)
+                               .arg(update.residual_mean, 0, 'g', 3).arg(update.iterations)
+                               .arg(update.seconds * 1000, 0, 'f', 1)
+                               .arg(update.final ? QString() : update.interrupted ? tr(" (stopped)") : tr(" …")));
+}
+
+void EditController::onLatentEdited(const std::vector<float>& latent) {
+  if (!session_) return;
+  // A slider edit leaves the solve behind: results still in flight are stale.
+  if (worker_) {
+    worker_->cancel();
+    first_valid_request_ = worker_->latestRequest() + 1;
+  }
+  const EditSnapshot before = state_.snapshot();
+  state_.setPose(Pose{latent, std::nullopt});
+  if (!slider_gesture_ && state_.snapshot() != before) push(tr("Change latent"), before);
+}
+
+void EditController::onSliderGestureFinished() {
+  if (!slider_gesture_) return;
+  slider_gesture_ = false;
+  if (state_.snapshot() != slider_before_) push(tr("Slide latent"), slider_before_);
+}
+
+void EditController::push(const QString& text, const EditSnapshot& before) {
+  undo_.push(new EditStepCommand(text, before, state_.snapshot(), [this](const EditSnapshot& s) { apply(s); }));
+}
+
+void EditController::apply(const EditSnapshot& snapshot) {
+  const bool pose_changed = snapshot.pose != shown_.pose;
+  state_.restore(snapshot);
+  solver_panel_->setSettings(snapshot.solver);
+  showLatentInPanel(snapshot.pose.latent);
+  if (pose_changed) display(snapshot.pose);
+}
+
+void EditController::adoptLatent(const std::vector<float>& latent, const QString& step_name) {
+  if (!session_) return;
+  const EditSnapshot before = state_.snapshot();
+  state_.setPose(Pose{latent, std::nullopt});
+  if (state_.snapshot() == before) return;
+  push(step_name, before);
+  showLatentInPanel(latent);
+  display(state_.pose());
+}
+
+void EditController::showTimelinePose(const Pose& pose) {
+  if (!session_ || pose.latent.size() != state_.pose().latent.size()) return;
+  state_.setPose(pose);
+  showLatentInPanel(pose.latent);
+  display(pose);
+}
+
+void EditController::loadSnapshot(const EditSnapshot& snapshot) {
+  undo_.clear();
+  apply(snapshot);
+  undo_.setClean();
+}
+
+void EditController::display(const Pose& pose) {
+  if (!worker_) return;
+  worker_->cancel();
+  first_valid_request_ = worker_->evaluate(pose);
+}
+
+void EditController::showLatentInPanel(const std::vector<float>& latent) {
+  const QSignalBlocker block(latent_);  // shown, not edited: no decode, no undo step
+  latent_->setLatent(latent);
+}
+
+void EditController::refreshMarkers() {
+  EditMarkers markers;
+  markers.selected.assign(state_.selection().begin(), state_.selection().end());
+  for (const auto& entry : state_.pins()) markers.pinned.push_back(entry.first);
+  std::map<int, Eigen::Vector3d> targets = state_.handles();
+  for (const auto& [node, target] : drag_targets_) targets[node] = target;
+  for (const auto& [node, target] : targets) {
+    if (node < 0 || node >= shown_.nodes.rows()) continue;
+    markers.handles.push_back({node, target, (shown_.nodes.row(node).transpose() - target).norm()});
+  }
+  if (session_) markers.units = QString::fromStdString(session_->info().units);
+  view_->setEditMarkers(markers);
+}
+
+void EditController::pinSelected() {
+  if (!session_ || state_.selection().empty()) return;
+  const EditSnapshot before = state_.snapshot();
+  state_.pinSelected(shown_.nodes);
+  if (state_.snapshot() != before) push(tr("Pin %1").arg(nodes_text(state_.selection().size())), before);
+}
+
+void EditController::unpinSelected() {
+  if (!session_) return;
+  const EditSnapshot before = state_.snapshot();
+  state_.unpinSelected();
+  if (state_.snapshot() != before) push(tr("Unpin %1").arg(nodes_text(state_.selection().size())), before);
+}
+
+void EditController::clearHandles() {
+  if (!session_) return;
+  const EditSnapshot before = state_.snapshot();
+  state_.clearHandles();
+  if (state_.snapshot() != before) push(tr("Clear handles"), before);
+}
+
+void EditController::setSolver(const SolverSettings& settings) {
+  if (!session_) return;
+  const EditSnapshot before = state_.snapshot();
+  state_.setSolver(settings);
+  if (state_.snapshot() != before) push(tr("Solver %1").arg(edit::solver_kind_name(settings.kind)), before);
+}
+
+void EditController::cancelSolve() {
+  if (!worker_) return;
+  worker_->cancel();
+  if (!drag_finishing_) return;
+  // A dropped request never reports: let the running one stop, take what it reported, and end
+  // the drag on the last result of this drag (or where it began when there is none).
+  worker_->waitForIdle(5000);
+  QCoreApplication::sendPostedEvents(this, QEvent::MetaCall);
+  if (!drag_finishing_) return;
+  if (last_solve_.gesture == gesture_) {
+    commitDrag();
+  } else {
+    drag_finishing_ = false;
+    drag_targets_.clear();
+    state_.restore(drag_before_);
+    display(state_.pose());
+  }
+  solver_panel_->setSolving(false);
+}
+
+void EditController::reencode() {
+  if (!session_ || shown_.vertices.rows() == 0) return;
+  auto session = session_;
+  const Vertices mesh = shown_.vertices;
+  solver_panel_->setReport(tr("Re-encoding…"));
+  run_in_background<std::vector<float>>(
+      this, [session, mesh] { return edit::Editor(session->model()).reencode(mesh); },
+      [this](std::vector<float> latent) {
+        const EditSnapshot before = state_.snapshot();
+        state_.setPose(Pose{std::move(latent), std::nullopt});
+        push(tr("Re-encode"), before);
+        showLatentInPanel(state_.pose().latent);
+        display(state_.pose());
+        solver_panel_->setReport(tr("Re-encoded: the sliders show the nearest latent."));
+      },
+      [this](const QString& message) { emit failed(tr("Re-encode failed"), message); });
+}
+
+}  // namespace demea::studio

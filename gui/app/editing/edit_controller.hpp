@@ -1,0 +1,105 @@
+#pragma once
+// EditController: turns the view's gestures, the latent sliders and the solver panel into edits.
+// It owns the edit state (the one source of truth for the pose, handles, pins and solver), the
+// undo stack and the solve worker, and it decides what the view shows: every mesh it draws comes
+// with the graph of the very same pose. Needs the engine's model library.
+#include <QObject>
+#include <QUndoStack>
+#include <map>
+#include <memory>
+
+#include "editing/edit_state.hpp"
+#include "workers/solve_worker.hpp"
+
+namespace demea::studio {
+
+class LatentPanel;
+class MeshView;
+class ModelSession;
+class SolverPanel;
+
+class EditController : public QObject {
+  Q_OBJECT
+ public:
+  EditController(MeshView* view, LatentPanel* latent, SolverPanel* solver, QObject* parent = nullptr);
+  ~EditController() override;
+
+  // A new model (or none): resets the edit to the model's mean latent and clears the undo stack.
+  void setSession(std::shared_ptr<const ModelSession> session);
+  bool active() const { return static_cast<bool>(session_); }
+
+  EditState& state() { return state_; }
+  const EditState& state() const { return state_; }
+  QUndoStack* undoStack() { return &undo_; }
+  SolveWorker* solveWorker() const { return worker_.get(); }
+
+  // A decoded slider latent from the decode worker: drawn, with its own graph, only if it is still
+  // the pose being edited (a later solve or undo wins). Returns whether it was drawn.
+  bool showDecoded(const Vertices& vertices, const std::vector<float>& latent);
+  // The graph nodes on screen and the pose they belong to.
+  const Vertices& shownNodes() const { return shown_.nodes; }
+  const Pose& shownPose() const { return shown_.pose; }
+  const PoseUpdate& lastSolve() const { return last_solve_; }
+  // True while a drag or its solve is not finished and committed.
+  bool busy() const;
+
+  // A latent set from outside the editing gestures (a test sample's reconstruction): one undo step.
+  void adoptLatent(const std::vector<float>& latent, const QString& step_name);
+
+  // A pose from the timeline: becomes the pose being edited, with no undo step.
+  void showTimelinePose(const Pose& pose);
+
+  // Replaces the whole edit (a restored session): no undo step, the stack's clean state moves here.
+  void loadSnapshot(const EditSnapshot& snapshot);
+
+  // The editing actions (the panel's buttons, menu actions and tests).
+  void pinSelected();
+  void unpinSelected();
+  void clearHandles();
+  void reencode();
+  void cancelSolve();
+  void setSolver(const SolverSettings& settings);
+
+ signals:
+  void meshShown();  // the view shows a new mesh (the heatmap refreshes)
+  void failed(const QString& title, const QString& message);
+  void edited();     // any change of the edit state (autosave, keyframes)
+
+ private:
+  void onNodePressed(int node, bool additive);
+  void onBoxSelected(const std::vector<int>& nodes, bool additive);
+  void onDragStarted(int node);
+  void onDragMoved(const Eigen::Vector3d& offset);
+  void onDragFinished();
+  void onUpdate(const PoseUpdate& update);
+  void onLatentEdited(const std::vector<float>& latent);
+  void onSliderGestureFinished();
+  void commitDrag();
+  void push(const QString& text, const EditSnapshot& before);
+  void apply(const EditSnapshot& snapshot);  // undo/redo: state, panels, view
+  void display(const Pose& pose);            // evaluates a pose on the worker and shows it
+  void showLatentInPanel(const std::vector<float>& latent);
+  void refreshMarkers();
+  void reportSolve(const PoseUpdate& update);
+
+  MeshView* view_;
+  LatentPanel* latent_;
+  SolverPanel* solver_panel_;
+  std::shared_ptr<const ModelSession> session_;
+  std::unique_ptr<SolveWorker> worker_;
+  EditState state_;
+  QUndoStack undo_;
+  PoseUpdate shown_;       // what the view shows
+  PoseUpdate last_solve_;  // the last solve result that was shown
+  long long first_valid_request_ = 0;  // older worker results are stale
+  // The drag in progress.
+  long long gesture_ = 0, last_drag_request_ = 0;
+  bool dragging_ = false, drag_finishing_ = false;
+  std::map<int, Eigen::Vector3d> drag_start_, drag_targets_;
+  EditSnapshot drag_before_;
+  // A slider gesture in progress.
+  bool slider_gesture_ = false;
+  EditSnapshot slider_before_;
+};
+
+}  // namespace demea::studio

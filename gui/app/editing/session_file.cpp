@@ -1,0 +1,191 @@
+#include "editing/session_file.hpp"
+
+#include <QCryptographicHash>
+#include <QFile>
+#include <fstream>
+
+#include "demea/atomic_file.hpp"
+#include "demea/error.hpp"
+
+namespace demea::studio {
+
+namespace {
+
+using nlohmann::json;
+
+json vector3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+Eigen::Vector3d read_vector3(const json& j, const std::string& where, const std::string& what) {
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
+    throw Error(where, what + " must be a list of three numbers");
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+const json& field(const json& j, const char* name, const std::string& where) {
+  if (!j.is_object() || !j.contains(name)) throw Error(where, std::string("missing \"") + name + "\"");
+  return j.at(name);
+}
+
+json node_map_to_json(const std::map<int, Eigen::Vector3d>& nodes, const char* position_name) {
+  json list = json::array();
+  for (const auto& [node, position] : nodes) list.push_back({{"node", node}, {position_name, vector3(position)}});
+  return list;
+}
+
+std::map<int, Eigen::Vector3d> node_map_from_json(const json& j, const char* position_name, const std::string& where) {
+  if (!j.is_array()) throw Error(where, "must be a list");
+  std::map<int, Eigen::Vector3d> nodes;
+  for (size_t k = 0; k < j.size(); ++k) {
+    const std::string entry = where + " entry " + std::to_string(k);
+    const json& node = field(j[k], "node", entry);
+    if (!node.is_number_integer() || node.get<int>() < 0) throw Error(entry, "\"node\" must be a non-negative integer");
+    nodes[node.get<int>()] = read_vector3(field(j[k], position_name, entry), entry, position_name);
+  }
+  return nodes;
+}
+
+}  // namespace
+
+json pose_to_json(const Pose& pose) {
+  json j = {{"latent", pose.latent}};
+  if (pose.ed) {
+    json linear = json::array(), translation = json::array();
+    for (int l = 0; l < pose.ed->num_nodes(); ++l) {
+      json a = json::array();
+      for (int k = 0; k < 9; ++k) a.push_back(pose.ed->linear(l, k));
+      linear.push_back(a);
+      translation.push_back(json::array({pose.ed->translation(l, 0), pose.ed->translation(l, 1), pose.ed->translation(l, 2)}));
+    }
+    j["free_ed"] = {{"linear", linear}, {"translation", translation}};
+  } else {
+    j["free_ed"] = nullptr;
+  }
+  return j;
+}
+
+Pose pose_from_json(const json& j, const std::string& where) {
+  Pose pose;
+  const json& latent = field(j, "latent", where);
+  if (!latent.is_array()) throw Error(where, "\"latent\" must be a list of numbers");
+  for (const json& value : latent) {
+    if (!value.is_number()) throw Error(where, "\"latent\" must be a list of numbers");
+    pose.latent.push_back(value.get<float>());
+  }
+  if (j.contains("free_ed") && !j.at("free_ed").is_null()) {
+    const std::string ed_where = where + " free_ed";
+    const json& linear = field(j.at("free_ed"), "linear", ed_where);
+    const json& translation = field(j.at("free_ed"), "translation", ed_where);
+    if (!linear.is_array() || !translation.is_array() || linear.size() != translation.size())
+      throw Error(ed_where, "\"linear\" and \"translation\" must be lists of the same length");
+    edit::NodeTransforms ed = edit::NodeTransforms::identity(static_cast<int>(linear.size()));
+    for (size_t l = 0; l < linear.size(); ++l) {
+      if (!linear[l].is_array() || linear[l].size() != 9) throw Error(ed_where, "each \"linear\" entry must hold 9 numbers");
+      for (int k = 0; k < 9; ++k) {
+        if (!linear[l][static_cast<size_t>(k)].is_number()) throw Error(ed_where, "each \"linear\" entry must hold 9 numbers");
+        ed.linear(static_cast<Eigen::Index>(l), k) = linear[l][static_cast<size_t>(k)].get<double>();
+      }
+      ed.translation.row(static_cast<Eigen::Index>(l)) = read_vector3(translation[l], ed_where, "translation").transpose();
+    }
+    pose.ed = std::move(ed);
+  }
+  return pose;
+}
+
+json session_to_json(const EditingSession& session) {
+  json j;
+  j["format"] = kSessionFormat;
+  j["version"] = kSessionVersion;
+  j["bundle"] = {{"path", session.bundle_path}, {"sha256", session.bundle_sha256}};
+  j["pose"] = pose_to_json(session.edit.pose);
+  j["handles"] = node_map_to_json(session.edit.handles, "target");
+  j["pins"] = node_map_to_json(session.edit.pins, "position");
+  j["solver"] = {{"kind", edit::solver_kind_name(session.edit.solver.kind)},
+                 {"prior_weight", session.edit.solver.prior_weight}};
+  json keyframes = json::array();
+  for (const Keyframe& key : session.keyframes) {
+    json k = pose_to_json(key.pose);
+    k["time"] = key.time;
+    keyframes.push_back(k);
+  }
+  j["keyframes"] = keyframes;
+  if (session.camera)
+    j["camera"] = {{"position", vector3(session.camera->position)},
+                   {"focal_point", vector3(session.camera->focal_point)},
+                   {"view_up", vector3(session.camera->view_up)},
+                   {"view_angle", session.camera->view_angle}};
+  else
+    j["camera"] = nullptr;
+  return j;
+}
+
+EditingSession session_from_json(const json& j, const std::string& where) {
+  if (!j.is_object() || j.value("format", std::string()) != kSessionFormat)
+    throw Error(where, std::string("is not a DEMEA Studio session (no \"format\": \"") + kSessionFormat + "\")");
+  if (j.value("version", 0) > kSessionVersion)
+    throw Error(where, "was written by a newer DEMEA Studio (session version " + std::to_string(j.value("version", 0)) + ")");
+  EditingSession session;
+  const json& bundle = field(j, "bundle", where);
+  if (!field(bundle, "path", where + " bundle").is_string()) throw Error(where, "\"bundle\".\"path\" must be text");
+  session.bundle_path = bundle.at("path").get<std::string>();
+  session.bundle_sha256 = bundle.value("sha256", std::string());
+  session.edit.pose = pose_from_json(field(j, "pose", where), where + " pose");
+  session.edit.handles = node_map_from_json(field(j, "handles", where), "target", where + " handles");
+  session.edit.pins = node_map_from_json(field(j, "pins", where), "position", where + " pins");
+  const json& solver = field(j, "solver", where);
+  if (!field(solver, "kind", where + " solver").is_string()) throw Error(where, "\"solver\".\"kind\" must be text");
+  session.edit.solver.kind = edit::parse_solver_kind(solver.at("kind").get<std::string>());
+  if (solver.contains("prior_weight")) {
+    if (!solver.at("prior_weight").is_number() || solver.at("prior_weight").get<double>() < 0)
+      throw Error(where, "\"solver\".\"prior_weight\" must be a number >= 0");
+    session.edit.solver.prior_weight = solver.at("prior_weight").get<double>();
+  }
+  if (j.contains("keyframes")) {
+    const json& keys = j.at("keyframes");
+    if (!keys.is_array()) throw Error(where, "\"keyframes\" must be a list");
+    for (size_t k = 0; k < keys.size(); ++k) {
+      const std::string entry = where + " keyframe " + std::to_string(k);
+      Keyframe key;
+      key.pose = pose_from_json(keys[k], entry);
+      if (!field(keys[k], "time", entry).is_number()) throw Error(entry, "\"time\" must be a number");
+      key.time = keys[k].at("time").get<double>();
+      session.keyframes.push_back(std::move(key));
+    }
+  }
+  if (j.contains("camera") && !j.at("camera").is_null()) {
+    const json& c = j.at("camera");
+    CameraState camera;
+    camera.position = read_vector3(field(c, "position", where), where, "camera position");
+    camera.focal_point = read_vector3(field(c, "focal_point", where), where, "camera focal_point");
+    camera.view_up = read_vector3(field(c, "view_up", where), where, "camera view_up");
+    camera.view_angle = c.value("view_angle", 30.0);
+    session.camera = camera;
+  }
+  return session;
+}
+
+void save_session(const std::string& path, const EditingSession& session) {
+  const std::string text = session_to_json(session).dump(2) + "\n";
+  write_file_atomically(path, [&](std::ostream& out) { out << text; });
+}
+
+EditingSession load_session(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path, "cannot be read");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error(path, std::string("is not JSON: ") + e.what());
+  }
+  return session_from_json(j, path);
+}
+
+std::string file_sha256(const std::string& path) {
+  QFile file(QString::fromStdString(path));
+  if (!file.open(QIODevice::ReadOnly)) throw Error(path, "cannot be read");
+  QCryptographicHash hash(QCryptographicHash::Sha256);
+  if (!hash.addData(&file)) throw Error(path, "cannot be read");
+  return hash.result().toHex().toStdString();
+}
+
+}  // namespace demea::studio

@@ -1,0 +1,148 @@
+#include "views/edit_overlay.hpp"
+
+#include <vtkActor.h>
+#include <vtkCellArray.h>
+#include <vtkCubeSource.h>
+#include <vtkGlyph3DMapper.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkSphereSource.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+namespace demea::studio {
+
+namespace {
+
+vtkSmartPointer<vtkActor> glyph_actor(vtkPolyData* points, vtkAlgorithm* source, double r, double g, double b) {
+  vtkNew<vtkGlyph3DMapper> mapper;
+  mapper->SetInputData(points);
+  mapper->SetSourceConnection(source->GetOutputPort());
+  mapper->ScalingOff();
+  mapper->ScalarVisibilityOff();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(r, g, b);
+  actor->GetProperty()->SetSpecular(0.3);
+  return actor;
+}
+
+void set_points(vtkPolyData* data, const std::vector<Eigen::Vector3d>& positions) {
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  for (const auto& p : positions) points->InsertNextPoint(p.data());
+  data->SetPoints(points);
+  data->Modified();
+}
+
+void set_glyph_size(vtkActor* actor, double size) {
+  vtkGlyph3DMapper::SafeDownCast(actor->GetMapper())->SetScaleFactor(size);
+}
+
+}  // namespace
+
+EditOverlay::EditOverlay(vtkRenderer* renderer) : renderer_(renderer) {
+  selected_ = vtkSmartPointer<vtkPolyData>::New();
+  pinned_ = vtkSmartPointer<vtkPolyData>::New();
+  targets_ = vtkSmartPointer<vtkPolyData>::New();
+  links_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetThetaResolution(14);
+  sphere->SetPhiResolution(10);
+  vtkNew<vtkCubeSource> cube;
+  selected_actor_ = glyph_actor(selected_, sphere, 1.0, 0.78, 0.05);
+  selected_actor_->GetProperty()->SetOpacity(0.75);
+  pinned_actor_ = glyph_actor(pinned_, cube, 0.10, 0.35, 0.95);
+  target_actor_ = glyph_actor(targets_, sphere, 0.10, 0.80, 0.30);
+  vtkNew<vtkPolyDataMapper> link_mapper;
+  link_mapper->SetInputData(links_);
+  link_mapper->ScalarVisibilityOff();
+  link_actor_ = vtkSmartPointer<vtkActor>::New();
+  link_actor_->SetMapper(link_mapper);
+  link_actor_->GetProperty()->SetColor(0.05, 0.55, 0.20);
+  link_actor_->GetProperty()->SetLineWidth(3.0);
+  link_actor_->GetProperty()->LightingOff();
+  for (vtkActor* actor : {selected_actor_.Get(), pinned_actor_.Get(), target_actor_.Get(), link_actor_.Get()}) {
+    actor->VisibilityOff();
+    renderer_->AddActor(actor);
+  }
+}
+
+EditOverlay::~EditOverlay() {
+  for (vtkActor* actor : {selected_actor_.Get(), pinned_actor_.Get(), target_actor_.Get(), link_actor_.Get()})
+    renderer_->RemoveActor(actor);
+  for (auto& label : labels_) renderer_->RemoveActor2D(label);
+}
+
+void EditOverlay::show(const Vertices& nodes, const EditMarkers& markers, double node_size) {
+  const auto inside = [&](int node) { return node >= 0 && node < nodes.rows(); };
+  std::vector<Eigen::Vector3d> selected, pinned, targets;
+  for (int node : markers.selected)
+    if (inside(node)) selected.push_back(nodes.row(node).transpose());
+  for (int node : markers.pinned)
+    if (inside(node)) pinned.push_back(nodes.row(node).transpose());
+  vtkNew<vtkPoints> link_points;
+  link_points->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> lines;
+  std::vector<const HandleMarker*> shown;
+  for (const HandleMarker& handle : markers.handles) {
+    if (!inside(handle.node)) continue;
+    targets.push_back(handle.target);
+    const Eigen::Vector3d from = nodes.row(handle.node).transpose();
+    const vtkIdType ids[2] = {link_points->InsertNextPoint(from.data()), link_points->InsertNextPoint(handle.target.data())};
+    lines->InsertNextCell(2, ids);
+    shown.push_back(&handle);
+  }
+  set_points(selected_, selected);
+  set_points(pinned_, pinned);
+  set_points(targets_, targets);
+  links_->SetPoints(link_points);
+  links_->SetLines(lines);
+  links_->Modified();
+  set_glyph_size(selected_actor_, node_size * 1.9);
+  set_glyph_size(pinned_actor_, node_size * 1.5);
+  set_glyph_size(target_actor_, node_size * 1.2);
+
+  while (labels_.size() < shown.size()) {
+    auto label = vtkSmartPointer<vtkTextActor>::New();
+    label->GetTextProperty()->SetFontSize(14);
+    label->GetTextProperty()->BoldOn();
+    label->GetTextProperty()->SetColor(0.02, 0.35, 0.10);
+    label->GetTextProperty()->SetBackgroundColor(1, 1, 1);
+    label->GetTextProperty()->SetBackgroundOpacity(0.75);
+    label->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+    renderer_->AddActor2D(label);
+    labels_.push_back(label);
+  }
+  visible_labels_ = static_cast<int>(shown.size());
+  for (size_t k = 0; k < labels_.size(); ++k) {
+    vtkTextActor* label = labels_[k];
+    if (k >= shown.size()) {
+      label->VisibilityOff();
+      continue;
+    }
+    const HandleMarker& handle = *shown[k];
+    const QByteArray text = QString("%1 %2").arg(handle.residual, 0, 'g', 2).arg(markers.units).toUtf8();
+    label->SetInput(text.constData());
+    label->GetPositionCoordinate()->SetValue(handle.target.x(), handle.target.y(), handle.target.z());
+    label->SetVisibility(visible_);
+  }
+  selected_actor_->SetVisibility(visible_ && !selected.empty());
+  pinned_actor_->SetVisibility(visible_ && !pinned.empty());
+  target_actor_->SetVisibility(visible_ && !targets.empty());
+  link_actor_->SetVisibility(visible_ && !targets.empty());
+}
+
+void EditOverlay::setVisible(bool on) {
+  visible_ = on;
+  if (!on) {
+    for (vtkActor* actor : {selected_actor_.Get(), pinned_actor_.Get(), target_actor_.Get(), link_actor_.Get()})
+      actor->VisibilityOff();
+    for (auto& label : labels_) label->VisibilityOff();
+  }
+}
+
+}  // namespace demea::studio

@@ -1,0 +1,401 @@
+// Editing the demo hand in Studio (issue 11): select, box-select, pin, drag, undo, redo, slider
+// gestures, sessions saved and reopened, a bad session file, the screenshot of a posed hand, and
+// crash recovery after SIGKILL. Runs on the shipped bundle resources/models/hand-demea-8.demea.
+#include <QApplication>
+#include <QFile>
+#include <QLabel>
+#include <QMessageBox>
+#include <QProcess>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QSlider>
+#include <QStandardPaths>
+#include <QSurfaceFormat>
+#include <QTemporaryDir>
+#include <QTimer>
+#include <QUndoStack>
+#include <QtTest>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "demea/edit/node_transforms.hpp"
+#include "editing/edit_controller.hpp"
+#include "editing/session_file.hpp"
+#include "editing/session_manager.hpp"
+#include "latent_panel.hpp"
+#include "main_window.hpp"
+#include "mesh_view.hpp"
+#include "model_session.hpp"
+#include "studio_cli.hpp"
+#include "vtk_gl_widget.hpp"
+
+using namespace demea;
+using namespace demea::studio;
+
+namespace {
+
+void send_mouse(QWidget* widget, QEvent::Type type, const QPoint& at, Qt::MouseButtons buttons,
+                Qt::KeyboardModifiers modifiers) {
+  QMouseEvent event(type, QPointF(at), widget->mapToGlobal(QPointF(at)),
+                    type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton, buttons, modifiers);
+  QApplication::sendEvent(widget, &event);
+}
+
+// A left-button drag from `from` to `to` in `steps` moves, as a hand would make it.
+void drag(QWidget* widget, const QPoint& from, const QPoint& to, Qt::KeyboardModifiers modifiers, int steps = 6) {
+  send_mouse(widget, QEvent::MouseButtonPress, from, Qt::LeftButton, modifiers);
+  for (int k = 1; k <= steps; ++k) {
+    send_mouse(widget, QEvent::MouseMove, from + (to - from) * k / steps, Qt::LeftButton, modifiers);
+    QTest::qWait(15);
+  }
+  send_mouse(widget, QEvent::MouseButtonRelease, to, Qt::NoButton, modifiers);
+}
+
+void click(QWidget* widget, const QPoint& at, Qt::KeyboardModifiers modifiers = Qt::NoModifier) {
+  send_mouse(widget, QEvent::MouseButtonPress, at, Qt::LeftButton, modifiers);
+  send_mouse(widget, QEvent::MouseButtonRelease, at, Qt::NoButton, modifiers);
+}
+
+bool settle(EditController* edit, int ms = 20000) {
+  QElapsedTimer timer;
+  timer.start();
+  while (edit->busy() && timer.elapsed() < ms) QTest::qWait(10);
+  QTest::qWait(30);
+  return !edit->busy();
+}
+
+// Whether no other node appears within the view's 14-pixel pick reach of `node`, so a click on
+// it picks it and nothing else.
+bool clickable(const MeshView& view, int node) {
+  const QPoint at = view.nodeScreenPosition(node);
+  if (!view.rect().adjusted(20, 20, -20, -20).contains(at)) return false;
+  for (int l = 0; l < view.graphNodes().rows(); ++l)
+    if (l != node && (view.nodeScreenPosition(l) - at).manhattanLength() < 24) return false;
+  return true;
+}
+
+// The node the test drags: the highest clickable node in the front view (a fingertip).
+int top_node(const MeshView& view) {
+  const Vertices& nodes = view.graphNodes();
+  int best = -1;
+  for (int l = 0; l < nodes.rows(); ++l)
+    if (clickable(view, l) && (best < 0 || nodes(l, 1) > nodes(best, 1))) best = l;
+  return best;
+}
+
+// The clickable node farthest from `from` (to pin: the wrist, away from a dragged fingertip).
+int farthest_node(const MeshView& view, int from) {
+  const Vertices& nodes = view.graphNodes();
+  int best = -1;
+  double distance = -1;
+  for (int l = 0; l < nodes.rows(); ++l) {
+    const double d = (nodes.row(l) - nodes.row(from)).norm();
+    if (clickable(view, l) && d > distance) best = l, distance = d;
+  }
+  return best;
+}
+
+std::unique_ptr<MainWindow> open_demo_window() {
+  auto window = std::make_unique<MainWindow>();
+  window->setHeadless(true);
+  window->resize(1100, 800);
+  window->show();
+  if (!QTest::qWaitForWindowExposed(window.get())) return nullptr;
+  if (!window->openBundle(MainWindow::demoModelPath())) return nullptr;
+  return window;
+}
+
+// --crash-child: opens the demo, pins a node, moves a latent, waits for the autosave, prints the
+// expected state and then waits to be killed.
+int run_crash_child() {
+  QStandardPaths::setTestModeEnabled(true);
+  auto window = open_demo_window();
+  if (!window) return 2;
+  EditController* edit = window->editController();
+  window->sessionManager()->setAutosaveInterval(150);
+  edit->state().select({3}, SelectionMode::Replace);
+  edit->pinSelected();
+  window->latentPanel()->setValue(1, 1.25f);
+  QSignalSpy autosaved(window->sessionManager(), &SessionManager::autosaved);
+  if (!autosaved.wait(10000)) return 3;
+  const EditSnapshot& s = edit->state().snapshot();
+  nlohmann::json expected = {{"latent", s.pose.latent}, {"pins", nlohmann::json::array()}};
+  for (const auto& [node, position] : s.pins) expected["pins"].push_back({node, position.x(), position.y(), position.z()});
+  std::cout << "AUTOSAVED " << expected.dump() << std::endl;
+  for (;;) QTest::qWait(1000);  // mid-edit until SIGKILL
+}
+
+}  // namespace
+
+class EditingTest : public QObject {
+  Q_OBJECT
+ private:
+  QTemporaryDir dir_;
+  std::unique_ptr<MainWindow> window_;
+  EditController* edit_ = nullptr;
+  MeshView* view_ = nullptr;
+
+ private slots:
+  void initTestCase() {
+    QStandardPaths::setTestModeEnabled(true);
+    QVERIFY(dir_.isValid());
+    if (MainWindow::demoModelPath().isEmpty()) QSKIP("no shipped demo bundle");
+    window_ = open_demo_window();
+    QVERIFY(window_);
+    edit_ = window_->editController();
+    QVERIFY(edit_ && edit_->active());
+    view_ = window_->view();
+    view_->setHandleMode(true);
+    QVERIFY(view_->graphVisible());
+    QVERIFY(settle(edit_));
+    QTest::qWait(100);
+  }
+
+  void clickShiftClickAndBoxSelectNodes() {
+    const Vertices& nodes = view_->graphNodes();
+    QVERIFY(nodes.rows() > 10);
+    const int a = top_node(*view_), b = farthest_node(*view_, a);
+    QVERIFY(a >= 0 && b >= 0);
+    click(view_, view_->nodeScreenPosition(a));
+    QVERIFY2(edit_->state().selection() == std::set<int>{a},
+             qPrintable(QString("node %1 at (%2, %3) of %4 x %5, %6 selected").arg(a)
+                            .arg(view_->nodeScreenPosition(a).x()).arg(view_->nodeScreenPosition(a).y())
+                            .arg(view_->width()).arg(view_->height()).arg(edit_->state().selection().size())));
+    click(view_, view_->nodeScreenPosition(b), Qt::ShiftModifier);
+    QCOMPARE(edit_->state().selection(), (std::set<int>{a, b}));
+    click(view_, view_->nodeScreenPosition(b), Qt::ShiftModifier);  // Shift-click again removes
+    QCOMPARE(edit_->state().selection(), (std::set<int>{a}));
+    // Ctrl+drag a box over the middle of the view.
+    const QRect box(view_->width() / 3, view_->height() / 3, view_->width() / 3, view_->height() / 3);
+    const std::vector<int> inside = view_->nodesInRect(box);
+    QVERIFY(!inside.empty());
+    drag(view_, box.topLeft(), box.bottomRight(), Qt::ControlModifier);
+    // (A quick frame between the two projections may round a node on the box's edge the other
+    // way, so the box is compared with its contents at release too.)
+    const std::vector<int> inside_now = view_->nodesInRect(box);
+    QVERIFY2(edit_->state().selection() == std::set<int>(inside.begin(), inside.end()) ||
+                 edit_->state().selection() == std::set<int>(inside_now.begin(), inside_now.end()),
+             qPrintable(QString("%1 selected, %2 inside").arg(edit_->state().selection().size()).arg(inside.size())));
+    click(view_, QPoint(5, 5));  // empty space: nothing selected
+    QVERIFY(edit_->state().selection().empty());
+    QCOMPARE(edit_->undoStack()->count(), 0);  // selecting is not an edit
+    QVERIFY(!window_->isWindowModified());
+  }
+
+  void pinDragUndoRedo() {
+    auto session = ModelSession::open(MainWindow::demoModelPath().toStdString());
+    const double diagonal = edit::bounding_box_diagonal(session->meshTemplate().mesh.V);
+    const Vertices start_nodes = edit_->shownNodes();
+    const std::vector<float> start_latent = edit_->state().pose().latent;
+    const int tip = top_node(*view_), pinned = farthest_node(*view_, tip);
+    QVERIFY(tip >= 0 && pinned >= 0);
+
+    click(view_, view_->nodeScreenPosition(pinned));
+    edit_->pinSelected();
+    QCOMPARE(edit_->state().pins().size(), size_t(1));
+    QVERIFY(edit_->state().pins().count(pinned));
+    QVERIFY((edit_->state().pins().at(pinned) - start_nodes.row(pinned).transpose()).norm() < 1e-9);
+    QCOMPARE(edit_->undoStack()->count(), 1);
+    QVERIFY(window_->isWindowModified());
+    QVERIFY(window_->windowTitle().contains("[*]"));
+
+    // Drag the fingertip 40 pixels up.
+    const QPoint from = view_->nodeScreenPosition(tip);
+    click(view_, from);
+    drag(view_, from, from - QPoint(0, 40), Qt::NoModifier);
+    QVERIFY(settle(edit_));
+    QCOMPARE(edit_->undoStack()->count(), 2);
+    QCOMPARE(edit_->state().handles().size(), size_t(1));
+    QVERIFY(edit_->state().handles().count(tip));
+    const Eigen::Vector3d target = edit_->state().handles().at(tip);
+    const double asked = (target - start_nodes.row(tip).transpose()).norm();
+    QVERIFY2(asked > 0.02 * diagonal, qPrintable(QString::number(asked / diagonal)));
+    const Vertices after = edit_->shownNodes();
+    const double reached = (after.row(tip).transpose() - target).norm();
+    // The learned solve follows only as far as the prior finds plausible (on the demo hand's
+    // fingertips hardly at all: the hybrid test below meets the target), never away from it.
+    QVERIFY2(reached < asked, qPrintable(QString("residual %1 of %2; %3").arg(reached).arg(asked).arg(
+                                                    window_->findChild<QLabel*>("solveReport")->text())));
+    const double pin_moved = (after.row(pinned) - start_nodes.row(pinned)).norm();
+    QVERIFY2(pin_moved < 0.01 * diagonal, qPrintable(QString::number(pin_moved / diagonal)));
+    // The graph on screen is the graph of the pose on screen, and of the mesh.
+    QVERIFY((after - session->deformedNodes(edit_->shownPose().latent)).cwiseAbs().maxCoeff() < 1e-5);
+    QVERIFY((view_->positions() - session->decode(edit_->shownPose().latent)).cwiseAbs().maxCoeff() < 1e-5);
+    QCOMPARE(edit_->state().pose().latent, edit_->shownPose().latent);
+    QCOMPARE(window_->latentPanel()->latent(), edit_->state().pose().latent);
+    QCOMPARE(view_->editMarkers().handles.size(), size_t(1));
+    QVERIFY(std::abs(view_->editMarkers().handles[0].residual - reached) < 1e-9);
+    const std::vector<float> dragged_latent = edit_->state().pose().latent;
+    QVERIFY(dragged_latent != start_latent);
+
+    // Undo the drag: the pose, the handles, the mesh and the graph come back.
+    edit_->undoStack()->undo();
+    QVERIFY(settle(edit_));
+    QTRY_VERIFY_WITH_TIMEOUT(edit_->shownPose().latent == start_latent, 5000);
+    QVERIFY(edit_->state().handles().empty());
+    QCOMPARE(edit_->state().pins().size(), size_t(1));
+    QVERIFY((view_->graphNodes() - start_nodes).cwiseAbs().maxCoeff() < 1e-5);
+    QCOMPARE(window_->latentPanel()->latent(), start_latent);
+    edit_->undoStack()->undo();
+    QVERIFY(edit_->state().pins().empty());
+    QVERIFY(!window_->isWindowModified());
+    // Redo both.
+    edit_->undoStack()->redo();
+    edit_->undoStack()->redo();
+    QVERIFY(settle(edit_));
+    QTRY_VERIFY_WITH_TIMEOUT(edit_->shownPose().latent == dragged_latent, 5000);
+    QCOMPARE(edit_->state().handles().size(), size_t(1));
+    QCOMPARE(edit_->state().pins().size(), size_t(1));
+    QVERIFY((view_->graphNodes() - after).cwiseAbs().maxCoeff() < 1e-5);
+  }
+
+  void oneSliderDragIsOneUndoStep() {
+    const int before = edit_->undoStack()->count();
+    const std::vector<float> latent = edit_->state().pose().latent;
+    QSlider* slider = window_->latentPanel()->slider(0);
+    emit slider->sliderPressed();
+    for (int k = 1; k <= 5; ++k) slider->setValue(slider->value() + 20);
+    emit slider->sliderReleased();
+    QCOMPARE(edit_->undoStack()->count(), before + 1);
+    QVERIFY(edit_->state().pose().latent != latent);
+    edit_->undoStack()->undo();
+    QCOMPARE(edit_->state().pose().latent, latent);
+    edit_->undoStack()->redo();
+    QVERIFY(settle(edit_));
+  }
+
+  void solverChangeIsAStepAndHybridMeetsTheHandle() {
+    const int before = edit_->undoStack()->count();
+    SolverSettings hybrid = edit_->state().solver();
+    hybrid.kind = edit::SolverKind::Hybrid;
+    edit_->setSolver(hybrid);
+    QCOMPARE(edit_->undoStack()->count(), before + 1);
+    const int tip = edit_->state().handles().begin()->first;
+    const QPoint from = view_->nodeScreenPosition(tip);
+    click(view_, from);
+    drag(view_, from, from + QPoint(-25, -10), Qt::NoModifier);
+    QVERIFY(settle(edit_));
+    QVERIFY(edit_->state().pose().ed.has_value());
+    const Eigen::Vector3d target = edit_->state().handles().at(tip);
+    const double reached = (edit_->shownNodes().row(tip).transpose() - target).norm();
+    const double diagonal = edit::bounding_box_diagonal(view_->positions());
+    QVERIFY2(reached < 0.01 * diagonal, qPrintable(QString::number(reached / diagonal)));
+  }
+
+  void savedSessionReopensTheSameEdit() {
+    const QString path = dir_.filePath("pose.demea-session");
+    QVERIFY(window_->saveSession(path));
+    QVERIFY(!window_->isWindowModified());
+    const EditSnapshot saved = edit_->state().snapshot();
+    QFile file(path);
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(file.readAll().toStdString());
+    QCOMPARE(QString::fromStdString(j.at("format").get<std::string>()), QString(kSessionFormat));
+    QVERIFY(j.at("bundle").at("sha256").get<std::string>().size() == 64);
+    QCOMPARE(j.at("solver").at("kind").get<std::string>(), std::string("hybrid"));
+    // Change everything, then reopen.
+    edit_->clearHandles();
+    window_->latentPanel()->randomSample();
+    QVERIFY(edit_->state().snapshot() != saved);
+    QVERIFY(window_->openSession(path));
+    QVERIFY(settle(edit_));
+    QCOMPARE(edit_->state().pose().latent, saved.pose.latent);
+    QVERIFY(edit_->state().pose() == saved.pose);
+    QCOMPARE(edit_->state().pins().size(), saved.pins.size());
+    QCOMPARE(edit_->state().handles().size(), saved.handles.size());
+    QVERIFY(edit_->state().solver() == saved.solver);
+    QTRY_VERIFY_WITH_TIMEOUT(edit_->shownPose() == saved.pose, 5000);
+  }
+
+  void badSessionFilesGiveAnErrorNamingTheFile() {
+    const QString garbage = dir_.filePath("garbage.demea-session");
+    QFile file(garbage);
+    QVERIFY(file.open(QIODevice::WriteOnly));
+    file.write("{ not json");
+    file.close();
+    const EditSnapshot before = edit_->state().snapshot();
+    QVERIFY(!window_->openSession(garbage));
+    QVERIFY(window_->lastError().contains(garbage));
+    QVERIFY(!window_->openSession(dir_.filePath("missing.demea-session")));
+    QVERIFY(window_->lastError().contains("missing.demea-session"));
+    QVERIFY(edit_->state().snapshot() == before);
+  }
+
+  void screenshotOfAPosedHand() {
+    // Hands, pins and residuals on a posed hand, for the README (docs/images/studio_editing.png).
+    const QString path = dir_.filePath("studio_editing.png");
+    view_->setCameraPreset(CameraPreset::Front);
+    QTest::qWait(100);
+    QVERIFY(view_->saveScreenshot(path));
+    QVERIFY(QFileInfo(path).size() > 10000);
+    const QString docs = qEnvironmentVariable("DEMEA_WRITE_DOC_IMAGES");
+    if (!docs.isEmpty()) {
+      QFile::remove(docs + "/studio_editing.png");
+      QVERIFY(QFile::copy(path, docs + "/studio_editing.png"));
+    }
+  }
+
+  void crashRecoveryOffersTheAutosaveAfterSigkill() {
+    for (const QString& stale : SessionManager::pendingRecoveries()) SessionManager::discard(stale);
+    QProcess child;
+    child.setProcessChannelMode(QProcess::ForwardedErrorChannel);
+    child.start(QCoreApplication::applicationFilePath(), {"--crash-child"});
+    QVERIFY(child.waitForStarted(10000));
+    QByteArray line;
+    QElapsedTimer timer;
+    timer.start();
+    while (!line.startsWith("AUTOSAVED") && timer.elapsed() < 60000) {
+      if (child.canReadLine()) line = child.readLine();
+      else child.waitForReadyRead(200);
+      QVERIFY2(child.state() == QProcess::Running, "the child ended before it autosaved");
+    }
+    QVERIFY2(line.startsWith("AUTOSAVED"), "the child did not autosave in time");
+    child.kill();  // SIGKILL: no clean shutdown
+    QVERIFY(child.waitForFinished(10000));
+    QCOMPARE(child.exitStatus(), QProcess::CrashExit);
+    const auto expected = nlohmann::json::parse(line.mid(10).toStdString());
+
+    const QStringList pending = SessionManager::pendingRecoveries();
+    QCOMPARE(pending.size(), 1);
+    // A fresh Studio offers Restore or Discard; the test answers Restore.
+    window_.reset();
+    window_ = open_demo_window();
+    QVERIFY(window_);
+    edit_ = window_->editController();
+    bool offered = false;
+    QTimer::singleShot(300, [&offered] {
+      for (QWidget* widget : QApplication::topLevelWidgets())
+        if (auto* box = qobject_cast<QMessageBox*>(widget); box && box->objectName() == "recoveryOffer") {
+          offered = true;
+          for (QAbstractButton* button : box->buttons())
+            if (button->text() == QObject::tr("Restore")) button->click();
+        }
+    });
+    QVERIFY(window_->offerRecovery());
+    QVERIFY(offered);
+    QVERIFY(settle(edit_));
+    QCOMPARE(edit_->state().pose().latent, expected.at("latent").get<std::vector<float>>());
+    QCOMPARE(edit_->state().pins().size(), expected.at("pins").size());
+    const auto& pin = expected.at("pins").at(0);
+    const Eigen::Vector3d held(pin[1].get<double>(), pin[2].get<double>(), pin[3].get<double>());
+    QVERIFY((edit_->state().pins().at(pin[0].get<int>()) - held).norm() < 1e-9);
+    QVERIFY(window_->isWindowModified());
+    QVERIFY(SessionManager::pendingRecoveries().isEmpty());  // restored: the offer is not repeated
+  }
+
+  void cleanupTestCase() { window_.reset(); }
+};
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
+  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
+  QApplication app(argc, argv);
+  init_studio_resources();
+  QApplication::setApplicationName("demea-studio-editing-test");
+  QApplication::setOrganizationName("DEMEA");
+  if (argc > 1 && QString(argv[1]) == "--crash-child") return run_crash_child();
+  EditingTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "editing_test.moc"
