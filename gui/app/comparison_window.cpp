@@ -19,7 +19,7 @@
 #include <QTimer>
 #include <QValueAxis>
 #include <QVBoxLayout>
-#include <atomic>
+#include <algorithm>
 #include <cmath>
 
 #include "async_task.hpp"
@@ -394,9 +394,8 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
   const std::string dir = dataset_->dir();
   const long long samples = dataset_->test().samples();
   const long long total = samples * static_cast<long long>(sessions.size());
-  auto cancel = std::make_shared<std::atomic<bool>>(false);
-  evaluation_cancel_ = cancel;
-  auto done = std::make_shared<std::atomic<long long>>(0);
+  auto progress = std::make_shared<TaskProgress>();
+  evaluation_progress_ = progress;
   QPointer<QProgressDialog> dialog;
   if (!headless) {
     dialog = new QProgressDialog(tr("Evaluating %1 bundles on %2 test samples…").arg(sessions.size()).arg(samples),
@@ -406,10 +405,12 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
     dialog->setMinimumDuration(0);
     dialog->setAttribute(Qt::WA_DeleteOnClose);
     connect(dialog, &QProgressDialog::canceled, this, &ComparisonWindow::cancelEvaluation);
-    // The worker only counts; the dialog polls, so progress never floods the event queue.
+    // The worker only records; the dialog polls, so progress never floods the event queue.
     auto* poll = new QTimer(dialog);
-    connect(poll, &QTimer::timeout, dialog, [dialog, done, total] {
-      if (dialog && total > 0) dialog->setValue(static_cast<int>(1000 * done->load() / total));
+    connect(poll, &QTimer::timeout, dialog, [dialog, progress, samples, total] {
+      const TaskProgress::Snapshot now = progress->snapshot();
+      const long long done = std::max(0, now.step) * samples + now.done;  // step: the bundle
+      if (dialog && total > 0) dialog->setValue(static_cast<int>(1000 * done / total));
     });
     poll->start(100);
   }
@@ -418,25 +419,17 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
   const QString u = units();
   run_in_background<std::vector<nlohmann::json>>(
       this,
-      [sessions, dir, samples, cancel, done] {
+      [sessions, dir, progress] {
         std::vector<nlohmann::json> results;
-        for (size_t i = 0; i < sessions.size(); ++i) {
-          Progress progress;
-          progress.cancel = cancel.get();
-          const long long offset = static_cast<long long>(i) * samples;
-          progress.report = [done, offset](long long d, long long, const std::string&) {
-            done->store(offset + d);
-            return true;
-          };
-          results.push_back(sessions[i]->evaluateTestSplit(dir, progress));
-        }
+        for (size_t i = 0; i < sessions.size(); ++i)
+          results.push_back(sessions[i]->evaluateTestSplit(dir, progress->progressFor(static_cast<int>(i))));
         return results;
       },
-      [this, sessions, dialog, u, cancel](std::vector<nlohmann::json> results) {
+      [this, sessions, dialog, u, progress](std::vector<nlohmann::json> results) {
         --jobs_;
         evaluate_->setEnabled(true);
         if (dialog) dialog->close();
-        if (cancel->load()) {  // cancelled after the last sample: the user asked to discard it
+        if (progress->cancelRequested()) {  // cancelled after the last sample: the user asked to discard it
           table_note_->setText(tr("Evaluation cancelled."));
           emit evaluationCancelled();
           return;
@@ -467,7 +460,7 @@ bool ComparisonWindow::evaluateTestSplit(bool headless) {
 }
 
 void ComparisonWindow::cancelEvaluation() {
-  if (evaluation_cancel_) evaluation_cancel_->store(true);
+  if (evaluation_progress_) evaluation_progress_->cancel();
 }
 
 void ComparisonWindow::showTable(const ErrorTable& table) {

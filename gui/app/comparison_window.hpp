@@ -7,7 +7,6 @@
 // and shows the paper's Table 2 layout (rows models, columns latent sizes: mean ± std), which
 // saves as CSV or Markdown through the engine's writer.
 #include <QWidget>
-#include <atomic>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -28,6 +27,7 @@ namespace demea::studio {
 class MeshView;
 class ModelSession;
 class SamplePicker;
+class TaskProgress;
 
 class ComparisonWindow : public QWidget {
   Q_OBJECT
@@ -88,7 +88,7 @@ class ComparisonWindow : public QWidget {
   QGridLayout* grid_;
   QTableWidget *stats_table_, *paper_table_;
   QLabel* table_note_;
-  std::shared_ptr<std::atomic<bool>> evaluation_cancel_;
+  std::shared_ptr<TaskProgress> evaluation_progress_;  // the running evaluation's, for Cancel
   QChartView *histogram_chart_, *curve_chart_;
   std::optional<ErrorTable> table_;
   double shared_high_ = 0;
