@@ -39,7 +39,9 @@ if(NOT STUDIO_WITH_MODEL)
   message(STATUS "Studio: demea_nn does not implement demea::Model yet; bundles cannot be opened")
   # Everything that decodes or encodes needs a model.
   foreach(model_only model_session.cpp interpolation_panel.cpp interpolation_panel.hpp transfer_panel.cpp
-          transfer_panel.hpp comparison_window.cpp comparison_window.hpp)
+          transfer_panel.hpp comparison_window.cpp comparison_window.hpp character_build_job.cpp
+          character_build_job.hpp dialogs/new_character_model_dialog.cpp dialogs/new_character_model_dialog.hpp
+          dialogs/loss_curve_chart.cpp dialogs/loss_curve_chart.hpp)
     list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/${model_only})
   endforeach()
 endif()

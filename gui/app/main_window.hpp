@@ -34,6 +34,7 @@ class TransferPanel;
 class LatentPanel;
 class MeshView;
 class ModelSession;
+class NewCharacterModelDialog;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -79,6 +80,9 @@ class MainWindow : public QMainWindow {
   ComparisonWindow* comparisonWindow();
   // Adds a bundle to the comparison window and shows it; false when refused.
   bool addBundleToComparison(const QString& path);
+  // File > New model from character: the dialog, created on first use (nullptr without the model
+  // library); the bundle it builds opens here.
+  NewCharacterModelDialog* newCharacterModelDialog();
   bool hasModel() const { return static_cast<bool>(session_); }
   const ModelSession* session() const { return session_.get(); }
   const std::optional<Dataset>& dataset() const { return dataset_; }
@@ -124,6 +128,7 @@ class MainWindow : public QMainWindow {
   TimelinePanel* timeline_ = nullptr;
   std::vector<std::string> last_export_;
   ComparisonWindow* comparison_ = nullptr;
+  NewCharacterModelDialog* new_character_ = nullptr;
   QTextBrowser* facts_ = nullptr;
   QSpinBox* sample_index_ = nullptr;
   QCheckBox* reconstruct_ = nullptr;

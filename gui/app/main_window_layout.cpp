@@ -36,6 +36,9 @@
 #include "interpolation_panel.hpp"
 #include "model_session.hpp"
 #include "transfer_panel.hpp"
+#if DEMEA_STUDIO_WITH_MODEL
+#include "dialogs/new_character_model_dialog.hpp"
+#endif
 
 namespace demea::studio {
 
@@ -156,6 +159,22 @@ bool MainWindow::addBundleToComparison(const QString& path) {
 #endif
 }
 
+NewCharacterModelDialog* MainWindow::newCharacterModelDialog() {
+#if DEMEA_STUDIO_WITH_MODEL
+  if (!new_character_) {
+    new_character_ = new NewCharacterModelDialog(this);
+    connect(new_character_, &NewCharacterModelDialog::failed, this, &MainWindow::showError);
+    connect(new_character_, &NewCharacterModelDialog::modelBuilt, this, [this](const QString& bundle, const QString& summary) {
+      if (openBundle(bundle)) statusBar()->showMessage(tr("New model %1: %2").arg(QFileInfo(bundle).fileName(), summary));
+    });
+  }
+  return new_character_;
+#else
+  showError(tr("Cannot build a model"), tr("this build of DEMEA Studio was made without the engine's model library"));
+  return nullptr;
+#endif
+}
+
 void MainWindow::buildActions() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
   QToolBar* toolbar = addToolBar(tr("Main"));
@@ -168,6 +187,13 @@ void MainWindow::buildActions() {
   });
   open->setShortcut(QKeySequence::Open);
   toolbar->addAction(open);
+  file->addAction(tr("&New model from character…"), this, [this] {
+    if (NewCharacterModelDialog* dialog = newCharacterModelDialog()) {
+      dialog->show();
+      dialog->raise();
+      dialog->activateWindow();
+    }
+  })->setObjectName("newModelFromCharacter");
   file->addAction(tr("Open &dataset folder…"), this, [this] {
     const QString dir = QFileDialog::getExistingDirectory(this, tr("Dataset folder"));
     if (!dir.isEmpty()) openDataset(dir);

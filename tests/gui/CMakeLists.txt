@@ -50,3 +50,17 @@ if(STUDIO_WITH_MODEL)
   set_tests_properties(gui_editing_test PROPERTIES TIMEOUT 300
     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 endif()
+
+# File > New model from character on real assimp-testmodels assets (poses 60, one epoch: about
+# 10 s on two cores); needs no fixture.
+if(STUDIO_WITH_MODEL)
+  add_executable(gui_character_test character_test.cpp)
+  set_target_properties(gui_character_test PROPERTIES AUTOMOC ON)
+  target_link_libraries(gui_character_test PRIVATE demea_studio_app Qt6::Test)
+  demea_strict_warnings(gui_character_test)
+  vtk_module_autoinit(TARGETS gui_character_test MODULES ${VTK_LIBRARIES})
+  add_test(NAME gui_character_test
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_character_test>)
+  set_tests_properties(gui_character_test PROPERTIES TIMEOUT 300
+    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+endif()
