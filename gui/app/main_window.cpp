@@ -216,7 +216,7 @@ void MainWindow::showDecoded(const Vertices& V, const std::vector<float>& latent
 
 bool MainWindow::loadReference(const QString& path) {
   try {
-    heatmap_->setReference(load_mesh(path.toStdString()), QFileInfo(path).fileName());
+    heatmap_->setReference(load_mesh(path.toStdString(), template_vertex_order()), QFileInfo(path).fileName());
   } catch (const std::exception& e) {
     showError(tr("Cannot use ground truth"), QString::fromStdString(e.what()));
     return false;
@@ -298,7 +298,7 @@ void MainWindow::encodeMeshFile() {
   const QString path = QFileDialog::getOpenFileName(this, tr("Mesh to encode"), QString(), kMeshFilter);
   if (path.isEmpty()) return;
   try {
-    const TriMesh mesh = load_mesh(path.toStdString());
+    const TriMesh mesh = load_mesh(path.toStdString(), template_vertex_order());
     if (mesh.num_vertices() != session_->meshTemplate().mesh.num_vertices())
       throw Error(path.toStdString(), "has " + std::to_string(mesh.num_vertices()) +
                                           " vertices, the model's template has " +
@@ -441,6 +441,18 @@ void MainWindow::dropEvent(QDropEvent* event) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+#if DEMEA_STUDIO_WITH_MODEL
+  if (isWindowModified() && !headless_) {
+    const auto answer = QMessageBox::question(this, tr("Unsaved edits"), tr("Save the editing session before closing?"),
+                                              QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+    if (answer == QMessageBox::Cancel) return event->ignore();
+    if (answer == QMessageBox::Save) {
+      if (sessions_->sessionPath().isEmpty()) saveSessionDialog();
+      else saveSession(sessions_->sessionPath());
+      if (isWindowModified()) return event->ignore();  // not saved: stay open
+    }
+  }
+#endif
   QSettings settings;
   settings.setValue("window/geometry", saveGeometry());
   settings.setValue("window/state", saveState());

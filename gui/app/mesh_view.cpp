@@ -120,7 +120,8 @@ MeshView::MeshView(QWidget* parent) : VtkGlWidget(parent) {
   vtkNew<vtkGlyph3DMapper> node_mapper;
   node_mapper->SetInputData(graph_);
   node_mapper->SetSourceConnection(sphere->GetOutputPort());
-  node_mapper->ScalingOff();
+  node_mapper->ScalingOn();  // ScaleFactor (updateGraphGlyphScale) applies only with scaling on
+  node_mapper->SetScaleModeToNoDataScaling();
   node_mapper->ScalarVisibilityOff();
   node_actor_ = vtkSmartPointer<vtkActor>::New();
   node_actor_->SetMapper(node_mapper);
@@ -294,7 +295,7 @@ double MeshView::graphGlyphSize() const {
   surface_->GetBounds(bounds);
   const double diagonal = std::sqrt(std::pow(bounds[1] - bounds[0], 2) + std::pow(bounds[3] - bounds[2], 2) +
                                     std::pow(bounds[5] - bounds[4], 2));
-  return diagonal * 0.012;
+  return diagonal * 0.008;
 }
 
 void MeshView::updateGraphGlyphScale() {
@@ -371,6 +372,7 @@ vtkCamera* MeshView::camera() const { return renderer_->GetActiveCamera(); }
 void MeshView::shareCameraWith(MeshView* other) {
   if (camera_observer_) renderer_->GetActiveCamera()->RemoveObserver(camera_observer_);
   if (other) renderer_->SetActiveCamera(other->camera());
+  if (overlay_) overlay_->followCamera();
   vtkNew<vtkCallbackCommand> repaint;
   repaint->SetClientData(this);
   repaint->SetCallback([](vtkObject*, unsigned long, void* client, void*) {

@@ -2,6 +2,7 @@
 // gestures, sessions saved and reopened, a bad session file, the screenshot of a posed hand, and
 // crash recovery after SIGKILL. Runs on the shipped bundle resources/models/hand-demea-8.demea.
 #include <QApplication>
+#include <QDockWidget>
 #include <QFile>
 #include <QLabel>
 #include <QMessageBox>
@@ -15,7 +16,9 @@
 #include <QTimer>
 #include <QUndoStack>
 #include <QtTest>
+#include <algorithm>
 #include <iostream>
+#include <numeric>
 #include <nlohmann/json.hpp>
 
 #include "demea/edit/node_transforms.hpp"
@@ -322,10 +325,49 @@ class EditingTest : public QObject {
   }
 
   void screenshotOfAPosedHand() {
-    // Hands, pins and residuals on a posed hand, for the README (docs/images/studio_editing.png).
-    const QString path = dir_.filePath("studio_editing.png");
+    // Handles, pins and residuals on a posed hand, for the README (docs/images/studio_editing.png
+    // when DEMEA_WRITE_DOC_IMAGES names the folder).
+    SolverSettings learned;
+    edit_->setSolver(learned);
+    edit_->clearHandles();
+    std::vector<int> pinned;
+    for (const auto& entry : edit_->state().pins()) pinned.push_back(entry.first);
+    edit_->state().select(pinned, SelectionMode::Replace);
+    edit_->unpinSelected();
+    QVERIFY(edit_->state().pins().empty());
+    const QList<QDockWidget*> docks = window_->findChildren<QDockWidget*>();
+    for (QDockWidget* dock : docks) dock->hide();
+    window_->resize(1000, 900);
+    QTest::qWait(200);
     view_->setCameraPreset(CameraPreset::Front);
     QTest::qWait(100);
+    // Two fingertips (the lowest clickable nodes) dragged together, two wrist nodes pinned.
+    std::vector<int> order(static_cast<size_t>(view_->graphNodes().rows()));
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return view_->graphNodes()(a, 1) < view_->graphNodes()(b, 1); });
+    std::vector<int> tips, wrist;
+    for (int l : order)
+      if (clickable(*view_, l) && tips.size() < 2 &&
+          (tips.empty() || (view_->nodeScreenPosition(l) - view_->nodeScreenPosition(tips[0])).manhattanLength() > 60))
+        tips.push_back(l);
+    for (auto it = order.rbegin(); it != order.rend(); ++it)
+      if (clickable(*view_, *it) && wrist.size() < 2) wrist.push_back(*it);
+    QCOMPARE(tips.size(), size_t(2));
+    QCOMPARE(wrist.size(), size_t(2));
+    click(view_, view_->nodeScreenPosition(wrist[0]));
+    click(view_, view_->nodeScreenPosition(wrist[1]), Qt::ShiftModifier);
+    edit_->pinSelected();
+    click(view_, view_->nodeScreenPosition(tips[0]));
+    click(view_, view_->nodeScreenPosition(tips[1]), Qt::ShiftModifier);
+    const QPoint from = view_->nodeScreenPosition(tips[0]);
+    drag(view_, from, from + QPoint(80, 40), Qt::NoModifier);
+    QVERIFY(settle(edit_));
+    QCOMPARE(edit_->state().handles().size(), size_t(2));
+    QCOMPARE(view_->editMarkers().handles.size(), size_t(2));
+    QCOMPARE(view_->editMarkers().pinned.size(), size_t(2));
+    view_->setCameraPreset(CameraPreset::Front);
+    QTest::qWait(300);  // the full-resolution frame after the quick ones
+    const QString path = dir_.filePath("studio_editing.png");
     QVERIFY(view_->saveScreenshot(path));
     QVERIFY(QFileInfo(path).size() > 10000);
     const QString docs = qEnvironmentVariable("DEMEA_WRITE_DOC_IMAGES");
@@ -333,6 +375,7 @@ class EditingTest : public QObject {
       QFile::remove(docs + "/studio_editing.png");
       QVERIFY(QFile::copy(path, docs + "/studio_editing.png"));
     }
+    for (QDockWidget* dock : docks) dock->show();
   }
 
   void crashRecoveryOffersTheAutosaveAfterSigkill() {

@@ -1,13 +1,17 @@
 #include "views/edit_overlay.hpp"
 
+#include <algorithm>
+
 #include <vtkActor.h>
 #include <vtkCellArray.h>
+#include <vtkCoordinate.h>
 #include <vtkCubeSource.h>
 #include <vtkGlyph3DMapper.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkSphereSource.h>
 #include <vtkTextActor.h>
@@ -21,7 +25,8 @@ vtkSmartPointer<vtkActor> glyph_actor(vtkPolyData* points, vtkAlgorithm* source,
   vtkNew<vtkGlyph3DMapper> mapper;
   mapper->SetInputData(points);
   mapper->SetSourceConnection(source->GetOutputPort());
-  mapper->ScalingOff();
+  mapper->ScalingOn();  // ScaleFactor applies only with scaling on; no per-point data scales
+  mapper->SetScaleModeToNoDataScaling();
   mapper->ScalarVisibilityOff();
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
@@ -44,7 +49,16 @@ void set_glyph_size(vtkActor* actor, double size) {
 
 }  // namespace
 
-EditOverlay::EditOverlay(vtkRenderer* renderer) : renderer_(renderer) {
+EditOverlay::EditOverlay(vtkRenderer* scene) : scene_(scene) {
+  renderer_ = vtkSmartPointer<vtkRenderer>::New();
+  renderer_->SetLayer(1);
+  renderer_->InteractiveOff();
+  renderer_->PreserveDepthBufferOff();
+  if (vtkRenderWindow* window = scene_->GetRenderWindow()) {
+    window->SetNumberOfLayers(std::max(2, window->GetNumberOfLayers()));
+    window->AddRenderer(renderer_);
+  }
+  followCamera();
   selected_ = vtkSmartPointer<vtkPolyData>::New();
   pinned_ = vtkSmartPointer<vtkPolyData>::New();
   targets_ = vtkSmartPointer<vtkPolyData>::New();
@@ -53,8 +67,8 @@ EditOverlay::EditOverlay(vtkRenderer* renderer) : renderer_(renderer) {
   sphere->SetThetaResolution(14);
   sphere->SetPhiResolution(10);
   vtkNew<vtkCubeSource> cube;
-  selected_actor_ = glyph_actor(selected_, sphere, 1.0, 0.78, 0.05);
-  selected_actor_->GetProperty()->SetOpacity(0.75);
+  selected_actor_ = glyph_actor(selected_, sphere, 1.0, 0.72, 0.0);
+  selected_actor_->GetProperty()->SetSpecular(0.1);
   pinned_actor_ = glyph_actor(pinned_, cube, 0.10, 0.35, 0.95);
   target_actor_ = glyph_actor(targets_, sphere, 0.10, 0.80, 0.30);
   vtkNew<vtkPolyDataMapper> link_mapper;
@@ -63,7 +77,7 @@ EditOverlay::EditOverlay(vtkRenderer* renderer) : renderer_(renderer) {
   link_actor_ = vtkSmartPointer<vtkActor>::New();
   link_actor_->SetMapper(link_mapper);
   link_actor_->GetProperty()->SetColor(0.05, 0.55, 0.20);
-  link_actor_->GetProperty()->SetLineWidth(3.0);
+  link_actor_->GetProperty()->SetLineWidth(4.0);
   link_actor_->GetProperty()->LightingOff();
   for (vtkActor* actor : {selected_actor_.Get(), pinned_actor_.Get(), target_actor_.Get(), link_actor_.Get()}) {
     actor->VisibilityOff();
@@ -72,10 +86,10 @@ EditOverlay::EditOverlay(vtkRenderer* renderer) : renderer_(renderer) {
 }
 
 EditOverlay::~EditOverlay() {
-  for (vtkActor* actor : {selected_actor_.Get(), pinned_actor_.Get(), target_actor_.Get(), link_actor_.Get()})
-    renderer_->RemoveActor(actor);
-  for (auto& label : labels_) renderer_->RemoveActor2D(label);
+  if (vtkRenderWindow* window = renderer_->GetRenderWindow()) window->RemoveRenderer(renderer_);
 }
+
+void EditOverlay::followCamera() { renderer_->SetActiveCamera(scene_->GetActiveCamera()); }
 
 void EditOverlay::show(const Vertices& nodes, const EditMarkers& markers, double node_size) {
   const auto inside = [&](int node) { return node >= 0 && node < nodes.rows(); };
@@ -102,18 +116,24 @@ void EditOverlay::show(const Vertices& nodes, const EditMarkers& markers, double
   links_->SetPoints(link_points);
   links_->SetLines(lines);
   links_->Modified();
-  set_glyph_size(selected_actor_, node_size * 1.9);
-  set_glyph_size(pinned_actor_, node_size * 1.5);
-  set_glyph_size(target_actor_, node_size * 1.2);
+  // Marks several times a graph node's size, so they read at a glance over the graph.
+  set_glyph_size(selected_actor_, node_size * 2.4);
+  set_glyph_size(pinned_actor_, node_size * 2.2);
+  set_glyph_size(target_actor_, node_size * 2.0);
 
   while (labels_.size() < shown.size()) {
     auto label = vtkSmartPointer<vtkTextActor>::New();
-    label->GetTextProperty()->SetFontSize(14);
+    label->GetTextProperty()->SetFontSize(16);
     label->GetTextProperty()->BoldOn();
     label->GetTextProperty()->SetColor(0.02, 0.35, 0.10);
     label->GetTextProperty()->SetBackgroundColor(1, 1, 1);
     label->GetTextProperty()->SetBackgroundOpacity(0.75);
-    label->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+    // A few pixels right of and above the target it names (display offset from a world anchor).
+    vtkNew<vtkCoordinate> anchor;
+    anchor->SetCoordinateSystemToWorld();
+    label->GetPositionCoordinate()->SetCoordinateSystemToDisplay();
+    label->GetPositionCoordinate()->SetReferenceCoordinate(anchor);
+    label->GetPositionCoordinate()->SetValue(10, 4);
     renderer_->AddActor2D(label);
     labels_.push_back(label);
   }
@@ -127,7 +147,8 @@ void EditOverlay::show(const Vertices& nodes, const EditMarkers& markers, double
     const HandleMarker& handle = *shown[k];
     const QByteArray text = QString("%1 %2").arg(handle.residual, 0, 'g', 2).arg(markers.units).toUtf8();
     label->SetInput(text.constData());
-    label->GetPositionCoordinate()->SetValue(handle.target.x(), handle.target.y(), handle.target.z());
+    label->GetPositionCoordinate()->GetReferenceCoordinate()->SetValue(handle.target.x(), handle.target.y(),
+                                                                       handle.target.z());
     label->SetVisibility(visible_);
   }
   selected_actor_->SetVisibility(visible_ && !selected.empty());

@@ -1,7 +1,8 @@
 #pragma once
 // EditOverlay: the editing marks drawn over a MeshView's ED graph: selected nodes, pinned nodes,
 // each handle's target joined to its node, and each handle's residual as a label (dataset units).
-// Only drawing: what to draw comes in EditMarkers.
+// Only drawing: what to draw comes in EditMarkers. The marks live on a renderer layer above the
+// mesh (sharing its camera), so a handle or pin behind a finger stays visible, as gizmos do.
 #include <Eigen/Core>
 #include <QString>
 #include <vector>
@@ -31,7 +32,10 @@ struct EditMarkers {
 
 class EditOverlay {
  public:
+  // `renderer` must already belong to its render window.
   explicit EditOverlay(vtkRenderer* renderer);
+  // The scene renderer's camera changed (MeshView::shareCameraWith): follow it.
+  void followCamera();
   ~EditOverlay();
   EditOverlay(const EditOverlay&) = delete;
   EditOverlay& operator=(const EditOverlay&) = delete;
@@ -43,7 +47,8 @@ class EditOverlay {
   int labelCount() const { return visible_labels_; }
 
  private:
-  vtkRenderer* renderer_;
+  vtkRenderer* scene_;
+  vtkSmartPointer<vtkRenderer> renderer_;  // layer 1, over the scene
   vtkSmartPointer<vtkPolyData> selected_, pinned_, targets_, links_;
   vtkSmartPointer<vtkActor> selected_actor_, pinned_actor_, target_actor_, link_actor_;
   std::vector<vtkSmartPointer<vtkTextActor>> labels_;
