@@ -19,9 +19,7 @@ int run_encode(const Args& args) {
   const auto positional = parser.positionals();
   if (positional.size() != 2) throw Error("usage: demea " + std::string(kEncodeUsage));
   const auto model = Model::load(positional[0]);
-  LoadOptions options;
-  options.weld = false;  // the vertex order must stay the template's
-  const TriMesh mesh = load_mesh(positional[1], options);
+  const TriMesh mesh = load_mesh(positional[1], template_vertex_order());
   const auto latent = model->encode(mesh.V);
   std::cout << std::setprecision(9);
   for (size_t i = 0; i < latent.size(); ++i) std::cout << (i ? "," : "") << latent[i];

@@ -18,9 +18,7 @@ const char* kTransferUsage =
     "transfer FILE.demea SOURCE_MESH... --target MESH [--fps F] --out OUT.glb|FOLDER";
 
 Latent encode_file(const Model& model, const std::string& path) {
-  LoadOptions options;
-  options.weld = false;  // the vertex order must stay the template's
-  return model.encode(load_mesh(path, options).V);
+  return model.encode(load_mesh(path, template_vertex_order()).V);
 }
 
 void write_sequence(const Model& model, const std::vector<Latent>& latents, const std::string& out,

@@ -95,7 +95,7 @@ bool SamplePicker::chooseSample(int index) {
 
 bool SamplePicker::chooseMesh(const QString& path) {
   try {
-    return chooseVertices(load_mesh(path.toStdString()).V, QFileInfo(path).fileName());
+    return chooseVertices(load_mesh(path.toStdString(), template_vertex_order()).V, QFileInfo(path).fileName());
   } catch (const std::exception& e) {
     emit refused(QString::fromStdString(e.what()));
     return false;

@@ -153,7 +153,7 @@ int run_selftest(const QString& out_dir, const QString& file, const QString& dat
   window.view()->setCameraPreset(CameraPreset::Iso);
   t.shot("04-wireframe-ghost-iso");
   const QString exported = t.dir.filePath("exported.obj");
-  t.check(window.exportMesh(exported) && load_mesh(exported.toStdString()).num_vertices() == window.view()->vertexCount(),
+  t.check(window.exportMesh(exported) && load_mesh(exported.toStdString(), template_vertex_order()).num_vertices() == window.view()->vertexCount(),
           "export OBJ and read it back");
   t.check(!window.openFile(t.dir.filePath("missing.demea")) && window.view()->hasMesh(),
           "bad bundle path refused, document kept");
@@ -206,7 +206,7 @@ void exercise_interpolation(SelfTest& t, const QString& a, const QString& b) {
           "interpolation exports 5 numbered OBJ files");
   if (exported && !exported->isEmpty()) {
     // Frame 0 of the export is the strip's first mesh: both decode the source latent.
-    const TriMesh first = load_mesh(exported->first().toStdString());
+    const TriMesh first = load_mesh(exported->first().toStdString(), template_vertex_order());
     // Batches of different sizes round differently in float: 1e-3 units (1 micrometre for mm).
     t.check(same_positions(first.V, panel->stripView()->positions().topRows(n), 1e-3),
             "exported frame 0 equals the strip's alpha = 0 mesh");
@@ -218,7 +218,7 @@ void exercise_interpolation(SelfTest& t, const QString& a, const QString& b) {
           "interpolation exports one animated glTF file");
   if (exported && !exported->isEmpty()) {
     // Assimp reads the base mesh (frame 0); glTF is in metres.
-    const TriMesh base = load_mesh(exported->first().toStdString(), LoadOptions{false, 0});
+    const TriMesh base = load_mesh(exported->first().toStdString(), template_vertex_order());
     const double metres = units_to_metres(window.session()->info().units);
     t.check(base.num_vertices() == n && same_positions(base.V / metres, panel->stripView()->positions().topRows(n), 1e-2),
             "the glTF base mesh is frame 0 in metres");

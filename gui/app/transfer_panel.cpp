@@ -178,7 +178,7 @@ bool TransferPanel::chooseClip(const QString& identity, const QString& sequence,
 bool TransferPanel::chooseSourceFiles(const QStringList& paths) {
   std::vector<Vertices> frames;
   try {
-    for (const QString& path : paths) frames.push_back(load_mesh(path.toStdString()).V);
+    for (const QString& path : paths) frames.push_back(load_mesh(path.toStdString(), template_vertex_order()).V);
   } catch (const std::exception& e) {
     emit failed(tr("Cannot read the source sequence"), QString::fromStdString(e.what()));
     return false;

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/model.hpp"
 
@@ -18,26 +19,10 @@ namespace {
 
 const std::string kHand = std::string(DEMEA_RESOURCE_DIR) + "/models/hand-demea-8.demea";
 
-struct CliRun {
-  int exit_code;
-  std::string out, err;
-};
+using demea::testing::CliRun;
+using demea::testing::run_cli;
 
-std::string temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("demea_cli_solve_" + std::to_string(::getpid()) + "_" + name)).string();
-}
-
-CliRun run_cli(const std::string& arguments) {
-  // ctest runs these tests as parallel processes: every file name carries the process id.
-  const std::string out = temp("stdout.txt"), err = temp("stderr.txt");
-  const std::string command = std::string(DEMEA_CLI_PATH) + " " + arguments + " >" + out + " 2>" + err;
-  const int status = std::system(command.c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream f(p);
-    return std::string((std::istreambuf_iterator<char>(f)), {});
-  };
-  return {WEXITSTATUS(status), slurp(out), slurp(err)};
-}
+std::string temp(const std::string& name) { return demea::testing::temp_path("solve_" + name); }
 
 nlohmann::json inspect() {
   const CliRun r = run_cli("bundle inspect " + kHand + " --json");

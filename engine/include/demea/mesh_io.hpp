@@ -13,6 +13,14 @@ struct LoadOptions {
   double weld_tolerance = 1e-7;
 };
 
+// For meshes that must match a template vertex for vertex (samples, ground truth, a mesh exported
+// and read back): no welding, so the file's vertices come back as written.
+inline LoadOptions template_vertex_order() {
+  LoadOptions options;
+  options.weld = false;
+  return options;
+}
+
 // Loads OBJ, PLY, OFF, STL, glTF/GLB, FBX, DAE, X, BLEND (anything Assimp reads), triangulated,
 // all meshes of the scene merged in node order with node transforms applied. OBJ, PLY and OFF are
 // parsed natively: coordinates keep full double precision and the file's own vertex order

@@ -118,9 +118,7 @@ Dataset Dataset::open(const std::string& dir, const std::string& default_units) 
   dataset.dir_ = dir;
   const std::string template_path = join(dir, "template.ply");
   if (!fs::exists(template_path)) throw Error(template_path, "missing (every dataset needs its template mesh)");
-  LoadOptions exact;
-  exact.weld = false;  // the template defines the vertex order of every sample
-  dataset.template_ = load_mesh(template_path, exact);
+  dataset.template_ = load_mesh(template_path, template_vertex_order());  // the order of every sample
   dataset.train_ = NpyArray::open(join(dir, "train.npy"));
   dataset.test_ = NpyArray::open(join(dir, "test.npy"));
   for (const NpyArray* split : {&dataset.train_, &dataset.test_}) {

@@ -134,8 +134,7 @@ bool natural_less(const std::string& a, const std::string& b) {
 nlohmann::json import_mesh_folder(const std::string& dir, const std::string& out_dir,
                                   const MeshFolderImportOptions& options, const Progress& progress) {
   const std::vector<FoundMesh> meshes = find_meshes(dir);
-  LoadOptions exact;
-  exact.weld = false;  // registered meshes share vertex order; welding could differ per frame
+  const LoadOptions exact = template_vertex_order();  // welding could differ per frame
   const TriMesh template_mesh = load_mesh(meshes.front().path, exact);
   std::vector<std::string> patterns = options.test_patterns;
   if (options.coma_split) patterns.insert(patterns.end(), {"high_smile", "mouth_extreme"});

@@ -76,7 +76,7 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
     report.reused_template = true;
   } else {
     const Progress progress = progress_for(stage_progress, CharacterStage::Template);
-    progress.update(0, 1, "hierarchy, ED graph, spirals");
+    if (!progress.update(0, 1, "hierarchy, ED graph, spirals")) throw Cancelled();
     TemplateOptions template_options;
     template_options.source = asset;
     mesh_template = build_template(Dataset::open(data_dir).template_mesh(), template_options);
