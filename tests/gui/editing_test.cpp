@@ -2,6 +2,7 @@
 // gestures, sessions saved and reopened, a bad session file, the screenshot of a posed hand, and
 // crash recovery after SIGKILL. Runs on the shipped bundle resources/models/hand-demea-8.demea.
 #include <QApplication>
+#include <QDir>
 #include <QDockWidget>
 #include <QFile>
 #include <QLabel>
@@ -24,11 +25,14 @@
 #include "demea/edit/node_transforms.hpp"
 #include "editing/edit_controller.hpp"
 #include "editing/session_file.hpp"
+#include "editing/keyframes.hpp"
 #include "editing/session_manager.hpp"
 #include "latent_panel.hpp"
 #include "main_window.hpp"
 #include "mesh_view.hpp"
 #include "model_session.hpp"
+#include "panels/timeline_panel.hpp"
+#include "workers/solve_worker.hpp"
 #include "studio_cli.hpp"
 #include "vtk_gl_widget.hpp"
 
@@ -376,6 +380,91 @@ class EditingTest : public QObject {
       QVERIFY(QFile::copy(path, docs + "/studio_editing.png"));
     }
     for (QDockWidget* dock : docks) dock->show();
+  }
+
+  void solveWorkerSupersedesCancelsAndTagsResultsWithTheirPose() {
+    auto session = ModelSession::open(MainWindow::demoModelPath().toStdString());
+    SolveWorker worker(session);
+    std::vector<PoseUpdate> updates;
+    connect(&worker, &SolveWorker::updated, this, [&](const PoseUpdate& u) { updates.push_back(u); });
+    const Vertices nodes = session->deformedNodes(session->meanLatent());
+    const double diagonal = edit::bounding_box_diagonal(session->meshTemplate().mesh.V);
+    SolveRequest request;
+    request.gesture = 1;
+    request.start.latent = session->meanLatent();
+    request.solver.prior_weight = 0.0;
+    // Many handles far away: a solve of several slices.
+    for (int l = 0; l < nodes.rows(); l += 7)
+      request.handles.push_back(edit::target_handle(l, nodes.row(l).transpose() + Eigen::Vector3d(0.1 * diagonal, 0, 0)));
+    const long long first = worker.solve(request);
+    const long long second = worker.solve(request);  // supersedes the first
+    QVERIFY(second > first);
+    QTRY_VERIFY_WITH_TIMEOUT(!worker.busy(), 30000);
+    QTest::qWait(50);
+    QVERIFY(!updates.empty());
+    QCOMPARE(updates.back().request, second);
+    QVERIFY(updates.back().final);
+    // Intermediate results came while it converged, each closer than the last.
+    std::vector<const PoseUpdate*> of_second;
+    for (const PoseUpdate& u : updates)
+      if (u.request == second) of_second.push_back(&u);
+    QVERIFY2(of_second.size() >= 2, qPrintable(QString("%1 results").arg(of_second.size())));
+    QVERIFY(!of_second.front()->final);
+    auto squared_error = [&](const PoseUpdate& u) {
+      double sum = 0;
+      for (const edit::Handle& h : request.handles) sum += (u.nodes.row(h.node).transpose() - h.target).squaredNorm();
+      return sum;
+    };
+    QVERIFY(squared_error(*of_second.back()) <= squared_error(*of_second.front()));
+    for (const PoseUpdate& u : updates) {
+      if (u.request == first) QVERIFY(!u.final || u.interrupted);  // stopped early, if it ran at all
+      // Each result carries the latent its mesh and graph belong to.
+      QVERIFY((u.vertices - session->decode(u.pose.latent)).cwiseAbs().maxCoeff() < 1e-5);
+      QVERIFY((u.nodes - session->deformedNodes(u.pose.latent)).cwiseAbs().maxCoeff() < 1e-5);
+    }
+    // Cancel stops a solve in flight.
+    updates.clear();
+    request.gesture = 2;
+    worker.solve(request);
+    worker.cancel();
+    QTRY_VERIFY_WITH_TIMEOUT(!worker.busy(), 5000);
+    QTest::qWait(50);
+    for (const PoseUpdate& u : updates) QVERIFY(u.interrupted || !u.final || u.iterations <= SolveWorker::kStepsPerUpdate);
+  }
+
+  void keyframesInterpolatePlayAndExport() {
+    const std::vector<float> a = edit_->state().pose().latent;
+    std::vector<float> b = a;
+    for (float& v : b) v += 1.0f;
+    std::vector<Keyframe> keys;
+    insert_keyframe(keys, {1.0, Pose{b, std::nullopt}});
+    insert_keyframe(keys, {0.0, Pose{a, std::nullopt}});
+    QCOMPARE(keys.size(), size_t(2));
+    QCOMPARE(keys.front().time, 0.0);
+    const Pose half = pose_at(keys, 0.5, KeyInterpolation::Linear);
+    for (size_t d = 0; d < a.size(); ++d) QVERIFY(std::abs(half.latent[d] - (a[d] + 0.5f)) < 1e-5f);
+    // Smooth passes through the keys too and, with two keys, eases (slower at the ends).
+    QVERIFY(pose_at(keys, 1.0, KeyInterpolation::Smooth).latent == b);
+    const Pose early = pose_at(keys, 0.1, KeyInterpolation::Smooth);
+    QVERIFY(early.latent[0] - a[0] < 0.1f);
+    QCOMPARE(sample_keyframes(keys, 30, KeyInterpolation::Linear).size(), size_t(31));
+
+    // Through the window: the timeline's keys, scrubbing shows the pose, export writes the clip.
+    TimelinePanel* timeline = window_->timelinePanel();
+    QVERIFY(timeline);
+    window_->sessionManager()->setKeyframes(keys);
+    emit timeline->timeChanged(0.5);
+    QVERIFY(settle(edit_));
+    QTRY_VERIFY_WITH_TIMEOUT(edit_->shownPose().latent == half.latent, 5000);
+    QCOMPARE(window_->latentPanel()->latent(), half.latent);
+    const QString glb = dir_.filePath("clip.glb");
+    window_->exportKeyframes(glb);
+    QTRY_VERIFY_WITH_TIMEOUT(!window_->lastKeyframeExport().empty(), 30000);
+    QVERIFY(QFileInfo(glb).size() > 1000);
+    QVERIFY(QDir().mkpath(dir_.filePath("frames")));
+    window_->exportKeyframes(dir_.filePath("frames"));
+    QTRY_VERIFY_WITH_TIMEOUT(window_->lastKeyframeExport().size() == 31, 30000);
+    window_->sessionManager()->setKeyframes({});
   }
 
   void crashRecoveryOffersTheAutosaveAfterSigkill() {
