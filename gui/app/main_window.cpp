@@ -16,13 +16,11 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
-#include <QPointer>
 #include <QPushButton>
 #include <QSettings>
 #include <QSpinBox>
 #include <QStatusBar>
 #include <QTextBrowser>
-#include <QThread>
 #include <QToolBar>
 #include <QVBoxLayout>
 #include <iostream>

@@ -33,9 +33,6 @@ class ModelSession {
   }
   std::vector<float> encode(const Vertices& V) const { return model_->encode(V); }
   Vertices deformedNodes(const std::vector<float>& z) const { return model_->deformed_nodes(z); }
-  std::vector<float> solveHandles(const std::vector<float>& z, const std::vector<NodeHandle>& handles) const {
-    return model_->solve_handles(z, handles);
-  }
   // Test-split error statistics of this bundle on the dataset in `data_dir` (demea::evaluate_model):
   // {"mean","std","median","max","rms","units","samples",...}. Throws Cancelled when cancelled.
   nlohmann::json evaluateTestSplit(const std::string& data_dir, const Progress& progress) const;
