@@ -464,6 +464,18 @@ class EditingTest : public QObject {
     QVERIFY(QDir().mkpath(dir_.filePath("frames")));
     window_->exportKeyframes(dir_.filePath("frames"));
     QTRY_VERIFY_WITH_TIMEOUT(window_->lastKeyframeExport().size() == 31, 30000);
+    // The panel's Add key keeps the current pose; Play walks the timeline.
+    auto* add = timeline->findChild<QPushButton*>("addKey");
+    QVERIFY(add);
+    add->click();
+    QCOMPARE(window_->sessionManager()->keyframes().size(), size_t(3));
+    QVERIFY(window_->sessionManager()->keyframes().back().pose == edit_->state().pose());
+    const Pose before_play = edit_->shownPose();
+    timeline->play();
+    QVERIFY(timeline->playing());
+    QTRY_VERIFY_WITH_TIMEOUT(edit_->shownPose() != before_play, 5000);
+    timeline->stop();
+    QVERIFY(settle(edit_));
     window_->sessionManager()->setKeyframes({});
   }
 
