@@ -41,7 +41,9 @@ if(NOT STUDIO_WITH_MODEL)
   foreach(model_only model_session.cpp interpolation_panel.cpp interpolation_panel.hpp transfer_panel.cpp
           transfer_panel.hpp comparison_window.cpp comparison_window.hpp character_build_job.cpp
           character_build_job.hpp dialogs/new_character_model_dialog.cpp dialogs/new_character_model_dialog.hpp
-          dialogs/loss_curve_chart.cpp dialogs/loss_curve_chart.hpp)
+          dialogs/loss_curve_chart.cpp dialogs/loss_curve_chart.hpp editing/edit_controller.cpp
+          editing/edit_controller.hpp editing/session_manager.cpp editing/session_manager.hpp
+          workers/solve_worker.cpp workers/solve_worker.hpp)
     list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/${model_only})
   endforeach()
 endif()
