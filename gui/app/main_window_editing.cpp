@@ -40,6 +40,9 @@ void MainWindow::buildEditing() {
   connect(latent_, &LatentPanel::latentChanged, this, &MainWindow::requestDecode);
   connect(edit_, &EditController::meshShown, heatmap_, &HeatmapPanel::refresh);
   connect(edit_, &EditController::failed, this, &MainWindow::showError);
+  connect(graph_action_, &QAction::toggled, edit_, [this](bool on) {
+    if (on) edit_->graphShown();
+  });
   connect(edit_->undoStack(), &QUndoStack::cleanChanged, this, [this](bool clean) { setWindowModified(!clean); });
   sessions_ = new SessionManager(
       edit_, view_, [this](const QString& path) { return openBundle(path); },

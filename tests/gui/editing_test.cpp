@@ -1,6 +1,7 @@
 // Editing the demo hand in Studio (issue 11): select, box-select, pin, drag, undo, redo, slider
 // gestures, sessions saved and reopened, a bad session file, the screenshot of a posed hand, and
 // crash recovery after SIGKILL. Runs on the shipped bundle resources/models/hand-demea-8.demea.
+#include <QAction>
 #include <QApplication>
 #include <QDir>
 #include <QDockWidget>
@@ -22,6 +23,7 @@
 #include <numeric>
 #include <nlohmann/json.hpp>
 
+#include "decode_worker.hpp"
 #include "demea/edit/node_transforms.hpp"
 #include "editing/edit_controller.hpp"
 #include "editing/session_file.hpp"
@@ -269,6 +271,21 @@ class EditingTest : public QObject {
     QCOMPARE(edit_->state().pose().latent, latent);
     edit_->undoStack()->redo();
     QVERIFY(settle(edit_));
+    // The drawn graph is the decoded latent's, also after slider frames drawn with the graph hidden.
+    auto session = ModelSession::open(MainWindow::demoModelPath().toStdString());
+    QAction* graph = nullptr;
+    for (QAction* action : window_->findChildren<QAction*>())
+      if (action->text() == QObject::tr("ED &graph")) graph = action;
+    QVERIFY(graph);
+    graph->setChecked(false);
+    window_->latentPanel()->setValue(2, window_->latentPanel()->latent()[2] + 0.5f);
+    QTRY_VERIFY_WITH_TIMEOUT(!window_->decodeWorker()->busy(), 5000);
+    QTest::qWait(50);
+    graph->setChecked(true);
+    QVERIFY(view_->graphVisible());
+    QVERIFY((view_->graphNodes() - session->deformedNodes(edit_->state().pose().latent)).cwiseAbs().maxCoeff() < 1e-5);
+    QVERIFY((view_->positions() - session->decode(edit_->state().pose().latent)).cwiseAbs().maxCoeff() < 1e-5);
+    view_->setHandleMode(true);
   }
 
   void solverChangeIsAStepAndHybridMeetsTheHandle() {

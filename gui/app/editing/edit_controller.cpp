@@ -93,12 +93,19 @@ bool EditController::showDecoded(const Vertices& vertices, const std::vector<flo
   shown_ = PoseUpdate{};
   shown_.pose.latent = latent;
   shown_.vertices = vertices;
-  shown_.nodes = session_->hasGraph() ? session_->deformedNodes(latent) : Vertices(0, 3);
   view_->setPositions(vertices);
-  if (session_->hasGraph()) view_->setGraph(shown_.nodes, session_->meshTemplate().graph.edges);
-  refreshMarkers();
+  nodes_stale_ = true;
+  if (view_->graphVisible()) graphShown();
   emit meshShown();
   return true;
+}
+
+void EditController::graphShown() {
+  if (!session_ || !nodes_stale_) return;
+  nodes_stale_ = false;
+  shown_.nodes = session_->hasGraph() ? session_->deformedNodes(shown_.pose.latent) : Vertices(0, 3);
+  if (session_->hasGraph()) view_->setGraph(shown_.nodes, session_->meshTemplate().graph.edges);
+  refreshMarkers();
 }
 
 void EditController::onNodePressed(int node, bool additive) {
@@ -114,6 +121,7 @@ void EditController::onBoxSelected(const std::vector<int>& nodes, bool additive)
 
 void EditController::onDragStarted(int node) {
   if (!session_ || !session_->hasGraph() || drag_finishing_) return;
+  graphShown();
   if (!state_.selection().count(node)) state_.select({node}, SelectionMode::Add);
   dragging_ = true;
   ++gesture_;
@@ -158,6 +166,7 @@ void EditController::commitDrag() {
 void EditController::onUpdate(const PoseUpdate& update) {
   if (update.request < first_valid_request_ || update.request < shown_.request) return;
   shown_ = update;
+  nodes_stale_ = false;
   view_->setPositions(update.vertices);
   if (session_->hasGraph()) view_->setGraph(update.nodes, session_->meshTemplate().graph.edges);
   const bool is_solve = update.gesture != 0;
@@ -263,6 +272,7 @@ void EditController::refreshMarkers() {
 
 void EditController::pinSelected() {
   if (!session_ || state_.selection().empty()) return;
+  graphShown();
   const EditSnapshot before = state_.snapshot();
   state_.pinSelected(shown_.nodes);
   if (state_.snapshot() != before) push(tr("Pin %1").arg(nodes_text(state_.selection().size())), before);

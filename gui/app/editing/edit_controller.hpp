@@ -36,6 +36,9 @@ class EditController : public QObject {
   // A decoded slider latent from the decode worker: drawn, with its own graph, only if it is still
   // the pose being edited (a later solve or undo wins). Returns whether it was drawn.
   bool showDecoded(const Vertices& vertices, const std::vector<float>& latent);
+  // The graph became visible: draws the graph of the pose on screen (slider frames skip it while
+  // the graph is hidden, as it costs a pass through the network).
+  void graphShown();
   // The graph nodes on screen and the pose they belong to.
   const Vertices& shownNodes() const { return shown_.nodes; }
   const Pose& shownPose() const { return shown_.pose; }
@@ -91,6 +94,7 @@ class EditController : public QObject {
   QUndoStack undo_;
   PoseUpdate shown_;       // what the view shows
   PoseUpdate last_solve_;  // the last solve result that was shown
+  bool nodes_stale_ = false;  // shown_.nodes lag behind shown_.pose (graph hidden)
   long long first_valid_request_ = 0;  // older worker results are stale
   // The drag in progress.
   long long gesture_ = 0, last_drag_request_ = 0;
