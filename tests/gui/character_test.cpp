@@ -140,11 +140,11 @@ class CharacterTest : public QObject {
     QVERIFY(!dialog->isVisible());
     QCOMPARE(dialog->job()->lossCurve().size(), size_t{1});
     QCOMPARE(dialog->lossChart()->pointCount(), 1);
-    // The stages showed in order, from the first to the training (a stage shorter than a poll,
-    // like the check of 60 poses, may pass between two).
+    // The stages showed in order, ending with the training. A stage shorter than a poll may pass
+    // between two polls: on an idle machine even the first (60 poses) does, so which stage shows
+    // first is not fixed.
     QVERIFY2(stages.size() >= 2, qPrintable(stages.join(" | ")));
     for (int i = 1; i < stages.size(); ++i) QVERIFY2(stages[i - 1] < stages[i], qPrintable(stages.join(" | ")));
-    QVERIFY(stages.front().contains("1 of 4"));
     QVERIFY(stages.back().contains("4 of 4"));
     QVERIFY(stages.back().contains("Training"));
   }
