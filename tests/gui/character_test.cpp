@@ -21,6 +21,7 @@
 #include "main_window.hpp"
 #include "dialogs/new_character_model_dialog.hpp"
 #include "studio_cli.hpp"
+#include "studio_test_main.hpp"
 #include "vtk_gl_widget.hpp"
 
 using namespace demea;
@@ -223,13 +224,6 @@ class CharacterTest : public QObject {
   void cleanupTestCase() { window_.reset(); }
 };
 
-int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
-  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
-  QApplication app(argc, argv);
-  init_studio_resources();
-  CharacterTest test;
-  return QTest::qExec(&test, argc, argv);
-}
+int main(int argc, char** argv) { return demea::studio::run_studio_tests<CharacterTest>(argc, argv); }
 
 #include "character_test.moc"

@@ -36,6 +36,7 @@
 #include "panels/timeline_panel.hpp"
 #include "workers/solve_worker.hpp"
 #include "studio_cli.hpp"
+#include "studio_test_main.hpp"
 #include "vtk_gl_widget.hpp"
 
 using namespace demea;
@@ -548,15 +549,11 @@ class EditingTest : public QObject {
 };
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
-  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
-  QApplication app(argc, argv);
-  init_studio_resources();
-  QApplication::setApplicationName("demea-studio-editing-test");
-  QApplication::setOrganizationName("DEMEA");
-  if (argc > 1 && QString(argv[1]) == "--crash-child") return run_crash_child();
-  EditingTest test;
-  return QTest::qExec(&test, argc, argv);
+  return demea::studio::run_studio_tests<EditingTest>(argc, argv, [&] {
+    QApplication::setApplicationName("demea-studio-editing-test");
+    QApplication::setOrganizationName("DEMEA");
+    return argc > 1 && QString(argv[1]) == "--crash-child" ? run_crash_child() : -1;
+  });
 }
 
 #include "editing_test.moc"

@@ -20,6 +20,7 @@
 #include "model_session.hpp"
 #include "sample_picker.hpp"
 #include "studio_cli.hpp"
+#include "studio_test_main.hpp"
 #include "transfer_panel.hpp"
 
 using namespace demea;
@@ -164,13 +165,6 @@ class PanelsTest : public QObject {
   void cleanupTestCase() { window_.reset(); }
 };
 
-int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
-  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
-  QApplication app(argc, argv);
-  init_studio_resources();
-  PanelsTest test;
-  return QTest::qExec(&test, argc, argv);
-}
+int main(int argc, char** argv) { return demea::studio::run_studio_tests<PanelsTest>(argc, argv); }
 
 #include "panels_test.moc"

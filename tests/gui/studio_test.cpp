@@ -20,6 +20,7 @@
 #include "main_window.hpp"
 #include "mesh_view.hpp"
 #include "studio_cli.hpp"
+#include "studio_test_main.hpp"
 #include "test_meshes.hpp"
 
 using namespace demea;
@@ -241,13 +242,6 @@ class StudioTest : public QObject {
   }
 };
 
-int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
-  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
-  QApplication app(argc, argv);
-  init_studio_resources();
-  StudioTest test;
-  return QTest::qExec(&test, argc, argv);
-}
+int main(int argc, char** argv) { return demea::studio::run_studio_tests<StudioTest>(argc, argv); }
 
 #include "studio_test.moc"

@@ -1,0 +1,30 @@
+#pragma once
+// The main() of every Studio GUI test: the OpenGL format VTK needs and shared contexts (both before
+// the application exists), the application and Studio's resources, then the QtTest object.
+#include <QApplication>
+#include <QSurfaceFormat>
+#include <QtTest>
+#include <functional>
+
+#include "studio_cli.hpp"
+#include "vtk_gl_widget.hpp"
+
+namespace demea::studio {
+
+// `before_tests` runs once the application exists; a non-negative result is the exit code
+// instead of running the tests (a child process of a test, for example).
+template <class Test>
+int run_studio_tests(int argc, char** argv, const std::function<int()>& before_tests = {}) {
+  QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
+  QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
+  QApplication app(argc, argv);
+  init_studio_resources();
+  if (before_tests) {
+    const int exit_code = before_tests();
+    if (exit_code >= 0) return exit_code;
+  }
+  Test test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+}  // namespace demea::studio
