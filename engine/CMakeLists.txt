@@ -4,7 +4,9 @@
 # demea_engine (top level) links both plus every declared plugin.
 file(GLOB DEMEA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/*.cpp
-                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/*.cpp)
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/*.cpp
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin/*.cpp)
 add_library(demea_core STATIC ${DEMEA_CORE_SOURCES})
 target_include_directories(demea_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -16,7 +18,7 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 find_package(HDF5 REQUIRED COMPONENTS C)  # DFaust registrations (data import-dfaust)
 target_link_libraries(demea_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                                  PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX
-                                         PkgConfig::BULLET hdf5::hdf5)
+                                         PkgConfig::BULLET hdf5::hdf5 ${CMAKE_DL_LIBS})
 target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
                                              _USE_MATH_DEFINES
                                       PRIVATE DEMEA_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}")

@@ -17,6 +17,10 @@ PACKAGES=(
   libvtk9-dev libgl-dev
   # tests (nodejs/npm run the Khronos glTF-Validator on exported files)
   libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth mesa-utils libgl1-mesa-dri nodejs
+  # tests: Blender 3.4 opens the exported glTF, PC2, MDD, FBX and Collada files (tests/blender)
+  blender
+  # packaging and the install test: .deb dependencies, desktop/AppStream/MIME validators, man pages
+  dpkg-dev file desktop-file-utils appstream shared-mime-info man-db util-linux
 )
 
 # npm packages, pinned, into the checkout's .cache (no root needed; CI clones get their own).

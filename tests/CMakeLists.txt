@@ -39,6 +39,11 @@ endforeach()
 
 add_subdirectory(bench)
 add_subdirectory(tools)
+
+# Plugin modules built by the suite itself (tests/plugins); engine_plugins_test loads them.
+add_subdirectory(plugins)
+target_compile_definitions(engine_plugins_test PRIVATE DEMEA_TEST_PLUGIN_DIR="${DEMEA_TEST_PLUGIN_DIR}")
+add_dependencies(engine_plugins_test demea_plugin_test_vtk demea_plugin_test_wrong_interface)
 if(DEMEA_BUILD_GUI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gui/CMakeLists.txt)
   add_subdirectory(gui)
 endif()
@@ -63,3 +68,16 @@ add_test(NAME cli_gltf_export_passes_validator
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/gltf_export_check.sh $<TARGET_FILE:demea>
                  ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea ${DEMEA_NODE} ${DEMEA_GLTF_VALIDATOR_DIR})
 set_tests_properties(cli_gltf_export_passes_validator PROPERTIES TIMEOUT 300)
+
+# Blender 3.4 (Debian package blender) opens what demea exports: the animated .glb with its shape
+# keys and action, PC2 and MDD caches in the Mesh Cache modifier against the decoder's own frame,
+# FBX and Collada vertex counts (tests/blender). About 1-2 minutes on 2 cores.
+find_program(DEMEA_BLENDER blender)
+if(DEMEA_BLENDER)
+  add_test(NAME blender_opens_exports
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_blender_checks.sh $<TARGET_FILE:demea>
+                   ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea ${DEMEA_BLENDER})
+  set_tests_properties(blender_opens_exports PROPERTIES TIMEOUT 600)
+else()
+  message(STATUS "blender not found: the test blender_opens_exports is not registered (packaging/install-deps.sh installs it)")
+endif()

@@ -1,5 +1,4 @@
-// Inter-Quake Model (IQM version 2) reader as a SkinnedAssetSource, registered at static-init
-// time. Reads meshes (welded), joints (rest pose, inverse bind), 4 skin weights per vertex and
+// Inter-Quake Model (IQM version 2) reader as a SkinnedAssetSource, the plugin "iqm". Reads meshes (welded), joints (rest pose, inverse bind), 4 skin weights per vertex and
 // animations decoded to per-frame local joint transforms. Every offset and count is checked
 // against the file size before it is read. Format: github.com/lsalzman/iqm (iqm.txt).
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <iterator>
 #include <memory>
 
+#include "demea/plugin.hpp"
 #include "demea/error.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/skinned_asset.hpp"
@@ -306,10 +306,9 @@ class IqmSource : public SkinnedAssetSource {
   }
 };
 
-[[maybe_unused]] const bool registered = [] {
-  register_skinned_asset_source(std::make_shared<IqmSource>());
-  return true;
-}();
+void register_iqm(PluginRegistrar& registrar) { registrar.add_skinned_asset_source(std::make_shared<IqmSource>()); }
 
 }  // namespace
 }  // namespace demea
+
+DEMEA_PLUGIN(demea::register_iqm)

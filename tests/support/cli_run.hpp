@@ -19,9 +19,10 @@ inline std::string temp_path(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("demea_cli_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
-inline CliRun run_cli(const std::string& arguments) {
+// `environment` ("NAME=value ", may be empty) is put in front of the command line.
+inline CliRun run_cli(const std::string& arguments, const std::string& environment = {}) {
   const std::string out = temp_path("stdout.txt"), err = temp_path("stderr.txt");
-  const std::string command = std::string(DEMEA_CLI_PATH) + " " + arguments + " >" + out + " 2>" + err;
+  const std::string command = environment + std::string(DEMEA_CLI_PATH) + " " + arguments + " >" + out + " 2>" + err;
   const int status = std::system(command.c_str());
   auto slurp = [](const std::string& p) {
     std::ifstream f(p);

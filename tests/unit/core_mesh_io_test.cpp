@@ -233,7 +233,7 @@ TEST_F(MeshIo, ObjAndPlyRoundTripExactly) {
 
 TEST_F(MeshIo, SaveRejectsUnknownExtensionAndBadMesh) {
   const TriMesh grid = demea::testing::grid(2, 2);
-  EXPECT_THROW(demea::save_mesh(path("grid.stl"), grid), demea::Error);
+  EXPECT_THROW(demea::save_mesh(path("grid.abc"), grid), demea::Error);
   EXPECT_THROW(demea::save_mesh((folder_ / "missing_folder" / "grid.obj").string(), grid), demea::Error);
   TriMesh broken = grid;
   broken.F(0, 0) = 99;

@@ -1,6 +1,7 @@
 #pragma once
 // glTF 2.0 binary (.glb) export of meshes and of vertex animations, for Blender, game engines and
-// web viewers. Animations are morph targets: the first frame is the base mesh, every later frame
+// web viewers; these are the .glb cases of demea/io/export.hpp with Y up (the writers, .gltf and
+// the baked-keyframes encoding live in engine/src/io/gltf_writer.hpp). Animations are morph targets: the first frame is the base mesh, every later frame
 // one target holding position and normal offsets, and one animation keys the weights so that at
 // time i / fps exactly target i is on; LINEAR interpolation blends neighbouring frames.
 #include <string>
@@ -29,8 +30,9 @@ void save_glb(const std::string& path, const TriMesh& mesh, const GltfOptions& o
 void save_glb_animation(const std::string& path, const std::vector<Vertices>& frames, const Faces& F,
                         const GltfOptions& options = {});
 
-// Saves a mesh in the data's units by extension: OBJ and PLY keep the units (save_mesh), GLB is
-// converted to metres as glTF requires. Throws like save_mesh and units_to_metres.
+// Saves a mesh in the data's units by extension through export_mesh (demea/io/export.hpp): glTF
+// is converted to metres as it requires, every other format keeps the units. Throws like
+// export_mesh and units_to_metres.
 void save_mesh_in_units(const std::string& path, const TriMesh& mesh, const std::string& units);
 
 }  // namespace demea

@@ -21,7 +21,8 @@ inline LoadOptions template_vertex_order() {
   return options;
 }
 
-// Loads OBJ, PLY, OFF, STL, glTF/GLB, FBX, DAE, X, BLEND (anything Assimp reads), triangulated,
+// Loads through the registered mesh readers (demea/plugin_registry.hpp): OBJ, PLY, OFF, STL,
+// glTF/GLB, FBX, DAE, X, BLEND (anything Assimp reads) or a plugin's format, triangulated,
 // all meshes of the scene merged in node order with node transforms applied. OBJ, PLY and OFF are
 // parsed natively: coordinates keep full double precision and the file's own vertex order
 // (Assimp reads float and renumbers by face corner); polygons become triangle fans, points and
@@ -32,11 +33,12 @@ inline LoadOptions template_vertex_order() {
 // of range.
 TriMesh load_mesh(const std::string& path, const LoadOptions& options = {});
 
-// Writes OBJ or PLY (binary little-endian, float64 x/y/z, int32 indices) by the extension; OBJ
-// coordinates use the shortest text that reads back to the same double, so both formats load back
-// bit-exactly in the same order. Written to a temporary file in the same folder, then renamed, so
-// an existing file is never left half-written. .glb goes to save_glb (demea/gltf.hpp, float32, no
-// scaling). Throws demea::Error for other extensions or an invalid mesh.
+// Writes by the extension through the registered mesh writers (export_mesh in metres, Y up, so no
+// axis or unit change): OBJ or PLY (binary little-endian, float64 x/y/z, int32 indices), whose
+// coordinates load back bit-exactly in the same order (OBJ uses the shortest text that reads back
+// to the same double), and GLB, glTF, FBX, DAE, STL or a plugin's format. Written to a temporary
+// file in the same folder, then renamed, so an existing file is never left half-written. Throws
+// demea::Error for an extension no writer handles or an invalid mesh.
 void save_mesh(const std::string& path, const TriMesh& mesh);
 void save_obj(const std::string& path, const TriMesh& mesh);
 void save_ply(const std::string& path, const TriMesh& mesh);

@@ -20,9 +20,10 @@ std::vector<std::string> save_mesh_sequence(const std::string& dir, const std::s
                                             const std::vector<Vertices>& frames, const Faces& F,
                                             const std::string& extension = "obj");
 
-// Writes a sequence to `target`: one animated GLB in metres when it ends in .glb (morph targets,
-// see demea/gltf.hpp), otherwise numbered OBJ frames stem_0000.obj... in the folder `target`, in
-// the data's units. Returns the paths written. Throws like save_glb_animation/save_mesh_sequence.
+// Writes a sequence to `target` with export_animation (demea/io/export.hpp) in each format's
+// default axis and units: .glb/.gltf in metres, .pc2/.mdd with a base .obj beside them, or
+// numbered OBJ frames stem_0000.obj... in the folder `target` in the data's units. Returns the
+// paths written. Throws like export_animation.
 std::vector<std::string> save_sequence(const std::string& target, const std::string& stem,
                                        const std::vector<Vertices>& frames, const Faces& F,
                                        const std::string& units, double frames_per_second = 30);

@@ -1,7 +1,7 @@
 #pragma once
 // Skinned assets (a rest mesh, a joint hierarchy, skin weights, optional animation clips) from any
 // format. Formats are adapters: Assimp's loader is built in, plugins under plugins/ add more (IQM)
-// by registering a SkinnedAssetSource.
+// by registering a SkinnedAssetSource (demea/plugin.hpp).
 #include <Eigen/Geometry>
 #include <functional>
 #include <memory>
@@ -68,9 +68,11 @@ class SkinnedAssetSource {
   virtual SkinnedAsset load(const std::string& path) const = 0;  // throws demea::Error(path, ...)
 };
 
-// Sources are tried in registration order, plugins first, Assimp last.
+// Sources come from the plugin registry (demea/plugin_registry.hpp) and are tried newest first:
+// plugins before the built-in Assimp source, which stays last. register_skinned_asset_source adds
+// one outside any plugin (it then counts as the built-in formats' plugin's).
 void register_skinned_asset_source(std::shared_ptr<SkinnedAssetSource> source);
-const std::vector<std::shared_ptr<SkinnedAssetSource>>& skinned_asset_sources();
+std::vector<std::shared_ptr<SkinnedAssetSource>> skinned_asset_sources();
 SkinnedAsset load_skinned_asset(const std::string& path);  // throws if no source can load it
 
 }  // namespace demea

@@ -1,6 +1,7 @@
 #include "demea/mesh_io.hpp"
 
-#include "demea/gltf.hpp"
+#include "demea/io/export.hpp"
+#include "demea/plugin_registry.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,8 +9,6 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <unordered_map>
 #include <vector>
 
@@ -27,16 +26,6 @@ std::string detail::lowercase_extension(const std::string& path) {
 }
 
 namespace {
-
-std::string read_whole_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "cannot open file for reading");
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (content.rfind("\xFE\xFF", 0) == 0 || content.rfind("\xFF\xFE", 0) == 0)
-    throw Error(path, "UTF-16 text is not supported (save the file as UTF-8)");
-  if (content.rfind("\xEF\xBB\xBF", 0) == 0) content.erase(0, 3);
-  return content;
-}
 
 using Cell = std::array<double, 3>;
 
@@ -111,12 +100,7 @@ TriMesh load_mesh(const std::string& path, const LoadOptions& options) {
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "not a regular file");
   if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "file is empty");
 
-  const std::string extension = detail::lowercase_extension(path);
-  TriMesh mesh;
-  if (extension == ".obj") mesh = detail::read_obj(path, read_whole_file(path));
-  else if (extension == ".ply") mesh = detail::read_ply(path, read_whole_file(path));
-  else if (extension == ".off") mesh = detail::read_off(path, read_whole_file(path));
-  else mesh = detail::read_with_assimp(path);
+  TriMesh mesh = mesh_reader_for(path)->read(path);
 
   if (mesh.F.rows() == 0) throw Error(path, "file has no triangles (only points or lines?)");
   validate_mesh(mesh, path);
@@ -128,30 +112,32 @@ TriMesh load_mesh(const std::string& path, const LoadOptions& options) {
   return mesh;
 }
 
+void detail::write_obj(std::ostream& out, const TriMesh& mesh) {
+  std::string text;
+  text.reserve(static_cast<size_t>(mesh.V.rows()) * 60 + static_cast<size_t>(mesh.F.rows()) * 24);
+  // Shortest representation that reads back to the same double.
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+    text += "v";
+    for (int k = 0; k < 3; ++k) {
+      text += ' ';
+      append_shortest(&text, mesh.V(i, k));
+    }
+    text += '\n';
+  }
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    text += "f";
+    for (int k = 0; k < 3; ++k) {
+      text += ' ';
+      text += std::to_string(mesh.F(f, k) + 1);
+    }
+    text += '\n';
+  }
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+}
+
 void save_obj(const std::string& path, const TriMesh& mesh) {
   validate_mesh(mesh, path);
-  write_file_atomically(path, [&](std::ostream& out) {
-    std::string text;
-    text.reserve(static_cast<size_t>(mesh.V.rows()) * 60 + static_cast<size_t>(mesh.F.rows()) * 24);
-    // Shortest representation that reads back to the same double.
-    for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-      text += "v";
-      for (int k = 0; k < 3; ++k) {
-        text += ' ';
-        append_shortest(&text, mesh.V(i, k));
-      }
-      text += '\n';
-    }
-    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-      text += "f";
-      for (int k = 0; k < 3; ++k) {
-        text += ' ';
-        text += std::to_string(mesh.F(f, k) + 1);
-      }
-      text += '\n';
-    }
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  });
+  write_file_atomically(path, [&](std::ostream& out) { detail::write_obj(out, mesh); });
 }
 
 void save_ply(const std::string& path, const TriMesh& mesh) {
@@ -159,12 +145,6 @@ void save_ply(const std::string& path, const TriMesh& mesh) {
   write_file_atomically(path, [&](std::ostream& out) { detail::write_ply(out, mesh); });
 }
 
-void save_mesh(const std::string& path, const TriMesh& mesh) {
-  const std::string extension = detail::lowercase_extension(path);
-  if (extension == ".obj") return save_obj(path, mesh);
-  if (extension == ".ply") return save_ply(path, mesh);
-  if (extension == ".glb") return save_glb(path, mesh);
-  throw Error(path, "cannot write '" + extension + "' files (use .obj, .ply or .glb)");
-}
+void save_mesh(const std::string& path, const TriMesh& mesh) { export_mesh(path, mesh, "m"); }
 
 }  // namespace demea

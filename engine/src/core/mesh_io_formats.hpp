@@ -19,6 +19,8 @@ TriMesh read_ply(const std::string& path, std::string_view content);
 TriMesh read_with_assimp(const std::string& path);
 
 void write_ply(std::ostream& out, const TriMesh& mesh);
+// Shortest round-trip doubles, 1-based faces, no normals (reads back bit-exactly).
+void write_obj(std::ostream& out, const TriMesh& mesh);
 
 // Strict number parsing shared by the text readers: the whole token must be a number.
 bool parse_double(std::string_view token, double* value);

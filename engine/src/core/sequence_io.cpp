@@ -1,6 +1,6 @@
 #include "demea/sequence_io.hpp"
 
-#include "demea/gltf.hpp"
+#include "demea/io/export.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -8,7 +8,6 @@
 
 #include "demea/error.hpp"
 #include "demea/mesh_io.hpp"
-#include "mesh_io_formats.hpp"
 
 namespace demea {
 
@@ -41,13 +40,10 @@ std::vector<std::string> save_mesh_sequence(const std::string& dir, const std::s
 std::vector<std::string> save_sequence(const std::string& target, const std::string& stem,
                                        const std::vector<Vertices>& frames, const Faces& F,
                                        const std::string& units, double frames_per_second) {
-  if (detail::lowercase_extension(target) != ".glb") return save_mesh_sequence(target, stem, frames, F);
-  GltfOptions options;
-  options.scale = units_to_metres(units);
-  options.frames_per_second = frames_per_second;
+  ExportOptions options;
   options.name = stem;
-  save_glb_animation(target, frames, F, options);
-  return {target};
+  options.frames_per_second = frames_per_second;
+  return export_animation(target, frames, F, units, options);
 }
 
 TriMesh lay_out_in_row(const std::vector<Vertices>& meshes, const Faces& F, double gap) {

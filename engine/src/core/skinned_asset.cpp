@@ -3,8 +3,8 @@
 
 #include <algorithm>
 
-#include "assimp_skinned_source.hpp"
 #include "demea/error.hpp"
+#include "demea/plugin_registry.hpp"
 
 namespace demea {
 
@@ -107,28 +107,14 @@ SkinnedAsset reparent_joints(const SkinnedAsset& asset, const std::vector<int>& 
   return result;
 }
 
-namespace {
-
-// Registered plugin sources followed by the built-in Assimp source, which stays last.
-std::vector<std::shared_ptr<SkinnedAssetSource>>& sources() {
-  static std::vector<std::shared_ptr<SkinnedAssetSource>> all{make_assimp_skinned_source()};
-  return all;
-}
-
-}  // namespace
-
-void register_skinned_asset_source(std::shared_ptr<SkinnedAssetSource> source) {
-  auto& all = sources();
-  all.insert(all.end() - 1, std::move(source));
-}
-
-const std::vector<std::shared_ptr<SkinnedAssetSource>>& skinned_asset_sources() { return sources(); }
+std::vector<std::shared_ptr<SkinnedAssetSource>> skinned_asset_sources() { return registered_skinned_asset_sources(); }
 
 SkinnedAsset load_skinned_asset(const std::string& path) {
-  for (const auto& source : sources())
+  const auto sources = skinned_asset_sources();
+  for (const auto& source : sources)
     if (source->can_load(path)) return source->load(path);
   std::string names;
-  for (const auto& source : sources()) names += (names.empty() ? "" : ", ") + source->name();
+  for (const auto& source : sources) names += (names.empty() ? "" : ", ") + source->name();
   throw Error(path, "no skinned-asset source reads this format (tried " + names + ")");
 }
 

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Blender 3.4 reads what `demea` exports (tests/blender/check_exports.py prints one line per check):
+# an animated .glb (shape keys, action, frame count), PC2 and MDD point caches on their base mesh in
+# the Mesh Cache modifier (evaluated vertices at a chosen frame against the decoder's own frame,
+# written as OBJ in the same axes), and FBX and Collada meshes (vertex count).
+# Usage: run_blender_checks.sh DEMEA_CLI BUNDLE [BLENDER]
+set -euo pipefail
+demea="$1" bundle="$2" blender="${3:-blender}"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+frames=12 frame=7
+"$demea" decode "$bundle" --latent 0,0,0,0,0,0,0,0 --out "$work/a.obj"
+"$demea" decode "$bundle" --latent 1,-1,0.5,0,0,2,0,-1 --out "$work/b.obj"
+vertices=$(grep -c '^v ' "$work/a.obj")
+run() { "$demea" interpolate "$bundle" --from "$work/a.obj" --to "$work/b.obj" --frames $frames "$@"; }
+run --out "$work/anim.glb"
+run --out "$work/anim.pc2"
+run --out "$work/cache.mdd" --fps 24
+run --up z --out "$work/reference"  # the decoder's frames as OBJ, in the caches' default Z-up axes
+"$demea" export "$bundle" --latent 1,-1,0.5,0,0,2,0,-1 --out "$work/mesh.fbx"
+"$demea" export "$bundle" --latent 1,-1,0.5,0,0,2,0,-1 --out "$work/mesh.dae" --up z --scale cm
+reference="$work/reference/interpolation_$(printf %04d $frame).obj"
+set +e
+"$blender" -b --factory-startup --python "$here/check_exports.py" -- \
+  glb "$work/anim.glb" $frames 30 \
+  cache PC2 "$work/anim.obj" "$work/anim.pc2" $frame "$reference" \
+  cache MDD "$work/cache.obj" "$work/cache.mdd" $frame "$reference" \
+  count fbx "$work/mesh.fbx" "$vertices" \
+  count dae "$work/mesh.dae" "$vertices" >"$work/blender.log" 2>&1
+status=$?
+set -e
+grep -E '^(ok|FAIL|blender checks)|Error|Traceback' "$work/blender.log" || cat "$work/blender.log"
+exit $status  # check_exports.py exits 1 when a check failed

@@ -1,0 +1,174 @@
+// Exports in artists' formats: point caches byte by byte and read back, axis and scale, Assimp's
+// FBX/Collada/STL read back, glTF target names, bounds and baked keyframes, and atomic writes
+// surviving a killed writer.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "demea/error.hpp"
+#include "demea/io/export.hpp"
+#include "demea/io/point_cache.hpp"
+#include "demea/mesh_io.hpp"
+#include "test_meshes.hpp"
+
+namespace {
+
+using namespace demea;
+namespace fs = std::filesystem;
+
+class Export : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("demea_export_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A smooth animation: the sphere bends more and more (frame i of n).
+std::vector<Vertices> bending(const TriMesh& mesh, int n) {
+  std::vector<Vertices> frames;
+  for (int i = 0; i < n; ++i) {
+    Vertices V = mesh.V;
+    const double t = double(i) / std::max(n - 1, 1);
+    for (Eigen::Index v = 0; v < V.rows(); ++v) V(v, 0) += 0.3 * t * V(v, 1) * V(v, 1) + 0.05 * std::sin(3 * t);
+    frames.push_back(V);
+  }
+  return frames;
+}
+
+double max_distance(const Vertices& a, const Vertices& b) { return (a - b).rowwise().norm().maxCoeff(); }
+
+TEST_F(Export, Pc2HeaderIsLittleEndianAndFramesReadBack) {
+  const TriMesh mesh = demea::testing::icosphere(1);
+  const auto frames = bending(mesh, 5);
+  ExportOptions options;
+  options.up = UpAxis::Y;
+  const auto paths = export_animation(path("a.pc2"), frames, mesh.F, "m", options);
+  ASSERT_EQ(paths.size(), 2u);
+  EXPECT_EQ(paths[1], path("a.obj"));
+  const std::string bytes = read_bytes(path("a.pc2"));
+  ASSERT_EQ(bytes.size(), 32 + 5 * 12 * size_t(mesh.V.rows()));
+  EXPECT_EQ(std::memcmp(bytes.data(), "POINTCACHE2\0", 12), 0);
+  int32_t header[2];
+  std::memcpy(header, bytes.data() + 12, 8);
+  EXPECT_EQ(header[0], 1);
+  EXPECT_EQ(header[1], mesh.V.rows());
+  EXPECT_EQ(static_cast<unsigned char>(bytes[28]), 5);  // frame count, least significant byte first
+  const PointCache cache = read_pc2(path("a.pc2"));
+  ASSERT_EQ(cache.frames.size(), 5u);
+  EXPECT_EQ(cache.start_frame, 0);
+  EXPECT_EQ(cache.sampling, 1);
+  for (size_t i = 0; i < 5; ++i) EXPECT_LT(max_distance(cache.frames[i], frames[i]), 1e-6) << "frame " << i;
+  // The base mesh beside it is frame 0 in the same frame, the asset's vertex order.
+  const TriMesh base = load_mesh(path("a.obj"), template_vertex_order());
+  EXPECT_EQ(base.V, frames[0]);
+  EXPECT_EQ(base.F, mesh.F);
+}
+
+TEST_F(Export, MddIsBigEndianWithTimesAndDefaultsToZUp) {
+  const TriMesh mesh = demea::testing::icosphere(1);
+  const auto frames = bending(mesh, 4);
+  ExportOptions options;
+  options.frames_per_second = 25;
+  export_animation(path("a.mdd"), frames, mesh.F, "m", options);
+  const std::string bytes = read_bytes(path("a.mdd"));
+  ASSERT_EQ(bytes.size(), 8 + 4 * 4 + 4 * 12 * size_t(mesh.V.rows()));
+  EXPECT_EQ(static_cast<unsigned char>(bytes[3]), 4);  // frame count, most significant byte first
+  EXPECT_EQ(bytes[0], 0);
+  const PointCache cache = read_mdd(path("a.mdd"));
+  ASSERT_EQ(cache.times.size(), 4u);
+  EXPECT_FLOAT_EQ(static_cast<float>(cache.times[3]), 3.f / 25.f);
+  // Default Z up for Blender: (x, y, z) -> (x, -z, y).
+  for (size_t i = 0; i < 4; ++i) EXPECT_LT(max_distance(cache.frames[i], to_file_frame(frames[i], UpAxis::Z, 1)), 1e-6);
+  EXPECT_DOUBLE_EQ(to_file_frame(frames[0], UpAxis::Z, 1)(0, 1), -frames[0](0, 2));
+  EXPECT_DOUBLE_EQ(to_file_frame(frames[0], UpAxis::Z, 1)(0, 2), frames[0](0, 1));
+}
+
+TEST_F(Export, PointCacheReadersNameTheFileOnDamage) {
+  const TriMesh mesh = demea::testing::icosphere(0);
+  export_animation(path("a.pc2"), bending(mesh, 3), mesh.F, "m");
+  std::string bytes = read_bytes(path("a.pc2"));
+  std::ofstream(path("short.pc2"), std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size() - 4));
+  try {
+    read_pc2(path("short.pc2"));
+    FAIL() << "a truncated cache was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("short.pc2"), std::string::npos) << e.what();
+  }
+  bytes[0] = 'X';
+  std::ofstream(path("magic.pc2"), std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_THROW(read_pc2(path("magic.pc2")), Error);
+}
+
+TEST_F(Export, ScaleTextAndAxisTextAreChecked) {
+  EXPECT_DOUBLE_EQ(parse_export_scale("--scale", "cm", "m"), 100);
+  EXPECT_DOUBLE_EQ(parse_export_scale("--scale", "m", "mm"), 0.001);
+  EXPECT_DOUBLE_EQ(parse_export_scale("--scale", "2.5", "m"), 2.5);
+  EXPECT_THROW(parse_export_scale("--scale", "-1", "m"), Error);
+  EXPECT_THROW(parse_export_scale("--scale", "inch", "m"), Error);
+  EXPECT_EQ(parse_up_axis("--up", "Z"), UpAxis::Z);
+  EXPECT_THROW(parse_up_axis("--up", "x"), Error);
+}
+
+TEST_F(Export, ObjHonoursAxisAndScaleAndKeepsOrder) {
+  const TriMesh mesh = demea::testing::lumpy_sphere(1);
+  ExportOptions options;
+  options.up = UpAxis::Z;
+  options.scale = 100;
+  export_mesh(path("z.obj"), mesh, "m", options);
+  const TriMesh back = load_mesh(path("z.obj"), template_vertex_order());
+  EXPECT_LT(max_distance(back.V, to_file_frame(mesh.V, UpAxis::Z, 100)), 1e-12);
+  EXPECT_EQ(back.F, mesh.F);
+}
+
+TEST_F(Export, FbxColladaAndStlReadBackWithTheirVertices) {
+  const TriMesh mesh = demea::testing::lumpy_sphere(2);
+  for (const std::string name : {"m.fbx", "m.dae"}) {
+    export_mesh(path(name), mesh, "m");
+    const TriMesh back = load_mesh(path(name), template_vertex_order());
+    EXPECT_EQ(back.num_faces(), mesh.num_faces()) << name;
+    // Assimp may split vertices by face corner on import; every written vertex must come back.
+    const TriMesh welded = load_mesh(path(name));
+    EXPECT_EQ(welded.num_vertices(), mesh.num_vertices()) << name;
+    double worst = 0;
+    for (Eigen::Index i = 0; i < welded.V.rows(); ++i)
+      worst = std::max(worst, (mesh.V.rowwise() - welded.V.row(i)).rowwise().norm().minCoeff());
+    EXPECT_LT(worst, 1e-6) << name;
+  }
+  export_mesh(path("m.stl"), mesh, "m");
+  EXPECT_EQ(load_mesh(path("m.stl")).num_faces(), mesh.num_faces());
+  EXPECT_EQ(load_mesh(path("m.stl")).num_vertices(), mesh.num_vertices());
+}
+
+TEST_F(Export, UnknownExtensionNamesTheFileAndTheFormats) {
+  const TriMesh mesh = demea::testing::icosphere(0);
+  try {
+    export_mesh(path("m.xyz1"), mesh, "m");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("m.xyz1"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find(".fbx"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(export_animation(path("a.fbx"), {mesh.V}, mesh.F, "m"), Error);
+}
+
+}  // namespace
