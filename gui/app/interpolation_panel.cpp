@@ -203,11 +203,16 @@ void InterpolationPanel::showAlpha() {
   if (ready()) emit latentRequested(latentAt(alpha()));
 }
 
+std::vector<Latent> InterpolationPanel::sequenceLatents() const {
+  if (!ready()) return {};
+  return interpolate_latents(source_latent_, target_latent_, frameCount());
+}
+
 bool InterpolationPanel::exportSequence(const QString& target) {
   if (!ready()) return false;
   ++jobs_;
   auto session = session_;
-  const auto latents = interpolate_latents(source_latent_, target_latent_, frameCount());
+  const auto latents = sequenceLatents();
   const std::string path = target.toStdString();
   run_in_background<std::vector<std::string>>(
       this,

@@ -52,6 +52,8 @@ class InterpolationPanel : public QWidget {
   void setLooping(bool on);
   // The latent at `alpha` (empty until ready()).
   Latent latentAt(double alpha) const;
+  // The frameCount() latents from source to target (empty until ready()).
+  std::vector<Latent> sequenceLatents() const;
   // Decodes frameCount() frames and writes dir/interpolation_0000.obj, ...; emits `exported`.
   bool exportSequence(const QString& target);  // a .glb path or a folder
 

@@ -333,12 +333,6 @@ bool MainWindow::exportMesh(const QString& path) {
   return true;
 }
 
-void MainWindow::exportMeshDialog() {
-  const QString path = QFileDialog::getSaveFileName(this, tr("Export mesh"), "mesh.obj",
-                                                    tr("Wavefront OBJ (*.obj);;PLY (*.ply);;glTF binary, metres (*.glb)"));
-  if (!path.isEmpty()) exportMesh(path);
-}
-
 void MainWindow::saveScreenshotDialog() {
   const QString path = QFileDialog::getSaveFileName(this, tr("Save screenshot"), "demea.png", tr("PNG (*.png)"));
   if (path.isEmpty()) return;

@@ -7,6 +7,7 @@
 
 #include "demea/dataset.hpp"
 #include "demea/mesh.hpp"
+#include "export_choices.hpp"
 
 class QAction;
 class QDockWidget;
@@ -24,6 +25,7 @@ inline constexpr const char* kMeshFilter =
 
 class ComparisonWindow;
 class DecodeWorker;
+class ExportJob;
 class EditController;
 class SessionManager;
 class SolverPanel;
@@ -53,6 +55,11 @@ class MainWindow : public QMainWindow {
   // sample itself as the heatmap's ground truth.
   bool showTestSample(int index);
   bool exportMesh(const QString& path);
+  // File > Export mesh / Export animation (main_window_export.cpp): writes the shown mesh, or the
+  // Interpolation panel's sequence, with the dialog's choices as an ExportJob (a progress dialog
+  // with Cancel unless show_dialog is false); nullptr after a message when there is nothing to export.
+  ExportJob* exportMeshAs(const QString& path, const ExportChoices& choices, bool show_dialog = true);
+  ExportJob* exportAnimationAs(const QString& target, const ExportChoices& choices, bool show_dialog = true);
   // Editing sessions (.demea-session): false after a dialog naming the file.
   bool saveSession(const QString& path);
   bool openSession(const QString& path);
@@ -116,6 +123,9 @@ class MainWindow : public QMainWindow {
   void saveScreenshotDialog();
   void saveSessionDialog();
   void exportMeshDialog();
+  void exportAnimationDialog();
+  void connectExportJob(ExportJob* job, const QString& failure_title);
+  std::string exportUnits() const;  // the open model's or dataset's units
 
   MeshView* view_ = nullptr;
   HeatmapPanel* heatmap_ = nullptr;

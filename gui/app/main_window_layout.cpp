@@ -213,6 +213,8 @@ void MainWindow::buildActions() {
   auto* export_action = file->addAction(QIcon(":/icons/export.svg"), tr("&Export mesh…"), this,
                                         &MainWindow::exportMeshDialog);
   export_action->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+  file->addAction(QIcon(":/icons/export.svg"), tr("Export &animation…"), this, &MainWindow::exportAnimationDialog)
+      ->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_E));
   auto* shot = file->addAction(QIcon(":/icons/screenshot.svg"), tr("Save &screenshot…"), this,
                                &MainWindow::saveScreenshotDialog);
   shot->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));

@@ -1,7 +1,7 @@
 # Blender (3.4, background mode) reads what `demea` exports. Run by tests/blender/run_blender_checks.sh:
 #   blender -b --factory-startup --python check_exports.py -- CHECK ARGS...
 # Checks (each prints one line "ok ..." or "FAIL ..."; the exit status is 1 when any fails):
-#   glb FILE FRAMES FPS              shape keys (one per later frame + Basis), one action, FRAMES keys
+#   glb FILE FRAMES FPS TARGETS      shape keys (TARGETS + Basis), one action with keys on FRAMES frames
 #   cache FORMAT BASE.obj CACHE FRAME REFERENCE.obj
 #                                    base mesh + Mesh Cache modifier (PC2 or MDD): the evaluated
 #                                    vertices at FRAME equal REFERENCE's within 1e-5 of its bbox diagonal
@@ -39,7 +39,7 @@ def read_obj_vertices(path):
     return vertices
 
 
-def check_glb(path, frames, fps):
+def check_glb(path, frames, fps, targets):
     clear_scene()
     bpy.context.scene.render.fps = int(fps)
     bpy.ops.import_scene.gltf(filepath=path)
@@ -49,8 +49,8 @@ def check_glb(path, frames, fps):
         return
     keys = meshes[0].data.shape_keys
     names = [k.name for k in keys.key_blocks] if keys else []
-    report(len(names) == frames, f"glb {path}: {len(names)} shape keys (Basis + {len(names) - 1}), "
-           f"expected {frames}; first named {names[1] if len(names) > 1 else None}")
+    report(len(names) == targets + 1, f"glb {path}: {len(names)} shape keys (Basis + {len(names) - 1}), "
+           f"expected Basis + {targets}; first named {names[1] if len(names) > 1 else None}")
     actions = list(bpy.data.actions)
     report(len(actions) == 1, f"glb {path}: {len(actions)} action(s) {[a.name for a in actions]}")
     if actions:
@@ -107,8 +107,8 @@ def main(argv):
     while i < len(argv):
         check = argv[i]
         if check == 'glb':
-            check_glb(argv[i + 1], int(argv[i + 2]), float(argv[i + 3]))
-            i += 4
+            check_glb(argv[i + 1], int(argv[i + 2]), float(argv[i + 3]), int(argv[i + 4]))
+            i += 5
         elif check == 'cache':
             check_cache(argv[i + 1], argv[i + 2], argv[i + 3], int(argv[i + 4]), argv[i + 5])
             i += 6

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Blender 3.4 reads what `demea` exports (tests/blender/check_exports.py prints one line per check):
-# an animated .glb (shape keys, action, frame count), PC2 and MDD point caches on their base mesh in
+# animated .glb files (shape keys, action, frame count; one target per frame and baked keyframes), PC2 and MDD point caches on their base mesh in
 # the Mesh Cache modifier (evaluated vertices at a chosen frame against the decoder's own frame,
 # written as OBJ in the same axes), and FBX and Collada meshes (vertex count).
 # Usage: run_blender_checks.sh DEMEA_CLI BUNDLE [BLENDER]
@@ -15,6 +15,8 @@ frames=12 frame=7
 vertices=$(grep -c '^v ' "$work/a.obj")
 run() { "$demea" interpolate "$bundle" --from "$work/a.obj" --to "$work/b.obj" --frames $frames "$@"; }
 run --out "$work/anim.glb"
+"$demea" interpolate "$bundle" --from "$work/a.obj" --to "$work/b.obj" --frames 40 --max-targets 8 \
+  --out "$work/baked.glb"  # more frames than targets: baked keyframes
 run --out "$work/anim.pc2"
 run --out "$work/cache.mdd" --fps 24
 run --up z --out "$work/reference"  # the decoder's frames as OBJ, in the caches' default Z-up axes
@@ -23,7 +25,8 @@ run --up z --out "$work/reference"  # the decoder's frames as OBJ, in the caches
 reference="$work/reference/interpolation_$(printf %04d $frame).obj"
 set +e
 "$blender" -b --factory-startup --python "$here/check_exports.py" -- \
-  glb "$work/anim.glb" $frames 30 \
+  glb "$work/anim.glb" $frames 30 $((frames - 1)) \
+  glb "$work/baked.glb" 40 30 8 \
   cache PC2 "$work/anim.obj" "$work/anim.pc2" $frame "$reference" \
   cache MDD "$work/cache.obj" "$work/cache.mdd" $frame "$reference" \
   count fbx "$work/mesh.fbx" "$vertices" \

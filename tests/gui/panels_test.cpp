@@ -10,7 +10,11 @@
 
 #include "comparison_window.hpp"
 #include "decode_worker.hpp"
+#include "demea/io/export.hpp"
+#include "demea/io/point_cache.hpp"
 #include "demea/latent_ops.hpp"
+#include "dialogs/export_dialog.hpp"
+#include "export_job.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/sequence_io.hpp"
 #include "interpolation_panel.hpp"
@@ -91,6 +95,60 @@ class PanelsTest : public QObject {
     QCOMPARE(paths.size(), 4);
     QCOMPARE(paths.last().toStdString(), sequence_frame_path(dir_.filePath("interp").toStdString(), "interpolation", 3));
     QVERIFY(max_difference(load_mesh(paths.last().toStdString()).V, expected) < 1e-4);
+  }
+
+  // File > Export animation: the dialog offers every registered animation format; the job decodes
+  // and writes the interpolation as PC2 (Z up, centimetres) behind a progress bar that reaches the
+  // end, with the base mesh beside it; the cache holds the decoder's frames.
+  void fileExportAnimationWritesAPointCacheWithProgress() {
+    ExportDialog dialog(ExportKind::Animation, "interpolation");
+    for (const char* extension : {".glb", ".gltf", ".pc2", ".mdd", ""}) QVERIFY(dialog.selectFormat(extension));
+    QVERIFY(!dialog.selectFormat(".fbx"));  // a mesh format, not an animation one
+    QVERIFY(dialog.selectFormat(".pc2"));
+    dialog.setPath(dir_.filePath("clip"));
+    dialog.setUpAxis(UpAxis::Z);
+    dialog.setUnits(std::string("cm"));
+    QCOMPARE(dialog.path(), dir_.filePath("clip.pc2"));
+    InterpolationPanel* panel = window_->interpolationPanel();
+    QTRY_VERIFY_WITH_TIMEOUT(panel->ready() && !panel->busy(), 20000);
+    panel->setFrameCount(20);
+    ExportJob* job = window_->exportAnimationAs(dialog.path(), dialog.choices());
+    QVERIFY(job != nullptr);
+    QSignalSpy finished(job, &ExportJob::finished);
+    int final_progress = -1;  // read while the job still exists: the window deletes it once finished
+    connect(job, &ExportJob::finished, this, [&final_progress, job] { final_progress = job->progressValue(); });
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 30000);
+    QCOMPARE(final_progress, 1000);
+    const QStringList paths = finished.first().first().toStringList();
+    QCOMPARE(paths, QStringList({dir_.filePath("clip.pc2"), dir_.filePath("clip.obj")}));
+    const PointCache cache = read_pc2(paths[0].toStdString());
+    QCOMPARE(cache.frames.size(), size_t(20));
+    const auto session = ModelSession::open(bundle_.toStdString());
+    const double scale = parse_export_scale("--scale", "cm", session->info().units);
+    const Vertices last = to_file_frame(session->decode(panel->latentAt(1)), UpAxis::Z, scale);
+    QVERIFY(max_difference(cache.frames.back(), last) < 1e-4 * scale);
+    QCOMPARE(load_mesh(paths[1].toStdString(), template_vertex_order()).num_vertices(),
+             session->meshTemplate().mesh.num_vertices());
+  }
+
+  // File > Export mesh as FBX keeps the asset's vertex count; a cancelled export writes nothing.
+  void fileExportMeshWritesFbxAndCancelLeavesNothing() {
+    ExportDialog dialog(ExportKind::Mesh, "mesh");
+    for (const char* extension : {".obj", ".ply", ".stl", ".glb", ".gltf", ".fbx", ".dae"}) QVERIFY(dialog.selectFormat(extension));
+    QVERIFY(dialog.selectFormat(".fbx"));
+    dialog.setPath(dir_.filePath("pose"));
+    ExportJob* job = window_->exportMeshAs(dialog.path(), dialog.choices(), false);
+    QVERIFY(job != nullptr);
+    QSignalSpy finished(job, &ExportJob::finished);
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 20000);
+    QCOMPARE(load_mesh(dir_.filePath("pose.fbx").toStdString()).num_vertices(), window_->view()->positions().rows());
+    window_->interpolationPanel()->setFrameCount(200);
+    ExportJob* cancelled = window_->exportAnimationAs(dir_.filePath("never.glb"), ExportChoices{}, false);
+    QVERIFY(cancelled != nullptr);
+    QSignalSpy gone(cancelled, &ExportJob::cancelled);
+    cancelled->cancel();
+    QTRY_COMPARE_WITH_TIMEOUT(gone.count(), 1, 30000);
+    QVERIFY(!QFile::exists(dir_.filePath("never.glb")));
   }
 
   void transferOfADatasetClipStartsAtTheTarget() {
