@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(demea VERSION 0.1.0 LANGUAGES C CXX)
+set(DEMEA_RELEASE_DATE 2026-12-16)  # of this version, for the AppStream release entry
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +15,7 @@ option(DEMEA_WERROR "Treat warnings in DEMEA's own code as errors" OFF)
 option(DEMEA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DEMEA_BUILD_TESTS "Build the GoogleTest suites and benchmarks" ON)
 option(DEMEA_BUILD_GUI "Build DEMEA Studio (Qt 6 + VTK)" ON)
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)  # the demea-studio package (DemeaPackaging)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -34,7 +36,15 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(assimp REQUIRED)
 
-set(DEMEA_RESOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/resources")
+set(DEMEA_RESOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/resources")  # tests and tools only
+# Installed and built programs find their files relative to themselves (demea/install_paths.hpp):
+# <prefix>/share/demea and <prefix>/lib/demea/plugins. The build folder mirrors that layout, so the
+# programs run from the build tree with no source path compiled into them.
+set(DEMEA_INSTALL_RESOURCE_DIR share/demea)
+set(DEMEA_INSTALL_PLUGIN_DIR lib/demea/plugins)
+set(DEMEA_BUILD_PLUGIN_DIR ${CMAKE_BINARY_DIR}/${DEMEA_INSTALL_PLUGIN_DIR})
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share ${DEMEA_BUILD_PLUGIN_DIR})
+file(CREATE_LINK ${DEMEA_RESOURCE_DIR} ${CMAKE_BINARY_DIR}/${DEMEA_INSTALL_RESOURCE_DIR} SYMBOLIC)
 
 add_subdirectory(engine)
 add_subdirectory(plugins)

@@ -20,8 +20,7 @@ target_link_libraries(demea_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_js
                                  PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX
                                          PkgConfig::BULLET hdf5::hdf5 ${CMAKE_DL_LIBS})
 target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
-                                             _USE_MATH_DEFINES
-                                      PRIVATE DEMEA_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}")
+                                             _USE_MATH_DEFINES)
 demea_strict_warnings(demea_core)
 
 file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp

@@ -57,8 +57,7 @@ else()
 endif()
 target_link_libraries(demea_studio_app PUBLIC demea_vtkbridge ${STUDIO_ENGINE} Qt6::Charts Qt6::Svg)
 target_compile_definitions(demea_studio_app PUBLIC
-  DEMEA_STUDIO_WITH_MODEL=$<BOOL:${STUDIO_WITH_MODEL}>
-  DEMEA_STUDIO_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}")
+  DEMEA_STUDIO_WITH_MODEL=$<BOOL:${STUDIO_WITH_MODEL}>)
 demea_strict_warnings(demea_studio_app)
 vtk_module_autoinit(TARGETS demea_studio_app MODULES ${VTK_LIBRARIES})
 
@@ -67,4 +66,8 @@ target_link_libraries(demea-studio PRIVATE demea_studio_app)
 demea_strict_warnings(demea-studio)
 vtk_module_autoinit(TARGETS demea-studio MODULES ${VTK_LIBRARIES})
 install(TARGETS demea-studio RUNTIME DESTINATION bin)
-install(FILES ${CMAKE_SOURCE_DIR}/packaging/demea-studio.desktop DESTINATION share/applications)
+
+# Build tool: rasterises the application icon for the hicolor theme (cmake/DemeaPackaging.cmake).
+add_executable(demea-render-icon tools/render_svg_icon.cpp)
+target_link_libraries(demea-render-icon PRIVATE Qt6::Gui Qt6::Svg)
+demea_strict_warnings(demea-render-icon)

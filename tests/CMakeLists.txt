@@ -81,3 +81,10 @@ if(DEMEA_BLENDER)
 else()
   message(STATUS "blender not found: the test blender_opens_exports is not registered (packaging/install-deps.sh installs it)")
 endif()
+
+# The install test (tests/install/install_test.sh): cpack builds the .deb packages, dpkg -x unpacks
+# them, and the installed programs run with the source and build folders hidden. Label "install";
+# it needs root or unprivileged user namespaces (unshare) to hide the folders.
+add_test(NAME install_package
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(install_package PROPERTIES LABELS install TIMEOUT 900)

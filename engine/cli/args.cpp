@@ -85,6 +85,21 @@ std::vector<std::string> ArgParser::positionals() {
   return rest;
 }
 
+HelpPage help_page(const Command& command) {
+  return {"demea " + command.name, command.usage, command.summary, command.arguments, command.options, command.example};
+}
+
+std::string undeclared_option(const Command& command, const Args& args) {
+  for (const auto& arg : args) {
+    if (arg.size() <= 2 || arg.rfind("--", 0) != 0) continue;
+    const std::string name = arg.substr(0, arg.find('='));
+    bool declared = false;
+    for (const auto& option : command.options) declared = declared || option.name == name;
+    if (!declared) return name;
+  }
+  return {};
+}
+
 std::vector<float> parse_float_list(const std::string& option, const std::string& text) {
   std::vector<float> values;
   std::stringstream stream(text);

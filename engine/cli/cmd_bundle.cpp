@@ -46,7 +46,10 @@ int run_inspect(const Args& args) {
   return 0;
 }
 
-static Registrar reg({"bundle inspect", kUsage, "show the architecture, training and errors stored in a bundle", run_inspect});
+static Registrar reg({"bundle inspect", kUsage, "show the architecture, training and errors stored in a bundle", run_inspect,
+     {{"FILE.demea", "", "", "A model bundle"}},
+     {{"--json", "", "", "Print one JSON object instead of text"}},
+     "demea bundle inspect /usr/share/demea/models/hand-demea-8.demea"});
 
 }  // namespace
 }  // namespace demea::cli

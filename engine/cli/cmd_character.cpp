@@ -72,7 +72,21 @@ int run_character(const Args& args) {
   return 0;
 }
 
-Registrar reg({"character", kUsage, "pose a rigged asset, build its template, train and evaluate a model", run_character});
+Registrar reg({"character", kUsage, "pose a rigged asset, build its template, train and evaluate a model", run_character,
+     {{"ASSET", "", "", "A rigged asset (glTF, FBX, IQM, ... with a skeleton and skin weights)"}},
+     {{"--out", "MODEL.demea", "required", "Bundle to write; its work folder (dataset, template) is MODEL.demea.work"},
+     {"--poses", "N", "2000", "Poses to generate (clip frames first, then random poses)"},
+     {"--latent", "N", "8", "Latent size"},
+     {"--epochs", "E", "0 (the dataset preset, else 50)", "Training epochs"},
+     {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
+     {"--units", "m|cm|mm", "m", "Units of the asset"},
+     {"--scale", "S", "1.0", "Scale of the random joint rotations"},
+     {"--seed", "S", "0", "Random seed of the poses"},
+     {"--no-clips", "", "", "Random poses only, ignore the asset's animation clips"},
+     {"--resume", "", "", "Reuse a matching dataset and template in the work folder and resume training"},
+     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"},
+     {"--json", "", "", "Print one JSON object instead of text"}},
+     "demea character robot.glb --out robot.demea --poses 2000 --latent 8"});
 
 }  // namespace
 }  // namespace demea::cli

@@ -46,7 +46,11 @@ int run_compare(const Args& args) {
   return 0;
 }
 
-static Registrar reg({"compare", kUsage, "compare bundles on one dataset in a Markdown table", run_compare});
+static Registrar reg({"compare", kUsage, "compare bundles on one dataset in a Markdown table", run_compare,
+     {{"FILE.demea...", "", "", "Bundles to compare, all trained on meshes of the dataset's template"}},
+     {{"--data", "DIR", "required", "Dataset folder whose test split is evaluated"},
+     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"}},
+     "demea compare hand-demea-8.demea hand-ca-8.demea --data hand10k"});
 
 }  // namespace
 }  // namespace demea::cli

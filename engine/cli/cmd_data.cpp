@@ -123,16 +123,47 @@ int run_pose(const Args& raw) {
 }
 
 const Registrar check_command({"data check", "data check DIR [--json] [--units m|cm|mm]",
-                               "validate a dataset folder and print counts per split and identity", run_check});
+                               "validate a dataset folder and print counts per split and identity", run_check,
+     {{"DIR", "", "", "Dataset folder (train.npy, test.npy, template, meta.json)"}},
+     {{"--json", "", "", "Print one JSON object instead of text"},
+     {"--units", "m|cm|mm", "m", "Units of the input meshes"}},
+     "demea data check hand10k"});
 const Registrar import_meshes_command({"data import-meshes",
-                                       "data import-meshes DIR --out OUT [--test PATTERN...] [--coma-split] [--units mm]",
-                                       "dataset from a folder tree of registered meshes (CoMA layout)", run_import_meshes});
+                                       "data import-meshes DIR --out OUT [--test PATTERN...] [--coma-split] [--units m|cm|mm]",
+                                       "dataset from a folder tree of registered meshes (CoMA layout)", run_import_meshes,
+     {{"DIR", "", "", "Folder tree of registered meshes with one topology (CoMA layout: identity/sequence/frame)"}},
+     {{"--out", "OUT", "required", "Dataset folder to write"},
+     {"--test", "PATTERN", "", "Path pattern of test samples; repeatable"},
+     {"--coma-split", "", "", "CoMA's split: every 10th sequence of each identity is test"},
+     {"--units", "m|cm|mm", "m", "Units of the meshes"}},
+     "demea data import-meshes coma/ --out coma-data --coma-split --units m"});
 const Registrar import_dfaust_command({"data import-dfaust", "data import-dfaust FILE.hdf5... --out OUT",
-                                       "dataset from DFaust registrations with the paper's split", run_import_dfaust});
-const Registrar hand_command({"data hand", "data hand --count N --out DIR [--seed S] [--identities K] [--test-fraction 0.1]",
-                              "synthetic hands (WebXR generic hand, LBS, anatomical limits) in mm", run_hand});
-const Registrar pose_command({"data pose", "data pose ASSET --count N --out DIR [--scale S]",
-                              "random poses (+-30 deg x S per joint axis) of any skinned asset", run_pose});
+                                       "dataset from DFaust registrations with the paper's split", run_import_dfaust,
+     {{"FILE.hdf5...", "", "", "DFaust registration files (registrations_m.hdf5, registrations_f.hdf5)"}},
+     {{"--out", "OUT", "required", "Dataset folder to write"}},
+     "demea data import-dfaust registrations_m.hdf5 registrations_f.hdf5 --out dfaust"});
+const Registrar hand_command({"data hand",
+                              "data hand --count N --out DIR [--seed S] [--identities K] [--test-fraction 0.1] [--asset GLB]",
+                              "synthetic hands (WebXR generic hand, LBS, anatomical limits) in mm", run_hand,
+     {},
+     {{"--count", "N", "10000", "Samples to generate"},
+     {"--out", "DIR", "required", "Dataset folder to write"},
+     {"--seed", "S", "0", "Random seed; the same seed and count give the same dataset"},
+     {"--identities", "K", "5", "Hand shapes"},
+     {"--test-fraction", "F", "0.1", "Share of samples in the test split"},
+     {"--asset", "GLB", "the shipped WebXR generic left hand", "Rigged hand asset"}},
+     "demea data hand --count 10000 --seed 1 --out hand10k"});
+const Registrar pose_command({"data pose",
+                              "data pose ASSET --count N --out DIR [--scale S] [--seed S] [--test-fraction 0.1] [--units m|cm|mm]",
+                              "random poses (+-30 deg x S per joint axis) of any skinned asset", run_pose,
+     {{"ASSET", "", "", "Any rigged asset"}},
+     {{"--count", "N", "1000", "Poses to generate"},
+     {"--out", "DIR", "required", "Dataset folder to write"},
+     {"--scale", "S", "1.0", "Scale of the random rotations (+-30 degrees x S per joint axis)"},
+     {"--seed", "S", "0", "Random seed"},
+     {"--test-fraction", "F", "0.1", "Share of samples in the test split"},
+     {"--units", "m|cm|mm", "m", "Units of the asset"}},
+     "demea data pose robot.glb --count 1000 --out robot-poses"});
 
 }  // namespace
 }  // namespace demea::cli

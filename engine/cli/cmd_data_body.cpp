@@ -60,7 +60,16 @@ int run_data_body(const Args& args) {
 }
 
 Registrar reg({"data body", kUsage, "build the Red Eclipse body dataset (identities x clips + random poses)",
-               run_data_body});
+               run_data_body,
+     {},
+     {{"--out", "DIR", "required", "Dataset folder to write"},
+     {"--download-dir", "D", "$TMPDIR/demea-redeclipse", "Where the Red Eclipse player models are downloaded"},
+     {"--actors", "DIR", "", "Use Red Eclipse actor models already on disk instead of downloading"},
+     {"--seed", "S", "1", "Random seed"},
+     {"--extra-identities", "N", "4", "Identities derived from male and female by bone-length and girth scaling"},
+     {"--random-poses", "N", "300", "Random poses per identity, besides every clip frame"},
+     {"--random-pose-degrees", "D", "12", "Standard deviation of the per-joint random rotation"}},
+     "demea data body --out body"});
 
 }  // namespace
 }  // namespace demea::cli

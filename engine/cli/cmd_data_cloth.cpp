@@ -49,7 +49,17 @@ int run_data_cloth(const Args& args) {
   return 0;
 }
 
-Registrar reg({"data cloth", kUsage, "simulate a cloth dataset with Bullet soft bodies", run_data_cloth});
+Registrar reg({"data cloth", kUsage, "simulate a cloth dataset with Bullet soft bodies", run_data_cloth,
+     {},
+     {{"--count", "N", "3861", "Accepted meshes in total (train + test)"},
+     {"--out", "DIR", "required", "Dataset folder to write"},
+     {"--seed", "S", "1", "Random seed"},
+     {"--test-fraction", "F", "0.18", "Share of whole sequences held out for testing"},
+     {"--seconds", "S", "3", "Simulated time per sequence"},
+     {"--frames-per-sequence", "N", "24", "Frames sampled evenly after the first 0.25 s"},
+     {"--max-edge-stretch", "X", "0.1", "Keep a frame when every |l - l0| / l0 is below this"},
+     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"}},
+     "demea data cloth --count 2000 --seed 1 --out cloth"});
 
 }  // namespace
 }  // namespace demea::cli

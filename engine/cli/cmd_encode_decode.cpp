@@ -41,8 +41,16 @@ int run_decode(const Args& args) {
   return 0;
 }
 
-static Registrar encode_reg({"encode", kEncodeUsage, "print the latent code of a mesh", run_encode});
-static Registrar decode_reg({"decode", kDecodeUsage, "decode a latent code to a mesh", run_decode});
+static Registrar encode_reg({"encode", kEncodeUsage, "print the latent code of a mesh", run_encode,
+     {{"FILE.demea", "", "", "A model bundle"},
+     {"MESH", "", "", "A mesh with the template's topology"}},
+     {},
+     "demea encode hand-demea-8.demea pose.obj"});
+static Registrar decode_reg({"decode", kDecodeUsage, "decode a latent code to a mesh", run_decode,
+     {{"FILE.demea", "", "", "A model bundle"}},
+     {{"--latent", "v1,v2,...", "required", "Latent code, as many numbers as the latent size"},
+     {"--out", "MESH", "required", "Mesh to write: .obj, .ply, or .glb (in metres)"}},
+     "demea decode hand-demea-8.demea --latent 0,0,0,0,0,0,0,0 --out mean.obj"});
 
 }  // namespace
 }  // namespace demea::cli

@@ -37,7 +37,12 @@ int run_eval(const Args& args) {
   return 0;
 }
 
-static Registrar eval_reg({"eval", kEvalUsage, "per-vertex error of a bundle on a dataset's test split", run_eval});
+static Registrar eval_reg({"eval", kEvalUsage, "per-vertex error of a bundle on a dataset's test split", run_eval,
+     {{"FILE.demea", "", "", "A model bundle"}},
+     {{"--data", "DIR", "required", "Dataset folder whose test split is evaluated"},
+     {"--json", "", "", "Print one JSON object instead of text"},
+     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"}},
+     "demea eval hand-demea-8.demea --data hand10k"});
 
 }  // namespace
 }  // namespace demea::cli

@@ -62,7 +62,15 @@ int run_solve(const Args& args) {
   return 0;
 }
 
-static Registrar reg({"solve", kUsage, "move ED-graph handles and pins with the learned, free-ED or hybrid solver", run_solve});
+static Registrar reg({"solve", kUsage, "move ED-graph handles and pins with the learned, free-ED or hybrid solver", run_solve,
+     {{"FILE.demea", "", "", "A model bundle with an ED graph"}},
+     {{"--handles", "H.json", "required", "Handles and pins: ED-graph nodes and their target positions"},
+     {"--solver", "learned|ed|hybrid", "learned", "Latent optimisation, free embedded deformation, or both"},
+     {"--latent", "v1,...", "the mean latent", "Latent code to start from"},
+     {"--prior", "W", "5", "Weight of the latent prior of the learned solver"},
+     {"--out", "MESH", "required", "Mesh to write: .obj, .ply or .glb"},
+     {"--json", "", "", "Print one JSON object instead of text"}},
+     "demea solve hand-demea-8.demea --handles handles.json --out posed.obj"});
 
 }  // namespace
 }  // namespace demea::cli

@@ -96,7 +96,12 @@ int run_template(const Args& args) {
 }
 
 Registrar reg({"template", kUsage, "compute hierarchy, ED graph, spirals and skinning of a template mesh",
-               run_template});
+               run_template,
+     {{"MESH...", "", "", "Template meshes; several need --json and no --out"}},
+     {{"--graph-nodes", "N", "0 (from the hierarchy)", "ED-graph nodes"},
+     {"--out", "FILE", "", "Template file to write"},
+     {"--json", "", "", "Print one JSON object instead of text"}},
+     "demea template /usr/share/demea/hand/generic-hand-left.glb"});
 
 }  // namespace
 }  // namespace demea::cli

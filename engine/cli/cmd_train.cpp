@@ -52,7 +52,23 @@ int run_train(const Args& args) {
   return 0;
 }
 
-static Registrar reg({"train", kUsage, "train an autoencoder (DEMEA or a baseline) and write a .demea bundle", run_train});
+static Registrar reg({"train", kUsage, "train an autoencoder (DEMEA or a baseline) and write a .demea bundle", run_train,
+     {},
+     {{"--data", "DIR", "required", "Dataset folder"},
+     {"--template", "TEMPLATE_OR_MESH", "required", "A template from demea template, or a mesh to build one from"},
+     {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
+     {"--variant", "edl|gl|lp", "edl", "DEMEA's deformation layer variant"},
+     {"--conv", "spiral|spectral", "spiral", "Graph convolution"},
+     {"--latent", "N", "required", "Latent size"},
+     {"--epochs", "E", "0 (the dataset preset, else 50)", "Training epochs"},
+     {"--out", "FILE.demea", "required", "Bundle to write (with FILE.demea.ckpt and FILE.loss.csv beside it)"},
+     {"--resume", "", "", "Continue from FILE.demea.ckpt"},
+     {"--seed", "S", "1", "Random seed"},
+     {"--max-samples", "M", "0 (all)", "Train on the first M samples only"},
+     {"--batch-size", "B", "8", "Batch size"},
+     {"--learning-rate", "LR", "0.0001", "Adam learning rate"},
+     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"}},
+     "demea train --data hand10k --template hand10k/template.ply --model demea --latent 8 --out hand.demea"});
 
 }  // namespace
 }  // namespace demea::cli

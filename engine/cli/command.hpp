@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "demea/help_page.hpp"
+
 namespace demea::cli {
 
 using Args = std::vector<std::string>;  // arguments after the command name
@@ -14,9 +16,19 @@ struct Command {
   std::string usage;    // one line: "template MESH [--graph-nodes N] ..."
   std::string summary;  // one line
   std::function<int(const Args&)> run;
+  std::vector<HelpOption> arguments;  // positional arguments, for --help and the man page
+  // Every option run() reads, with its default; main() rejects any other "--name" before run().
+  std::vector<HelpOption> options;
+  std::string example;  // one complete command line
 };
 
 std::vector<Command>& registry();
+
+// The command's help as `demea NAME --help` and the man page show it.
+HelpPage help_page(const Command& command);
+
+// The first "--name" (or "--name=value") in `args` that `command` does not declare; empty if none.
+std::string undeclared_option(const Command& command, const Args& args);
 
 struct Registrar {
   explicit Registrar(Command command) { registry().push_back(std::move(command)); }

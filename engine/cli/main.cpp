@@ -19,13 +19,35 @@ std::vector<Command>& registry() {
 
 namespace {
 
+const char* kDescription =
+    "demea trains mesh autoencoders with an embedded deformation layer (DEMEA, Tretschk et al., ECCV 2020) and "
+    "their baselines, generates and checks datasets, evaluates and compares models, and decodes, interpolates, "
+    "transfers and edits meshes through a model bundle (.demea). Each command prints its own help with --help.";
+
+const std::vector<HelpOption> kEnvironment = {
+    {"DEMEA_RESOURCE_DIR", "", "",
+     "Folder with the shipped hand asset and demo models; by default share/demea beside the installed program"},
+    {"OMP_WAIT_POLICY", "", "passive", "OpenMP idle policy; demea sets passive unless it is set"}};
+
+std::vector<Command> sorted_commands() {
+  auto commands = registry();
+  std::sort(commands.begin(), commands.end(), [](const Command& a, const Command& b) { return a.name < b.name; });
+  return commands;
+}
+
 void print_help() {
   std::cout << "demea " << DEMEA_VERSION << ": deep mesh autoencoders with embedded deformation\n\n"
-            << "usage: demea COMMAND [ARGS]\n\ncommands:\n";
-  auto commands = registry();
-  std::sort(commands.begin(), commands.end(),
-            [](const Command& a, const Command& b) { return a.name < b.name; });
-  for (const auto& c : commands) std::cout << "  " << c.usage << "\n      " << c.summary << "\n";
+            << "usage: demea COMMAND [ARGS]     demea COMMAND --help     demea --version     demea --man\n\ncommands:\n";
+  for (const auto& c : sorted_commands()) std::cout << "  " << c.usage << "\n      " << c.summary << "\n";
+  std::cout << "\nenvironment:\n";
+  for (const auto& e : kEnvironment) std::cout << "  " << e.name << "\n      " << e.description << "\n";
+}
+
+void print_manual_page() {
+  std::vector<HelpPage> pages;
+  for (const auto& c : sorted_commands()) pages.push_back(help_page(c));
+  std::cout << manual_page("demea", DEMEA_VERSION, "deep mesh autoencoders with embedded deformation: the command line",
+                           kDescription, pages, kEnvironment);
 }
 
 }  // namespace
@@ -46,6 +68,10 @@ int main(int argc, char** argv) {
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_help();
     return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--man") {
+    print_manual_page();
+    return 0;
   }
   if (args[0] == "--version") {
     std::cout << "demea " << DEMEA_VERSION << "\n";
@@ -75,9 +101,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   Args rest(args.begin() + static_cast<long>(consumed), args.end());
-  if (std::find(rest.begin(), rest.end(), "--help") != rest.end()) {
-    std::cout << "usage: demea " << found->usage << "\n" << found->summary << "\n";
+  if (std::find(rest.begin(), rest.end(), "--help") != rest.end() || std::find(rest.begin(), rest.end(), "-h") != rest.end()) {
+    std::cout << help_text(help_page(*found));
     return 0;
+  }
+  if (const std::string unknown = undeclared_option(*found, rest); !unknown.empty()) {
+    std::cerr << "demea " << found->name << ": unknown option " << unknown << " (see demea " << found->name << " --help)\n";
+    return 1;
   }
   try {
     return found->run(rest);

@@ -7,6 +7,7 @@
 #include "vtk_gl_widget.hpp"
 
 int main(int argc, char** argv) {
+  if (const int code = demea::studio::run_text_only_options(argc, argv); code >= 0) return code;
   demea::keep_large_allocations();
   QSurfaceFormat::setDefaultFormat(demea::studio::VtkGlWidget::defaultFormat());
   QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);

@@ -28,6 +28,7 @@
 #include "decode_worker.hpp"
 #include "demea/error.hpp"
 #include "demea/gltf.hpp"
+#include "demea/install_paths.hpp"
 #include "demea/mesh_io.hpp"
 #include "heatmap_panel.hpp"
 #include "latent_panel.hpp"
@@ -104,6 +105,7 @@ void MainWindow::showError(const QString& title, const QString& message) {
 }
 
 bool MainWindow::openFile(const QString& path) {
+  if (path.endsWith(".demea-session", Qt::CaseInsensitive)) return openSession(path);  // from a file manager
   return is_bundle_path(path) ? openBundle(path) : openMesh(path);
 }
 
@@ -181,6 +183,7 @@ bool MainWindow::openBundle(const QString& path) {
   setWindowTitle(tr("%1[*] — DEMEA Studio").arg(QFileInfo(path).fileName()));
   statusBar()->showMessage(tr("Opened model %1 (%2)").arg(path, session->displayName()));
   addRecentFile(path);
+  updateDatasetOffer();
   return true;
 #else
   showError(tr("Cannot open model"),
@@ -229,6 +232,7 @@ bool MainWindow::openDataset(const QString& dir) {
     showError(tr("Cannot open dataset"), QString::fromStdString(e.what()));
     return false;
   }
+  if (dataset_offer_) dataset_offer_->hide();
   const auto samples = static_cast<int>(dataset_->test().samples());
   sample_label_->setText(tr("%1: %2 test samples, %3 vertices, units %4")
                              .arg(dir).arg(samples).arg(dataset_->test().vertices())
@@ -339,6 +343,42 @@ void MainWindow::saveScreenshotDialog() {
   if (!view_->saveScreenshot(path)) showError(tr("Cannot save screenshot"), tr("%1 could not be written").arg(path));
 }
 
+#if DEMEA_STUDIO_WITH_MODEL
+namespace {
+
+QString fact_text(const nlohmann::json& value) {
+  if (value.is_string()) return QString::fromStdString(value.get<std::string>());
+  if (value.is_array()) {
+    QStringList items;
+    for (const auto& item : value) items << fact_text(item);
+    return items.join(", ");
+  }
+  return QString::fromStdString(value.dump());
+}
+
+// The bundle's dataset facts as rows: provenance one field per row, and whether the folder the
+// model was trained from is on this machine.
+template <class Row>
+QString dataset_fact_rows(const nlohmann::json& dataset, const Row& row) {
+  QString html;
+  for (const auto& [key, value] : dataset.items()) {
+    if (key == "provenance" && value.is_object()) {
+      for (const auto& [field, text] : value.items())
+        html += row(QObject::tr("Provenance: %1").arg(QString::fromStdString(field).replace('_', ' ')), fact_text(text));
+    } else if (key == "dir" && value.is_string()) {
+      const QString dir = fact_text(value);
+      html += row(QObject::tr("Dataset folder"),
+                  QFileInfo::exists(QDir(dir).filePath("meta.json")) ? dir : QObject::tr("%1 (not on this machine)").arg(dir));
+    } else {
+      html += row(QObject::tr("Dataset %1").arg(QString::fromStdString(key).replace('_', ' ')), fact_text(value));
+    }
+  }
+  return html;
+}
+
+}  // namespace
+#endif
+
 void MainWindow::updateFacts() {
   QString html;
 #if DEMEA_STUDIO_WITH_MODEL
@@ -355,10 +395,7 @@ void MainWindow::updateFacts() {
     html += row(tr("Units"), QString::fromStdString(info.units));
     html += row(tr("Vertices"), QString::number(session_->meshTemplate().mesh.num_vertices()));
     html += row(tr("ED nodes"), session_->hasGraph() ? QString::number(session_->meshTemplate().graph.num_nodes()) : "—");
-    if (info.dataset.is_object())
-      for (const auto& [key, value] : info.dataset.items())
-        html += row(tr("Dataset %1").arg(QString::fromStdString(key)),
-                    QString::fromStdString(value.is_string() ? value.get<std::string>() : value.dump()));
+    if (info.dataset.is_object()) html += dataset_fact_rows(info.dataset, row);
     if (!info.test_errors.is_null())
       for (const auto& [key, value] : info.test_errors.items())
         html += row(tr("Test %1").arg(QString::fromStdString(key)),
@@ -381,13 +418,15 @@ const char* kDemoModel = "hand-demea-8.demea";
 
 QString MainWindow::demoModelPath() {
   // The hand DEMEA model at latent 8 is the demo; any other shipped bundle stands in for it.
-  for (const QString& dir : {QCoreApplication::applicationDirPath() + "/../share/demea/models",
-                             QString(DEMEA_STUDIO_RESOURCE_DIR) + "/models"}) {
-    if (QFileInfo::exists(QDir(dir).filePath(kDemoModel))) return QDir(dir).filePath(kDemoModel);
-    const QStringList found = QDir(dir).entryList({"*.demea"}, QDir::Files, QDir::Name);
-    if (!found.isEmpty()) return QDir(dir).filePath(found.first());
+  QString dir;
+  try {
+    dir = QString::fromStdString(resource_dir()) + "/models";
+  } catch (const Error&) {
+    return {};  // no share/demea beside this program: nothing is installed
   }
-  return {};
+  if (QFileInfo::exists(QDir(dir).filePath(kDemoModel))) return QDir(dir).filePath(kDemoModel);
+  const QStringList found = QDir(dir).entryList({"*.demea"}, QDir::Files, QDir::Name);
+  return found.isEmpty() ? QString() : QDir(dir).filePath(found.first());
 }
 
 void MainWindow::openDefaultDocument() {

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "demea/dataset.hpp"
+#include "demea/dataset_recipe.hpp"
 #include "demea/mesh.hpp"
 #include "export_choices.hpp"
 
@@ -16,6 +17,7 @@ class QMenu;
 class QSpinBox;
 class QCheckBox;
 class QTextBrowser;
+class QVBoxLayout;
 
 namespace demea::studio {
 
@@ -24,6 +26,7 @@ inline constexpr const char* kMeshFilter =
     "Meshes (*.obj *.ply *.off *.stl *.glb *.gltf *.fbx *.dae);;All files (*)";
 
 class ComparisonWindow;
+class DatasetRegenerationJob;
 class DecodeWorker;
 class ExportJob;
 class EditController;
@@ -44,12 +47,21 @@ class MainWindow : public QMainWindow {
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
-  // Opens a bundle (.demea) or a mesh file by extension. Shows a message box and returns false
+  // Opens a bundle (.demea), an editing session (.demea-session) or a mesh file by extension. Shows a message box and returns false
   // when the file cannot be opened; the previous document stays.
   bool openFile(const QString& path);
   bool openMesh(const QString& path);
   bool openBundle(const QString& path);
   bool openDataset(const QString& dir);
+  // A model whose test set is missing, with a provenance that says how it was generated: starts
+  // regenerating it into `dir` (empty: regeneratedDatasetDir()) in the background behind a
+  // progress dialog with Cancel, and opens it when done. False when there is nothing to
+  // regenerate or a regeneration runs.
+  bool regenerateDataset(const QString& dir = {});
+  bool regeneratingDataset() const;
+  // <user data folder>/datasets/<recipe's folder name>; empty unless the model's test set is missing
+  // and can be regenerated.
+  QString regeneratedDatasetDir() const;
   bool loadReference(const QString& path);
   // Shows test sample `index` (reconstructed through the model when one is open) with the
   // sample itself as the heatmap's ground truth.
@@ -115,6 +127,11 @@ class MainWindow : public QMainWindow {
   void addRecentFile(const QString& path);
   void updateRecentMenu();
   void updateFacts();
+  // The test-set dock's offer to regenerate a missing test set (main_window_dataset.cpp).
+  void buildDatasetOffer(QWidget* parent, QVBoxLayout* layout);
+  // After a bundle opens: opens an earlier regenerated test set, or shows the offer when the set is missing.
+  void updateDatasetOffer();
+  std::optional<DatasetRecipe> missingDatasetRecipe() const;
   void showDecoded(const Vertices& V, const std::vector<float>& latent);
   void buildEditing();
   void requestDecode(const std::vector<float>& z);
@@ -143,6 +160,9 @@ class MainWindow : public QMainWindow {
   QSpinBox* sample_index_ = nullptr;
   QCheckBox* reconstruct_ = nullptr;
   QLabel* sample_label_ = nullptr;
+  QWidget* dataset_offer_ = nullptr;
+  QLabel* dataset_offer_label_ = nullptr;
+  DatasetRegenerationJob* regeneration_ = nullptr;
   QLabel* frame_label_ = nullptr;
   QMenu* recent_menu_ = nullptr;
   QAction *wireframe_action_ = nullptr, *graph_action_ = nullptr, *ghost_action_ = nullptr;

@@ -82,6 +82,7 @@ void MainWindow::buildDocks() {
   sample_label_ = new QLabel(tr("No dataset open."), test_set);
   sample_label_->setWordWrap(true);
   layout->addWidget(sample_label_);
+  buildDatasetOffer(test_set, layout);
   auto* row = new QHBoxLayout;
   auto* previous = new QPushButton(tr("◀"), test_set);
   sample_index_ = new QSpinBox(test_set);

@@ -27,6 +27,8 @@
 #include "transfer_panel.hpp"
 #endif
 #include "demea/gltf.hpp"
+#include "demea/generators.hpp"
+#include "demea/install_paths.hpp"
 #include "demea/mesh_io.hpp"
 #include "heatmap_panel.hpp"
 #include "latent_panel.hpp"
@@ -40,7 +42,7 @@ namespace demea::studio {
 namespace {
 
 QString default_mesh_path() {
-  return QString(DEMEA_STUDIO_RESOURCE_DIR) + "/hand/generic-hand-left.glb";
+  return QString::fromStdString(default_hand_asset_path());
 }
 
 // Processes events until `done` holds or `ms` pass; returns done().

@@ -4,6 +4,7 @@
 #include <QFileInfo>
 #include <QIcon>
 #include <QTimer>
+#include <iostream>
 
 #include "main_window.hpp"
 
@@ -14,30 +15,72 @@ namespace demea::studio {
 
 void init_studio_resources() { register_studio_resources(); }
 
+const HelpPage& studio_help_page() {
+  static const HelpPage page{
+      "demea-studio",
+      "[FILE] [--selftest DIR [--dataset DIR]] [--bench BUNDLE [--moves N]] [--help] [--man] [--version]",
+      "explore, compare and edit DEMEA mesh autoencoder models",
+      {{"FILE", "", "the shipped demo model", "A model bundle (.demea) or a mesh file (.obj, .ply, .glb, ...) to open"}},
+      {{"--selftest", "DIR", "", "Open FILE or the demo model, exercise every panel, write one screenshot per panel to DIR, exit"},
+       {"--dataset", "DIR", "", "With --selftest: a dataset folder for the test-split evaluation"},
+       {"--bench", "BUNDLE", "", "Measure slider-to-screen latency and event-loop blocking for BUNDLE, print, exit"},
+       {"--moves", "N", "100", "Slider moves for --bench"},
+       {"--help", "", "", "Print this help and exit"},
+       {"--man", "", "", "Print the man page (roff) and exit"},
+       {"--version", "", "", "Print the version and exit"}},
+      "demea-studio /usr/share/demea/models/hand-demea-8.demea"};
+  return page;
+}
+
+int run_text_only_options(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << help_text(studio_help_page());
+      return 0;
+    }
+    if (arg == "--man") {
+      std::cout << manual_page("demea-studio", DEMEA_VERSION, studio_help_page().summary,
+                               "DEMEA Studio is the desktop tool over the DEMEA engine: open a model bundle and move "
+                               "through its latent space, see error heatmaps against the test set, interpolate, "
+                               "transfer deformations, drag ED-graph handles and compare models. Without FILE it opens "
+                               "the shipped demo model; a missing test set can be regenerated from the bundle's "
+                               "provenance.",
+                               {studio_help_page()},
+                               {{"DEMEA_RESOURCE_DIR", "", "",
+                                 "Folder with the shipped demo models and hand asset; by default share/demea beside "
+                                 "the installed program"}});
+      return 0;
+    }
+    if (arg == "--version") {
+      std::cout << "demea-studio " << DEMEA_VERSION << "\n";
+      return 0;
+    }
+  }
+  return -1;
+}
+
 int run_studio(QApplication& app) {
   init_studio_resources();
   QApplication::setApplicationName("demea-studio");
   QApplication::setOrganizationName("DEMEA");
   QApplication::setApplicationVersion(DEMEA_VERSION);
+  QApplication::setDesktopFileName("io.github.demea_studio.Studio");
   QApplication::setWindowIcon(QIcon(":/icons/demea-studio.svg"));
   QCommandLineParser parser;
-  parser.setApplicationDescription("DEMEA Studio: explore deep mesh autoencoders with embedded deformation");
-  parser.addHelpOption();
-  parser.addVersionOption();
-  QCommandLineOption selftest("selftest", "Exercise every panel, write screenshots to DIR, exit.", "DIR");
-  parser.addOption(selftest);
-  QCommandLineOption bench("bench", "Measure slider-to-screen latency and event-loop blocking for BUNDLE, print, exit.",
-                           "BUNDLE");
-  parser.addOption(bench);
-  QCommandLineOption dataset("dataset", "With --selftest: a dataset folder for the test-split evaluation.", "DIR");
-  parser.addOption(dataset);
-  QCommandLineOption moves("moves", "Slider moves for --bench (default 100).", "N", "100");
-  parser.addOption(moves);
-  parser.addPositionalArgument("file", "A model bundle (.demea) or a mesh file to open.", "[FILE]");
+  parser.setApplicationDescription(QString::fromStdString(studio_help_page().summary));
+  for (const HelpOption& option : studio_help_page().options) {
+    if (option.value.empty()) continue;  // --help, --man, --version: run_text_only_options
+    parser.addOption(QCommandLineOption(QString::fromStdString(option.name.substr(2)),
+                                        QString::fromStdString(option.description),
+                                        QString::fromStdString(option.value), QString::fromStdString(option.default_value)));
+  }
+  parser.addPositionalArgument("file", QString::fromStdString(studio_help_page().arguments.at(0).description), "[FILE]");
   parser.process(app);
+  const QString selftest = parser.value("selftest"), bench = parser.value("bench");
   const QString file = parser.positionalArguments().value(0);
-  if (parser.isSet(selftest)) return run_selftest(parser.value(selftest), file, parser.value(dataset));
-  if (parser.isSet(bench)) return run_bench(parser.value(bench), std::max(1, parser.value(moves).toInt()));
+  if (!selftest.isEmpty()) return run_selftest(selftest, file, parser.value("dataset"));
+  if (!bench.isEmpty()) return run_bench(bench, std::max(1, parser.value("moves").toInt()));
 
   MainWindow window;
   window.show();

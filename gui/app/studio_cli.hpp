@@ -1,11 +1,20 @@
 #pragma once
-// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`.
+// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`, `--help`, `--man`.
 #include <QApplication>
+
+#include "demea/help_page.hpp"
 
 namespace demea::studio {
 
 // Registers Studio's icons (the resource lives in a static library).
 void init_studio_resources();
+
+// Options, arguments and example of demea-studio: --help, the man page and the parser all use it.
+const HelpPage& studio_help_page();
+
+// --help/-h, --man and --version need no display, so they run before the QApplication exists:
+// prints and returns 0 when one is in argv, else returns -1.
+int run_text_only_options(int argc, char** argv);
 
 int run_studio(QApplication& app);
 

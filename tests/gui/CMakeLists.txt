@@ -64,3 +64,21 @@ if(STUDIO_WITH_MODEL)
   set_tests_properties(gui_character_test PROPERTIES TIMEOUT 300
     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 endif()
+
+# A model whose test set is missing (issue 13): the fixture trains a small bundle, then moves its
+# dataset away; the test regenerates it from the bundle's provenance.
+if(TARGET demea AND STUDIO_WITH_MODEL)
+  set(regen_dir ${CMAKE_CURRENT_BINARY_DIR}/regeneration)
+  add_test(NAME gui_regeneration_bundle
+           COMMAND sh -c "rm -rf '${regen_dir}' && '$<TARGET_FILE:demea>' data hand --count 60 --seed 5 --identities 2 --out '${regen_dir}/hand' && '$<TARGET_FILE:demea>' train --data '${regen_dir}/hand' --template '${regen_dir}/hand/template.ply' --model demea --latent 8 --epochs 1 --threads 1 --max-samples 20 --seed 1 --out '${regen_dir}/hand-demea-8.demea' && mv '${regen_dir}/hand' '${regen_dir}/original'")
+  set_tests_properties(gui_regeneration_bundle PROPERTIES FIXTURES_SETUP regeneration_bundle TIMEOUT 300)
+  add_executable(gui_dataset_regeneration_test dataset_regeneration_test.cpp)
+  set_target_properties(gui_dataset_regeneration_test PROPERTIES AUTOMOC ON)
+  target_link_libraries(gui_dataset_regeneration_test PRIVATE demea_studio_app Qt6::Test)
+  demea_strict_warnings(gui_dataset_regeneration_test)
+  vtk_module_autoinit(TARGETS gui_dataset_regeneration_test MODULES ${VTK_LIBRARIES})
+  add_test(NAME gui_dataset_regeneration_test
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_dataset_regeneration_test>)
+  set_tests_properties(gui_dataset_regeneration_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED regeneration_bundle
+    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${regen_dir}/hand-demea-8.demea;DEMEA_TEST_ORIGINAL_DATA=${regen_dir}/original")
+endif()

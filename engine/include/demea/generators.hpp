@@ -16,8 +16,8 @@ namespace demea {
 // Hands (like SynHand5M) and random poses of any skinned asset.
 // ---------------------------------------------------------------------------------------------
 
-// The WebXR generic left hand shipped in resources/hand/ (DEMEA_RESOURCE_DIR, or the environment
-// variable DEMEA_RESOURCE_DIR when set).
+// The WebXR generic left hand shipped in resources/hand/: resource_dir()/hand/generic-hand-left.glb
+// (demea/install_paths.hpp: beside the installed program, or DEMEA_RESOURCE_DIR).
 std::string default_hand_asset_path();
 
 enum class Finger { thumb = 0, index, middle, ring, pinky };

@@ -6,6 +6,7 @@
 #include "dataset_generated.hpp"
 #include "demea/error.hpp"
 #include "demea/generators.hpp"
+#include "demea/install_paths.hpp"
 
 namespace demea {
 namespace {
@@ -43,11 +44,7 @@ std::vector<Affine> rest_globals(const SkinnedAsset& asset) {
 
 }  // namespace
 
-std::string default_hand_asset_path() {
-  const char* override_dir = std::getenv("DEMEA_RESOURCE_DIR");
-  const std::string dir = override_dir && *override_dir ? override_dir : DEMEA_RESOURCE_DIR;
-  return dir + "/hand/generic-hand-left.glb";
-}
+std::string default_hand_asset_path() { return resource_dir() + "/hand/generic-hand-left.glb"; }
 
 const FingerLimits& hand_limits(Finger finger) {
   static const FingerLimits thumb{{-10, 50}, {-20, 30}, {-10, 55}, {-15, 80}};
