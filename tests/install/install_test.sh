@@ -51,7 +51,7 @@ done
 [ -f "$root/usr/share/icons/hicolor/scalable/apps/demea-studio.svg" ] || fail "no scalable icon"
 mkdir -p "$work/mime/packages"
 cp "$root/usr/share/mime/packages/demea-studio-mime.xml" "$work/mime/packages/"
-update-mime-database "$work/mime" || fail "update-mime-database"
+update-mime-database "$work/mime" >"$work/mime.log" 2>&1 || { cat "$work/mime.log"; fail "update-mime-database"; }
 grep -q "application/x-demea-bundle" "$work/mime/globs2" || fail "MIME glob not registered"
 # The magic (offset 8) must match every shipped bundle, so a renamed bundle is still recognised.
 magic='{"__metadata__":{"demea":'
@@ -68,7 +68,7 @@ echo "install test: desktop file, metainfo, icons, MIME type and man pages are v
 cat >"$work/run-installed.sh" <<INNER
 set -euo pipefail
 mount -t tmpfs tmpfs "$src"
-if [ ! -d "$build" ] || [ -n "\$(ls -A "$build" 2>/dev/null)" ]; then mount -t tmpfs tmpfs "$build"; fi
+if [ -d "$build" ] && [ -n "\$(ls -A "$build")" ]; then mount -t tmpfs tmpfs "$build"; fi
 [ -z "\$(ls -A "$src")" ] || { echo "source folder still visible"; exit 1; }
 export PATH="$root/usr/bin:\$PATH"
 unset DEMEA_RESOURCE_DIR
