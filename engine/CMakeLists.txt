@@ -17,10 +17,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 find_package(HDF5 REQUIRED COMPONENTS C)  # DFaust registrations (data import-dfaust)
 target_link_libraries(demea_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                                 PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX
+                                 PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX cholmod
                                          PkgConfig::BULLET hdf5::hdf5 ${CMAKE_DL_LIBS})
 target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
                                              _USE_MATH_DEFINES)
+# CHOLMOD (Debian libsuitesparse-dev) factorises free ED's Schur complement (edit/sparse_cholesky).
+target_include_directories(demea_core SYSTEM PRIVATE /usr/include/suitesparse)
 demea_strict_warnings(demea_core)
 
 file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp

@@ -7,7 +7,7 @@ PACKAGES=(
   # toolchain
   build-essential cmake ninja-build ccache pkg-config git
   # geometry
-  libeigen3-dev libopenmesh-dev libassimp-dev assimp-testmodels
+  libeigen3-dev libsuitesparse-dev libopenmesh-dev libassimp-dev assimp-testmodels
   # learning
   libtorch-dev libopenblas0-openmp python3-torch
   # data

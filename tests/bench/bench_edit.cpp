@@ -89,6 +89,28 @@ void BM_LearnedMoveFullSolve_Hand(benchmark::State& state) { mouse_moves(state, 
 void BM_LearnedMoveOneStep_DFaust(benchmark::State& state) { mouse_moves(state, dfaust_model(), 1); }
 void BM_LearnedMoveFullSolve_DFaust(benchmark::State& state) { mouse_moves(state, dfaust_model(), 20); }
 
+// The parts of one learned move on the DFaust-sized model: the 9 handle positions (one decoder
+// pass to the graph level), their exact Jacobian, and the full mesh decode drawn after the move.
+void BM_DFaustHandlePositions(benchmark::State& state) {
+  const Model& model = dfaust_model();
+  std::vector<int> nodes;
+  for (int k = 0; k < 9; ++k) nodes.push_back(k * 40);
+  const auto z = model.latent_stats().mean;
+  for (auto _ : state) benchmark::DoNotOptimize(model.handle_positions(z, nodes).data());
+}
+void BM_DFaustHandleJacobian(benchmark::State& state) {
+  const Model& model = dfaust_model();
+  std::vector<int> nodes;
+  for (int k = 0; k < 9; ++k) nodes.push_back(k * 40);
+  const auto z = model.latent_stats().mean;
+  for (auto _ : state) benchmark::DoNotOptimize(model.handle_jacobian(z, nodes).data());
+}
+void BM_DFaustDecodeMesh(benchmark::State& state) {
+  const Model& model = dfaust_model();
+  const auto z = model.latent_stats().mean;
+  for (auto _ : state) benchmark::DoNotOptimize(model.decode(z).data());
+}
+
 // One Gauss-Newton iteration (assembly, numeric factorisation, solve, energy) of free ED on a
 // 300-node graph of a 6890-vertex body, 12 skinning neighbours, one handle and 10 pins, warm.
 void BM_FreeEDIteration_300Nodes(benchmark::State& state) {
@@ -117,6 +139,9 @@ BENCHMARK(BM_LearnedMoveOneStep_Hand)->Arg(1)->Arg(2)->Unit(benchmark::kMillisec
 BENCHMARK(BM_LearnedMoveFullSolve_Hand)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnedMoveOneStep_DFaust)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnedMoveFullSolve_DFaust)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DFaustHandlePositions)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DFaustHandleJacobian)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DFaustDecodeMesh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreeEDIteration_300Nodes)->Unit(benchmark::kMillisecond);
 
 }  // namespace

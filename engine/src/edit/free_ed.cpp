@@ -7,6 +7,7 @@
 
 #include "demea/error.hpp"
 #include "edit/free_ed_terms.hpp"
+#include "edit/sparse_cholesky.hpp"
 
 namespace demea::edit {
 
@@ -105,7 +106,8 @@ Eigen::SparseMatrix<double> free_ed_jacobian(const FreeEDProblem& problem, const
   return J;
 }
 
-FreeEDSolver::FreeEDSolver(FreeEDProblem problem) : problem_(std::move(problem)) {
+FreeEDSolver::FreeEDSolver(FreeEDProblem problem)
+    : problem_(std::move(problem)), cholesky_(std::make_unique<SparseCholesky>()) {
   const Eigen::Index nodes = problem_.nodes.rows();
   if (nodes == 0) throw Error("free ED: the graph has no nodes");
   if (problem_.skinning.nodes.rows() != problem_.vertices.rows())
@@ -121,6 +123,10 @@ FreeEDSolver::FreeEDSolver(FreeEDProblem problem) : problem_(std::move(problem))
   directed_edges_ = both_directions(problem_);
   build_pattern();
 }
+
+FreeEDSolver::~FreeEDSolver() = default;
+FreeEDSolver::FreeEDSolver(FreeEDSolver&&) noexcept = default;
+FreeEDSolver& FreeEDSolver::operator=(FreeEDSolver&&) noexcept = default;
 
 void FreeEDSolver::set_base(const Vertices& vertices, const Vertices& nodes) {
   if (vertices.rows() != problem_.vertices.rows() || nodes.rows() != problem_.nodes.rows())
@@ -191,7 +197,7 @@ void FreeEDSolver::build_pattern() {
       for (int j = 0; j < 3; ++j)
         schur_offsets_[b][static_cast<size_t>(3 * i + j)] = (r != c || i >= j) ? value_index(3 * r + i, 3 * c + j) : -1;
   }
-  cholesky_.analyzePattern(schur_);
+  cholesky_->analyze(schur_);
   ++analyses_;
 }
 
@@ -299,9 +305,8 @@ bool FreeEDSolver::damped_step(const Eigen::VectorXd& gradient, double damping, 
     add_block(static_cast<int>(std::lower_bound(schur_blocks_.begin(), schur_blocks_.end(), key) - schur_blocks_.begin()),
               blocks_[b].block<3, 3>(9, 9));
   }
-  cholesky_.factorize(schur_);
-  if (cholesky_.info() != Eigen::Success) return false;
-  const Eigen::VectorXd dt = cholesky_.solve(-reduced);
+  if (!cholesky_->factorize(schur_)) return false;
+  const Eigen::VectorXd dt = cholesky_->solve(-reduced);
   if (!dt.allFinite()) return false;
   step.resize(12 * nodes);
   for (int k = 0; k < nodes; ++k) {

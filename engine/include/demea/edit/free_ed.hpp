@@ -3,15 +3,17 @@
 // map A_l and a translation t_l, solved so that handles reach their targets while the deformation
 // stays locally rigid (E_rot) and smooth (E_reg). The mesh follows through apply_node_transforms,
 // the formula the EDL uses.
-#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "demea/edit/handles.hpp"
 #include "demea/edit/node_transforms.hpp"
 
 namespace demea::edit {
+
+class SparseCholesky;
 
 // The deformable state: a mesh, its graph nodes, the graph's undirected edges (l < m or any
 // order) and the skinning of the mesh to the nodes (the template's; for a decoded mesh the same
@@ -62,7 +64,7 @@ Eigen::SparseMatrix<double> free_ed_jacobian(const FreeEDProblem& problem, const
 // A Gauss-Newton solver for one problem. J^T J has a dense 12 x 12 block per node and per graph
 // edge; its A-A part is block diagonal (A_l meets only t_l and its neighbours' t_m), so each step
 // eliminates the 9 x 9 A blocks and factorises the Schur complement on the translations (3 L
-// unknowns, one 3 x 3 block per pair of nodes sharing a closed 1-ring) with a sparse Cholesky:
+// unknowns, one 3 x 3 block per pair of nodes sharing a closed 1-ring) with a sparse supernodal Cholesky (CHOLMOD):
 // the same Gauss-Newton step as factorising J^T J, measured 20x cheaper for 300 nodes. That
 // pattern depends only on the graph, not on the handles, so its symbolic analysis runs once per
 // solver and serves every move, whatever the handle set.
@@ -70,6 +72,9 @@ class FreeEDSolver {
  public:
   // Throws demea::Error if the problem's sizes disagree or an edge names a node outside it.
   explicit FreeEDSolver(FreeEDProblem problem);
+  ~FreeEDSolver();
+  FreeEDSolver(FreeEDSolver&&) noexcept;
+  FreeEDSolver& operator=(FreeEDSolver&&) noexcept;
 
   // Minimises the energy from `start` (warm start; identity transforms for a fresh edit). Handles
   // are validated against the node count; pins must already hold their targets (hold_pins).
@@ -92,7 +97,7 @@ class FreeEDSolver {
   void set_base(const Vertices& vertices, const Vertices& nodes);
 
   const FreeEDProblem& problem() const { return problem_; }
-  // How many symbolic analyses (analyzePattern) this solver has run; 1 after any number of solves.
+  // How many symbolic analyses this solver has run; 1 after any number of solves.
   int symbolic_analyses() const { return analyses_; }
   // The deformed mesh and nodes for transforms found by solve.
   Vertices mesh(const NodeTransforms& x) const;
@@ -122,7 +127,7 @@ class FreeEDSolver {
   std::vector<std::pair<int, int>> schur_blocks_;
   std::vector<std::array<int, 9>> schur_offsets_;
   std::vector<std::vector<int>> ring_blocks_;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> cholesky_;
+  std::unique_ptr<SparseCholesky> cholesky_;  // of schur_, analysed once
   int analyses_ = 0;
 };
 
