@@ -3,13 +3,16 @@
 // hand (resources/models/hand-demea-8.demea) and on a DFaust-sized model (6890 vertices, 431
 // graph nodes on level 2, latent 32; untrained weights, which cost the same), as one
 // Levenberg-Marquardt step and as a full solve; and one free-ED Gauss-Newton iteration for a
-// 300-node graph. Goals (issue 11): a move under 16 ms, a free-ED iteration under 5 ms.
+// 300-node graph; and a reachable target from a cold start. Goals (issue 11): a move under 16 ms,
+// a free-ED iteration under 5 ms, a residual under 1% of the diagonal within 100 ms.
 #include <benchmark/benchmark.h>
 
 #include <torch/utils.h>
 
 #include <filesystem>
+#include <cmath>
 #include <memory>
+#include <random>
 #include <unistd.h>
 
 #include "demea/edit/editor.hpp"
@@ -71,16 +74,18 @@ void mouse_moves(benchmark::State& state, const Model& model, int iterations_per
   SolveOptions options;
   options.learned.max_iterations = iterations_per_move;
   std::vector<float> latent = start;
-  int move = 0, iterations = 0;
+  int move = 0, iterations = 0, jacobians = 0;
   double residual = 0;
   for (auto _ : state) {
     handles.back().target.y() += ((move++ / 10) % 2 ? -step : step);
     const SolveResult r = editor.solve(handles, latent, options);
     latent = r.latent;
     iterations += r.iterations;
+    jacobians += r.jacobians;
     residual = r.residual_max;
   }
   state.counters["lm_steps"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["jacobians"] = benchmark::Counter(jacobians, benchmark::Counter::kAvgIterations);
   state.counters["residual_pct"] = 100 * residual / bounding_box_diagonal(model.mesh_template().mesh.V);
 }
 
@@ -88,6 +93,67 @@ void BM_LearnedMoveOneStep_Hand(benchmark::State& state) { mouse_moves(state, ha
 void BM_LearnedMoveFullSolve_Hand(benchmark::State& state) { mouse_moves(state, hand_model(), 20); }
 void BM_LearnedMoveOneStep_DFaust(benchmark::State& state) { mouse_moves(state, dfaust_model(), 1); }
 void BM_LearnedMoveFullSolve_DFaust(benchmark::State& state) { mouse_moves(state, dfaust_model(), 20); }
+
+// A reachable target: a pose decoded from a latent z* at Mahalanobis radius 1.5 from the mean (a
+// new random direction per run), one node dragged to its z* position and 8 pinned nodes held at
+// theirs, so that z* meets every handle exactly. Each run solves from the mean latent with a fresh
+// editor (nothing carried from an earlier run); the learned solver is timed step by step until its
+// residual is under 1% (the intermediate results Studio shows), the hybrid to the end. Counters: the largest handle residual in % of the
+// bounding-box diagonal (goal: under 1% within 100 ms), and the share of runs under 1%.
+void reachable_target(benchmark::State& state, const Model& model, SolverKind kind) {
+  set_compute_threads(1);
+  const LatentStats& stats = model.latent_stats();
+  const double diagonal = bounding_box_diagonal(model.mesh_template().mesh.V);
+  std::mt19937 random(7);
+  std::normal_distribution<double> gaussian;
+  int runs = 0, met = 0;
+  double worst = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::vector<double> direction(stats.mean.size());
+    double norm = 0;
+    for (auto& d : direction) norm += (d = gaussian(random)) * d;
+    std::vector<float> goal = stats.mean;
+    for (size_t d = 0; d < goal.size(); ++d)
+      goal[d] += static_cast<float>(1.5 * direction[d] / std::sqrt(norm) * (stats.std.empty() ? 1.0 : stats.std[d]));
+    Editor editor(model);
+    const Vertices goal_nodes = editor.current_nodes(goal);
+    const int L = static_cast<int>(goal_nodes.rows());
+    std::vector<Handle> handles;
+    for (int k = 0; k < 8; ++k) handles.push_back({(k * L) / 8, true, goal_nodes.row((k * L) / 8).transpose()});
+    handles.push_back({L / 16, false, goal_nodes.row(L / 16).transpose()});
+    SolveOptions options;
+    options.kind = kind;
+    state.ResumeTiming();
+    SolveResult r;
+    if (kind == SolverKind::Learned) {
+      // As Studio shows it: one step at a time, timed until the residual is under 1%.
+      options.learned.max_iterations = 1;
+      r.latent = stats.mean;
+      for (int step = 0; step < 20; ++step) {
+        r = editor.solve(handles, r.latent, options);
+        if (r.residual_max < 0.01 * diagonal || r.iterations == 0) break;
+      }
+    } else {
+      r = editor.solve(handles, stats.mean, options);
+    }
+    state.PauseTiming();
+    const double pct = 100 * r.residual_max / diagonal;
+    worst = std::max(worst, pct);
+    met += pct < 1.0;
+    ++runs;
+    state.ResumeTiming();
+  }
+  state.counters["worst_residual_pct"] = worst;
+  state.counters["runs_under_1pct"] = benchmark::Counter(met, benchmark::Counter::kAvgIterations);
+}
+
+void BM_ReachableTarget_Hand(benchmark::State& state) {
+  reachable_target(state, hand_model(), static_cast<SolverKind>(state.range(0)));
+}
+void BM_ReachableTarget_DFaust(benchmark::State& state) {
+  reachable_target(state, dfaust_model(), static_cast<SolverKind>(state.range(0)));
+}
 
 // The parts of one learned move on the DFaust-sized model: the 9 handle positions (one decoder
 // pass to the graph level), their exact Jacobian, and the full mesh decode drawn after the move.
@@ -139,6 +205,9 @@ BENCHMARK(BM_LearnedMoveOneStep_Hand)->Arg(1)->Arg(2)->Unit(benchmark::kMillisec
 BENCHMARK(BM_LearnedMoveFullSolve_Hand)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnedMoveOneStep_DFaust)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnedMoveFullSolve_DFaust)->Arg(1)->Unit(benchmark::kMillisecond);
+// Arg: the solver as SolverKind (learned, hybrid).
+BENCHMARK(BM_ReachableTarget_Hand)->Arg(static_cast<int>(SolverKind::Learned))->Arg(static_cast<int>(SolverKind::Hybrid))->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReachableTarget_DFaust)->Arg(static_cast<int>(SolverKind::Learned))->Arg(static_cast<int>(SolverKind::Hybrid))->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DFaustHandlePositions)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DFaustHandleJacobian)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DFaustDecodeMesh)->Unit(benchmark::kMillisecond);

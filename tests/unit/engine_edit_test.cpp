@@ -88,6 +88,44 @@ TEST(LearnedSolve, PinnedThirdOfTheNodesStaysWhileOneNodeIsDragged) {
   EXPECT_LT(worst, 0.01 * diagonal());
 }
 
+TEST(LearnedSolve, ACarriedJacobianEndsADragWhereExactJacobiansDo) {
+  // A drag of 30 one-step moves carries (and Broyden-updates) the handle Jacobian; at the end,
+  // the carried solve converged further must reach the cost of a solve with a fresh exact
+  // Jacobian at every step, while evaluating far fewer exact Jacobians than it took steps.
+  const Model& model = hand();
+  const auto mean = model.latent_stats().mean;
+  Editor editor(model);
+  const Vertices start_nodes = editor.current_nodes(mean);
+  const int L = static_cast<int>(start_nodes.rows());
+  std::vector<Handle> handles;
+  for (int l = 0; l < L; l += 6) handles.push_back(pin_handle(l));
+  hold_pins(handles, start_nodes);
+  const int dragged = L / 2 + 1;
+  handles.push_back({dragged, false, start_nodes.row(dragged).transpose()});
+  SolveOptions one_step;
+  one_step.learned.max_iterations = 1;
+  std::vector<float> latent = mean;
+  int jacobians = 0, steps = 0;
+  for (int move = 1; move <= 30; ++move) {
+    handles.back().target = start_nodes.row(dragged).transpose() + 0.002 * move * diagonal() * Eigen::Vector3d(0, 1, 0);
+    const SolveResult r = editor.solve(handles, latent, one_step);
+    latent = r.latent;
+    jacobians += r.jacobians;
+    steps += r.iterations;
+  }
+  const SolveResult carried = editor.solve(handles, latent, {});
+  LatentSolveOptions evaluate_only, exact_options;
+  evaluate_only.max_iterations = 0;  // the report's cost is the cost at the start latent
+  exact_options.max_iterations = 20;
+  LatentSolveReport carried_report, exact_report;
+  solve_latent(model, handles, carried.latent, evaluate_only, &carried_report);
+  solve_latent(model, handles, mean, exact_options, &exact_report);
+  std::cout << "30 moves: " << steps << " steps, " << jacobians << " exact Jacobians; final cost carried "
+            << carried_report.cost << ", exact from the start " << exact_report.cost << "\n";
+  EXPECT_LT(jacobians, steps / 2);
+  EXPECT_LE(carried_report.cost, exact_report.cost * (1 + 1e-3));
+}
+
 TEST(HybridSolve, MeetsHandlesTheLearnedSolveCannotAndReusesOneAnalysis) {
   const Model& model = hand();
   const auto mean = model.latent_stats().mean;

@@ -23,6 +23,7 @@ struct SolveResult {
   // |deformed node - target| over all handles and pins, in the dataset's units.
   double residual_max = 0.0, residual_mean = 0.0;
   int iterations = 0;     // Levenberg-Marquardt steps plus Gauss-Newton steps
+  int jacobians = 0;      // exact handle Jacobians the learned steps evaluated
   double seconds = 0.0;   // wall time of the solve
   std::vector<float> latent;  // learned/hybrid: the solution; ed: the start latent
   NodeTransforms ed;          // free-ED transforms on top of decode(latent); identity for learned
@@ -42,7 +43,8 @@ class Editor {
   // latent `start` (warm start). ed_start, when given, warm-starts the free-ED transforms (the
   // previous move's); otherwise they start at the identity. Free ED and hybrid need an ED graph
   // and throw demea::Error for other models; every kind throws for handles out of range.
-  // Consecutive free-ED and hybrid solves reuse one sparse Cholesky analysis.
+  // Consecutive free-ED and hybrid solves reuse one sparse Cholesky analysis; consecutive learned
+  // and hybrid solves with the same handle nodes carry the handle Jacobian (LatentLinearisation).
   SolveResult solve(const std::vector<Handle>& handles, const std::vector<float>& start, const SolveOptions& options,
                     const NodeTransforms* ed_start = nullptr);
 
@@ -65,6 +67,7 @@ class Editor {
 
   const Model& model_;
   std::unique_ptr<FreeEDSolver> free_ed_;
+  LatentLinearisation linearisation_;
 };
 
 }  // namespace demea::edit

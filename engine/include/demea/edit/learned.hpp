@@ -32,7 +32,21 @@ struct LatentSolveOptions {
 
 struct LatentSolveReport {
   int iterations = 0;  // accepted steps
+  int jacobians = 0;   // exact Jacobian evaluations (Model::handle_jacobian)
   double cost = 0.0;   // final value of the cost above
+};
+
+// The handle Jacobian carried from one solve to the next while the handle set stays the same (the
+// mouse moves of one drag). The exact Jacobian costs about 3 H decoder passes for H handles
+// (measured 69 ms against 0.7 ms for one pass on a DFaust-sized model with 9 handles), while a
+// move changes the latent little; so each step uses the carried matrix, corrected after every
+// evaluated step by Broyden's rank-one update, and it is evaluated exactly again only when a step
+// fails to lower the cost or achieves less than a quarter of the reduction it predicted
+// (Madsen, Nielsen, Tingleff 2004, "Methods for non-linear least squares problems", 3.4).
+struct LatentLinearisation {
+  std::vector<int> nodes;    // the handle nodes it belongs to
+  Eigen::MatrixXd jacobian;  // 3 H x D; empty: evaluate exactly
+  bool exact = false;        // evaluated at the current latent and not updated since
 };
 
 // The least-squares problem behind both latent solvers:
@@ -47,18 +61,22 @@ struct LatentLeastSquares {
 
 // Levenberg-Marquardt from `start`: each step linearises the handle positions with
 // Model::handle_jacobian, accepts a step only if the cost falls, and stops after max_iterations
-// steps, when no damping finds a lower cost, or when the cost falls by less than 1e-9 of itself.
-// Throws demea::Error for sizes that disagree with the model.
+// steps, when no damping finds a lower cost with the exact Jacobian, or when the cost falls by
+// less than 1e-9 of itself. With `carried` (kept by the caller between solves), the Jacobian is
+// reused and Broyden-updated as LatentLinearisation describes; a stale one never ends a solve,
+// since a failed step evaluates it exactly and tries again. Throws demea::Error for sizes that
+// disagree with the model.
 std::vector<float> solve_latent_least_squares(const Model& model, const LatentLeastSquares& problem,
                                               const std::vector<float>& start, int max_iterations,
-                                              LatentSolveReport* report = nullptr);
+                                              LatentSolveReport* report = nullptr,
+                                              LatentLinearisation* carried = nullptr);
 
 // The learned solver: handles and pins (pins holding their targets, see hold_pins) on the graph
 // nodes, the prior from model.latent_stats(), warm-started at `start`. Throws demea::Error for a
 // handle out of range or a latent of the wrong size.
 std::vector<float> solve_latent(const Model& model, const std::vector<Handle>& handles,
                                 const std::vector<float>& start, const LatentSolveOptions& options = {},
-                                LatentSolveReport* report = nullptr);
+                                LatentSolveReport* report = nullptr, LatentLinearisation* carried = nullptr);
 
 // sqrt(sum_d ((z_d - mean_d) / std_d)^2) over the bundle's latent statistics (std 0 counts as 1).
 double mahalanobis_radius(const LatentStats& stats, const std::vector<float>& latent);

@@ -36,8 +36,9 @@ SolveResult Editor::solve(const std::vector<Handle>& handles, const std::vector<
   result.latent = start;
   if (options.kind != SolverKind::FreeED) {
     LatentSolveReport report;
-    result.latent = solve_latent(model_, handles, start, options.learned, &report);
+    result.latent = solve_latent(model_, handles, start, options.learned, &report, &linearisation_);
     result.iterations += report.iterations;
+    result.jacobians = report.jacobians;
   }
   result.vertices = model_.decode(result.latent);
   result.nodes = model_.has_ed_graph() ? model_.deformed_nodes(result.latent) : result.vertices;

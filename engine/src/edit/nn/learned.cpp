@@ -26,7 +26,7 @@ double safe_std(double s) { return s > 0 && std::isfinite(s) ? s : 1.0; }
 
 std::vector<float> solve_latent_least_squares(const Model& model, const LatentLeastSquares& problem,
                                               const std::vector<float>& start, int max_iterations,
-                                              LatentSolveReport* report) {
+                                              LatentSolveReport* report, LatentLinearisation* carried) {
   const int dims = model.latent_size();
   if (static_cast<int>(start.size()) != dims)
     throw Error("latent has " + std::to_string(start.size()) + " values, the model expects " + std::to_string(dims));
@@ -38,6 +38,13 @@ std::vector<float> solve_latent_least_squares(const Model& model, const LatentLe
   LatentSolveReport local;
   LatentSolveReport& out = report ? *report : local;
   out = LatentSolveReport{};
+  LatentLinearisation own;
+  LatentLinearisation& linear = carried ? *carried : own;
+  const auto rows = static_cast<Eigen::Index>(3 * problem.nodes.size());
+  if (linear.nodes != problem.nodes || linear.jacobian.rows() != rows || linear.jacobian.cols() != dims) {
+    linear.nodes = problem.nodes;
+    linear.jacobian.resize(0, 0);
+  }
   Eigen::VectorXd z = to_double(start);
   const double wh = problem.handle_weight, wp = problem.prior_weight;
   const Eigen::VectorXd prior_diagonal = wp * problem.inverse_scale.array().square();
@@ -48,36 +55,62 @@ std::vector<float> solve_latent_least_squares(const Model& model, const LatentLe
   auto positions_at = [&](const Eigen::VectorXd& latent) {
     return problem.nodes.empty() ? Eigen::VectorXd() : model.handle_positions(to_float(latent), problem.nodes);
   };
+  auto evaluate_jacobian = [&] {
+    linear.jacobian = model.handle_jacobian(to_float(z), problem.nodes);
+    linear.exact = true;
+    ++out.jacobians;
+  };
   Eigen::VectorXd p = positions_at(z);
   double cost = cost_of(z, p), damping = -1;
+  linear.exact = false;  // a carried Jacobian belongs to an earlier latent
+  const bool has_handles = !problem.nodes.empty();
   for (int it = 0; it < max_iterations; ++it) {
+    if (has_handles && linear.jacobian.size() == 0) evaluate_jacobian();
     Eigen::MatrixXd normal = prior_diagonal.asDiagonal();
     Eigen::VectorXd gradient = prior_diagonal.cwiseProduct(z - problem.center);
-    if (!problem.nodes.empty()) {
-      const Eigen::MatrixXd J = model.handle_jacobian(to_float(z), problem.nodes);
+    if (has_handles) {
+      const Eigen::MatrixXd& J = linear.jacobian;
       normal.noalias() += wh * J.transpose() * J;
       gradient.noalias() += wh * J.transpose() * (p - problem.targets);
     }
     if (damping < 0) damping = 1e-3 * std::max(1e-12, normal.diagonal().mean());
-    bool improved = false;
+    bool improved = false, stalled = false;
     for (int attempt = 0; attempt < 10 && !improved; ++attempt) {
       Eigen::MatrixXd damped = normal;
       damped.diagonal().array() += damping;
-      const Eigen::VectorXd candidate = z + damped.ldlt().solve(-gradient);
+      const Eigen::VectorXd step = damped.ldlt().solve(-gradient);
+      const Eigen::VectorXd candidate = z + step;
       const Eigen::VectorXd candidate_p = positions_at(candidate);
       const double candidate_cost = cost_of(candidate, candidate_p);
       if (std::isfinite(candidate_cost) && candidate_cost < cost) {
-        const bool stalled = cost - candidate_cost < 1e-9 * cost;
+        // The linear model's reduction, for the gain ratio: -(2 g.s + s^T N s) with cost = |f|^2.
+        const double predicted = -(2 * gradient.dot(step) + step.dot(normal * step));
+        const bool poor = predicted > 0 && cost - candidate_cost < 0.25 * predicted;
+        if (has_handles && poor) {
+          linear.jacobian.resize(0, 0);  // evaluate it at the new latent before it is used again
+        } else if (has_handles && step.squaredNorm() > 0) {
+          // Broyden: the carried Jacobian now maps this step to the change it really caused.
+          linear.jacobian += (candidate_p - p - linear.jacobian * step) * step.transpose() / step.squaredNorm();
+          linear.exact = false;
+        }
+        stalled = cost - candidate_cost < 1e-9 * cost;
         z = candidate;
         p = candidate_p;
         cost = candidate_cost;
         damping = std::max(1e-12, damping / 3);
         improved = true;
         ++out.iterations;
-        if (stalled) it = max_iterations;
+      } else if (has_handles && !linear.exact) {
+        linear.jacobian.resize(0, 0);  // a stale Jacobian failed: evaluate it and try again
+        break;
       } else {
         damping *= 4;
       }
+    }
+    if (improved && stalled) break;
+    if (!improved && linear.jacobian.size() == 0) {
+      --it;  // the retry with the exact Jacobian is not a new step
+      continue;
     }
     if (!improved) break;
   }
@@ -87,7 +120,7 @@ std::vector<float> solve_latent_least_squares(const Model& model, const LatentLe
 
 std::vector<float> solve_latent(const Model& model, const std::vector<Handle>& handles,
                                 const std::vector<float>& start, const LatentSolveOptions& options,
-                                LatentSolveReport* report) {
+                                LatentSolveReport* report, LatentLinearisation* carried) {
   validate_handles(handles, model.handle_count(), "learned solve");
   const int dims = model.latent_size();
   const LatentStats& stats = model.latent_stats();
@@ -110,7 +143,7 @@ std::vector<float> solve_latent(const Model& model, const std::vector<Handle>& h
   problem.prior_weight = options.prior_weight;
   if (!(options.prior_weight >= 0) || !std::isfinite(options.prior_weight))
     throw Error("the prior weight must be a finite number >= 0");
-  return solve_latent_least_squares(model, problem, start, options.max_iterations, report);
+  return solve_latent_least_squares(model, problem, start, options.max_iterations, report, carried);
 }
 
 double mahalanobis_radius(const LatentStats& stats, const std::vector<float>& latent) {
