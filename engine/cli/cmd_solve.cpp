@@ -1,4 +1,5 @@
 // demea solve: move ED-graph handles of a bundle's pose with the learned, free-ED or hybrid solver.
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 
@@ -12,13 +13,15 @@ namespace demea::cli {
 namespace {
 
 const char* kUsage =
-    "solve FILE.demea --handles H.json [--solver learned|ed|hybrid] [--latent v1,...] [--prior W] --out MESH [--json]";
+    "solve FILE.demea --handles H.json [--solver learned|ed|hybrid] [--latent v1,...] [--prior W] "
+    "[--mirror auto|x|y|z] --out MESH [--json]";
 
 int run_solve(const Args& args) {
   ArgParser parser(args, kUsage);
   const bool json = parser.flag("--json");
   const std::string handles_path = parser.option("--handles"), out = parser.option("--out");
   const std::string latent_text = parser.option("--latent");
+  const std::string mirror_text = parser.option("--mirror");
   edit::SolveOptions options;
   options.kind = edit::parse_solver_kind(parser.option("--solver", "learned"));
   options.learned.prior_weight = parser.double_option("--prior", edit::kDefaultPriorWeight);
@@ -37,7 +40,17 @@ int run_solve(const Args& args) {
                 std::to_string(model->latent_size()));
 
   edit::Editor editor(*model);
-  edit::hold_pins(handles, editor.current_nodes(start));  // pins hold the start pose's nodes
+  const Vertices start_nodes = editor.current_nodes(start);
+  edit::hold_pins(handles, start_nodes);  // pins hold the start pose's nodes
+  std::optional<edit::Symmetry> symmetry;
+  const size_t own_handles = handles.size();
+  if (!mirror_text.empty()) {
+    symmetry = edit::model_symmetry(*model, edit::parse_mirror_choice(mirror_text));
+    if (!symmetry)
+      throw Error(positional[0], "--mirror auto: the template has no mirror plane (no plane mirrors it to within " +
+                                     std::to_string(std::lround(100 * kMirrorTolerance)) + "% of its size); name one with --mirror x, y or z");
+    handles = edit::with_mirrored_handles(handles, *symmetry, start_nodes);
+  }
   const edit::SolveResult result = editor.solve(handles, start, options);
   TriMesh mesh;
   mesh.V = result.vertices;
@@ -45,7 +58,7 @@ int run_solve(const Args& args) {
   save_mesh_in_units(out, mesh, model->info().units);
 
   if (json) {
-    const nlohmann::json j = {{"solver", edit::solver_kind_name(result.kind)},
+    nlohmann::json j = {{"solver", edit::solver_kind_name(result.kind)},
                               {"residual_max", result.residual_max},
                               {"residual_mean", result.residual_mean},
                               {"units", model->info().units},
@@ -53,11 +66,17 @@ int run_solve(const Args& args) {
                               {"seconds", result.seconds},
                               {"latent", result.latent},
                               {"out", out}};
+    if (symmetry)
+      j["mirror"] = {{"normal", {symmetry->plane.normal.x(), symmetry->plane.normal.y(), symmetry->plane.normal.z()}},
+                          {"offset", symmetry->plane.offset},
+                          {"error", symmetry->error},
+                          {"mirrored_handles", handles.size() - own_handles}};
     std::cout << j.dump() << "\n";
     return 0;
   }
   std::cout << std::setprecision(4) << "wrote " << out << ": " << edit::solver_kind_name(result.kind) << " solve, "
-            << handles.size() << " handles, residual max " << result.residual_max << " mean " << result.residual_mean
+            << handles.size() << " handles" << (symmetry ? " (" + std::to_string(handles.size() - own_handles) + " mirrored)" : "")
+            << ", residual max " << result.residual_max << " mean " << result.residual_mean
             << " " << model->info().units << ", " << result.iterations << " iterations, " << result.seconds << " s\n";
   return 0;
 }

@@ -94,6 +94,33 @@ TEST(CliSolve, TakesLatentAndPriorAndRejectsALatentOfTheWrongLength) {
   EXPECT_NE(r.exit_code, 0);
 }
 
+TEST(CliSolve, MirrorAddsTheCounterpartHandlesAndRefusesAutoOnAHand) {
+  const auto info = inspect();
+  const auto& p = info["graph_positions"][12];
+  const std::string h = temp("mirror.json"), out = temp("mirror.obj");
+  std::ofstream(h) << nlohmann::json::array({{{"node", 12}, {"target", {p[0].get<double>(), p[1].get<double>() + 0.01,
+                                                                       p[2].get<double>()}}}})
+                          .dump();
+  // A left hand has no mirror plane: auto refuses in one line naming the bundle.
+  CliRun r = run_cli("solve " + kHand + " --handles " + h + " --mirror auto --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(kHand), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--mirror x"), std::string::npos) << r.err;
+  // A named plane always works (on a symmetric character the mirrored drag keeps it symmetric:
+  // core_symmetry_test); here its handle is added and the plane's error reported.
+  r = run_cli("solve " + kHand + " --handles " + h + " --mirror x --out " + out + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("mirror"));
+  EXPECT_EQ(j["mirror"]["mirrored_handles"], 1);
+  EXPECT_EQ(j["mirror"]["normal"][0], 1.0);
+  EXPECT_GT(j["mirror"]["error"].get<double>(), 0.01);  // reported: the hand is far from symmetric
+  EXPECT_TRUE(std::filesystem::exists(out));
+  r = run_cli("solve " + kHand + " --handles " + h + " --mirror w --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("auto, x, y or z"), std::string::npos) << r.err;
+}
+
 TEST(CliSolve, BadHandleFilesExitNonZeroWithOneLineNamingTheFile) {
   const std::string out = temp("bad.obj");
   auto expect_one_line_naming = [&](const std::string& args, const std::string& name) {

@@ -8,6 +8,7 @@
 #include "demea/edit/free_ed.hpp"
 #include "demea/edit/handles.hpp"
 #include "demea/edit/learned.hpp"
+#include "demea/edit/symmetry.hpp"
 #include "demea/model.hpp"
 
 namespace demea::edit {
@@ -69,5 +70,10 @@ class Editor {
   std::unique_ptr<FreeEDSolver> free_ed_;
   LatentLinearisation linearisation_;
 };
+
+// The mirror symmetry of a model's template for symmetric editing: counterparts among the graph
+// nodes (the template's vertices for models without a graph), from the rest pose. Detect returns
+// nothing for a template without a mirror plane (template_symmetry).
+std::optional<Symmetry> model_symmetry(const Model& model, MirrorChoice choice);
 
 }  // namespace demea::edit

@@ -87,4 +87,9 @@ std::vector<float> Editor::reencode(const Vertices& mesh, double* mesh_error) co
   return best;
 }
 
+std::optional<Symmetry> model_symmetry(const Model& model, MirrorChoice choice) {
+  const MeshTemplate& t = model.mesh_template();
+  return template_symmetry(t.mesh.V, model.has_ed_graph() ? t.graph.positions : t.mesh.V, choice);
+}
+
 }  // namespace demea::edit
