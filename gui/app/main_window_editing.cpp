@@ -21,6 +21,7 @@
 #include "async_task.hpp"
 #include "demea/sequence_io.hpp"
 #include "panels/solver_panel.hpp"
+#include "editing/edit_commands.hpp"
 #include "panels/timeline_panel.hpp"
 #endif
 
@@ -58,17 +59,25 @@ void MainWindow::buildEditing() {
   addDockWidget(Qt::BottomDockWidgetArea, timeline_dock);
   if (QDockWidget* interpolation = findChild<QDockWidget*>("interpolationDock")) tabifyDockWidget(interpolation, timeline_dock);
   connect(sessions_, &SessionManager::keyframesChanged, this, [this] { timeline_->setKeyframes(sessions_->keyframes()); });
-  connect(timeline_, &TimelinePanel::addKeyRequested, this, [this](double time) {
+  // Adding and removing keys are undo steps on the editing stack, beside the pose edits.
+  auto change_keys = [this](const QString& step, std::vector<Keyframe> keys) {
+    std::vector<Keyframe> before = sessions_->keyframes();
+    sessions_->setKeyframes(keys);
+    edit_->undoStack()->push(new KeyframesStepCommand(step, std::move(before), std::move(keys),
+                                                      [this](const std::vector<Keyframe>& k) { sessions_->setKeyframes(k); }));
+  };
+  connect(timeline_, &TimelinePanel::addKeyRequested, this, [this, change_keys](double time) {
     if (!edit_->active()) return;
     std::vector<Keyframe> keys = sessions_->keyframes();
     insert_keyframe(keys, Keyframe{time, edit_->state().pose()});
-    sessions_->setKeyframes(std::move(keys));
+    change_keys(tr("Add keyframe at %1 s").arg(time, 0, 'f', 2), std::move(keys));
   });
-  connect(timeline_, &TimelinePanel::removeKeyRequested, this, [this](int index) {
+  connect(timeline_, &TimelinePanel::removeKeyRequested, this, [this, change_keys](int index) {
     std::vector<Keyframe> keys = sessions_->keyframes();
-    if (index < 0 || static_cast<size_t>(index) >= keys.size()) return;
+    if (!edit_->active() || index < 0 || static_cast<size_t>(index) >= keys.size()) return;
+    const double time = keys[static_cast<size_t>(index)].time;
     keys.erase(keys.begin() + index);
-    sessions_->setKeyframes(std::move(keys));
+    change_keys(tr("Remove keyframe at %1 s").arg(time, 0, 'f', 2), std::move(keys));
   });
   connect(timeline_, &TimelinePanel::timeChanged, this, [this](double time) {
     edit_->showTimelinePose(pose_at(sessions_->keyframes(), time, timeline_->interpolation()));

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decode_worker.hpp"
+#include "demea/edit/editor.hpp"
 #include "demea/edit/node_transforms.hpp"
 #include "editing/edit_controller.hpp"
 #include "editing/session_file.hpp"
@@ -488,6 +489,17 @@ class EditingTest : public QObject {
     add->click();
     QCOMPARE(window_->sessionManager()->keyframes().size(), size_t(3));
     QVERIFY(window_->sessionManager()->keyframes().back().pose == edit_->state().pose());
+    // Adding and removing keys are undo steps.
+    edit_->undoStack()->undo();
+    QCOMPARE(window_->sessionManager()->keyframes().size(), size_t(2));
+    edit_->undoStack()->redo();
+    QCOMPARE(window_->sessionManager()->keyframes().size(), size_t(3));
+    emit timeline->removeKeyRequested(0);
+    QCOMPARE(window_->sessionManager()->keyframes().size(), size_t(2));
+    QVERIFY(edit_->undoStack()->undoText().startsWith("Remove keyframe"));
+    edit_->undoStack()->undo();
+    QCOMPARE(window_->sessionManager()->keyframes().size(), size_t(3));
+    QCOMPARE(window_->sessionManager()->keyframes().front().time, 0.0);
     const Pose before_play = edit_->shownPose();
     timeline->play();
     QVERIFY(timeline->playing());
@@ -495,6 +507,58 @@ class EditingTest : public QObject {
     timeline->stop();
     QVERIFY(settle(edit_));
     window_->sessionManager()->setKeyframes({});
+  }
+
+  void mirrorChoiceMirrorsDragsAndPins() {
+    auto* status = window_->findChild<QLabel*>("mirrorStatus");
+    QVERIFY(status);
+    edit_->clearHandles();
+    SolverSettings settings = edit_->state().solver();
+    settings.kind = edit::SolverKind::Learned;
+    // A left hand has no mirror plane: Detect says so and mirrors nothing.
+    settings.mirror = edit::MirrorChoice::Detect;
+    edit_->setSolver(settings);
+    QVERIFY2(status->text().startsWith("No mirror plane"), qPrintable(status->text()));
+    // The X plane through the hand's box centre, as an artist would choose it.
+    settings.mirror = edit::MirrorChoice::X;
+    const int before = edit_->undoStack()->count();
+    edit_->setSolver(settings);
+    QCOMPARE(edit_->undoStack()->count(), before + 1);
+    QVERIFY2(status->text().contains("mirror error"), qPrintable(status->text()));
+    const auto symmetry = edit::model_symmetry(ModelSession::open(MainWindow::demoModelPath().toStdString())->model(),
+                                               edit::MirrorChoice::X);
+    QVERIFY(symmetry.has_value());
+    int node = -1;
+    for (int l = 0; l < view_->graphNodes().rows() && node < 0; ++l)
+      if (clickable(*view_, l) && symmetry->counterpart[static_cast<size_t>(l)] != l) node = l;
+    QVERIFY(node >= 0);
+    const int counterpart = symmetry->counterpart[static_cast<size_t>(node)];
+    const Eigen::Vector3d node_start = edit_->shownNodes().row(node).transpose();
+    const Eigen::Vector3d counterpart_start = edit_->shownNodes().row(counterpart).transpose();
+    const QPoint from = view_->nodeScreenPosition(node);
+    click(view_, from);
+    drag(view_, from, from + QPoint(20, -15), Qt::NoModifier);
+    QVERIFY(settle(edit_));
+    const auto& handles = edit_->state().handles();
+    QVERIFY(handles.count(node) && handles.count(counterpart));
+    // The counterpart's target moved by the mirrored displacement.
+    const Eigen::Vector3d moved = handles.at(node) - node_start;
+    const Eigen::Vector3d mirrored = handles.at(counterpart) - counterpart_start;
+    QVERIFY(moved.norm() > 0);
+    QVERIFY2((mirrored - symmetry->plane.reflect_direction(moved)).norm() < 1e-6 * (1 + moved.norm()),
+             qPrintable(QString("moved %1, mirrored %2").arg(moved.norm()).arg(mirrored.norm())));
+    // Pinning the node pins its counterpart too; one undo step each, and undo takes both back.
+    edit_->state().select({node}, SelectionMode::Replace);
+    edit_->pinSelected();
+    QVERIFY(edit_->state().pins().count(node) && edit_->state().pins().count(counterpart));
+    edit_->undoStack()->undo();
+    QVERIFY(!edit_->state().pins().count(node) && !edit_->state().pins().count(counterpart));
+    edit_->undoStack()->undo();  // the drag
+    QVERIFY(!edit_->state().handles().count(node) && !edit_->state().handles().count(counterpart));
+    QVERIFY(settle(edit_));
+    settings.mirror.reset();
+    edit_->setSolver(settings);
+    QVERIFY(status->text().isEmpty());
   }
 
   void crashRecoveryOffersTheAutosaveAfterSigkill() {

@@ -79,8 +79,6 @@ std::vector<Handle> with_mirrored_handles(const std::vector<Handle>& handles, co
       throw Error("mirrored handles: node " + std::to_string(h.node) + " is outside the graph of " + std::to_string(L));
     taken.insert(h.node);
   }
-  const Eigen::Vector3d& n = symmetry.plane.normal;
-  const Eigen::Matrix3d reflection = Eigen::Matrix3d::Identity() - 2.0 * n * n.transpose();
   std::vector<Handle> out = handles;
   for (const Handle& h : handles) {
     const int mirror = symmetry.counterpart[static_cast<size_t>(h.node)];
@@ -88,7 +86,7 @@ std::vector<Handle> with_mirrored_handles(const std::vector<Handle>& handles, co
     taken.insert(mirror);
     const Eigen::Vector3d at = reference_nodes.row(mirror).transpose();
     const Eigen::Vector3d displacement = h.target - reference_nodes.row(h.node).transpose();
-    out.push_back(h.pin ? Handle{mirror, true, at} : Handle{mirror, false, at + reflection * displacement});
+    out.push_back(h.pin ? Handle{mirror, true, at} : Handle{mirror, false, at + symmetry.plane.reflect_direction(displacement)});
   }
   return out;
 }

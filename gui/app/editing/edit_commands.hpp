@@ -1,27 +1,41 @@
 #pragma once
-// The one kind of undo step Studio's editing needs: the edit state before and after, restored
-// through a callback. The step is pushed after the edit happened, so its first redo does nothing.
+// Studio's undo steps: a value before and after an edit (the edit state, or the keyframes),
+// restored through a callback. The step is pushed after the edit happened, so its first redo
+// does nothing.
 #include <QUndoCommand>
 #include <functional>
+#include <vector>
 
 #include "editing/edit_state.hpp"
+#include "editing/keyframes.hpp"
 
 namespace demea::studio {
 
-class EditStepCommand : public QUndoCommand {
+template <typename Value>
+class StepCommand : public QUndoCommand {
  public:
-  using Apply = std::function<void(const EditSnapshot&)>;
-  EditStepCommand(const QString& text, EditSnapshot before, EditSnapshot after, Apply apply);
+  using Apply = std::function<void(const Value&)>;
+  StepCommand(const QString& text, Value before, Value after, Apply apply)
+      : QUndoCommand(text), before_(std::move(before)), after_(std::move(after)), apply_(std::move(apply)) {}
 
-  void undo() override;
-  void redo() override;
-  const EditSnapshot& before() const { return before_; }
-  const EditSnapshot& after() const { return after_; }
+  void undo() override { apply_(before_); }
+  void redo() override {
+    if (first_redo_) {
+      first_redo_ = false;
+      return;
+    }
+    apply_(after_);
+  }
+  const Value& before() const { return before_; }
+  const Value& after() const { return after_; }
 
  private:
-  EditSnapshot before_, after_;
+  Value before_, after_;
   Apply apply_;
   bool first_redo_ = true;
 };
+
+using EditStepCommand = StepCommand<EditSnapshot>;
+using KeyframesStepCommand = StepCommand<std::vector<Keyframe>>;
 
 }  // namespace demea::studio

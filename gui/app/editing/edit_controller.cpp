@@ -77,6 +77,8 @@ void EditController::setSession(std::shared_ptr<const ModelSession> session) {
   });
   state_.reset(session_->meanLatent());
   solver_panel_->setSettings(state_.solver());
+  symmetry_computed_ = false;
+  updateSymmetry();
   shown_.pose = state_.pose();
   shown_.nodes = session_->hasGraph() ? session_->deformedNodes(state_.pose().latent) : Vertices(0, 3);
   refreshMarkers();
@@ -127,17 +129,20 @@ void EditController::onDragStarted(int node) {
   ++gesture_;
   drag_before_ = state_.snapshot();
   drag_start_.clear();
-  for (int l : state_.selection()) {
+  drag_mirrored_.clear();
+  for (int l : withCounterparts(state_.selection())) {
     if (l < 0 || l >= shown_.nodes.rows()) continue;
     const auto handle = state_.handles().find(l);
     drag_start_[l] = handle != state_.handles().end() ? handle->second : Eigen::Vector3d(shown_.nodes.row(l).transpose());
+    if (!state_.selection().count(l)) drag_mirrored_.insert(l);
   }
   drag_targets_ = drag_start_;
 }
 
 void EditController::onDragMoved(const Eigen::Vector3d& offset) {
   if (!dragging_) return;
-  for (const auto& [node, start] : drag_start_) drag_targets_[node] = start + offset;
+  for (const auto& [node, start] : drag_start_)
+    drag_targets_[node] = start + (drag_mirrored_.count(node) ? symmetry_->plane.reflect_direction(offset) : offset);
   SolveRequest request;
   request.gesture = gesture_;
   request.handles = state_.constraintsWith(drag_targets_);
@@ -218,6 +223,7 @@ void EditController::apply(const EditSnapshot& snapshot) {
   const bool pose_changed = snapshot.pose != shown_.pose;
   state_.restore(snapshot);
   solver_panel_->setSettings(snapshot.solver);
+  updateSymmetry();
   showLatentInPanel(snapshot.pose.latent);
   if (pose_changed) display(snapshot.pose);
 }
@@ -274,6 +280,7 @@ void EditController::pinSelected() {
   if (!session_ || state_.selection().empty()) return;
   graphShown();
   const EditSnapshot before = state_.snapshot();
+  if (symmetry_) state_.select(withCounterparts(state_.selection()), SelectionMode::Add);
   state_.pinSelected(shown_.nodes);
   if (state_.snapshot() != before) push(tr("Pin %1").arg(nodes_text(state_.selection().size())), before);
 }
@@ -281,6 +288,7 @@ void EditController::pinSelected() {
 void EditController::unpinSelected() {
   if (!session_) return;
   const EditSnapshot before = state_.snapshot();
+  if (symmetry_) state_.select(withCounterparts(state_.selection()), SelectionMode::Add);
   state_.unpinSelected();
   if (state_.snapshot() != before) push(tr("Unpin %1").arg(nodes_text(state_.selection().size())), before);
 }
@@ -296,7 +304,47 @@ void EditController::setSolver(const SolverSettings& settings) {
   if (!session_) return;
   const EditSnapshot before = state_.snapshot();
   state_.setSolver(settings);
-  if (state_.snapshot() != before) push(tr("Solver %1").arg(edit::solver_kind_name(settings.kind)), before);
+  updateSymmetry();
+  if (state_.snapshot() == before) return;
+  if (settings.mirror != before.solver.mirror)
+    push(settings.mirror ? tr("Mirror %1").arg(edit::mirror_choice_name(*settings.mirror)) : tr("Mirror off"), before);
+  else
+    push(tr("Solver %1").arg(edit::solver_kind_name(settings.kind)), before);
+}
+
+void EditController::updateSymmetry() {
+  const auto choice = state_.solver().mirror;
+  if (!session_ || (symmetry_computed_ && choice == mirror_choice_)) return;
+  mirror_choice_ = choice;
+  symmetry_computed_ = true;
+  symmetry_.reset();
+  if (!choice) {
+    solver_panel_->setMirrorStatus(QString());
+    return;
+  }
+  try {
+    symmetry_ = edit::model_symmetry(session_->model(), *choice);
+  } catch (const std::exception& e) {
+    emit failed(tr("Symmetry"), QString::fromStdString(e.what()));
+  }
+  if (!symmetry_) {
+    solver_panel_->setMirrorStatus(tr("No mirror plane mirrors this model to within %1% of its size: choose X, Y or Z.")
+                                       .arg(100 * kMirrorTolerance));
+    return;
+  }
+  const Eigen::Vector3d& n = symmetry_->plane.normal;
+  solver_panel_->setMirrorStatus(tr("Plane (%1, %2, %3) · p = %4; mirror error %5% of the model")
+                                     .arg(n.x(), 0, 'f', 3).arg(n.y(), 0, 'f', 3).arg(n.z(), 0, 'f', 3)
+                                     .arg(symmetry_->plane.offset, 0, 'g', 4)
+                                     .arg(100 * symmetry_->error, 0, 'f', 2));
+}
+
+std::vector<int> EditController::withCounterparts(const std::set<int>& nodes) const {
+  std::set<int> out = nodes;
+  if (symmetry_)
+    for (int l : nodes)
+      if (l >= 0 && l < static_cast<int>(symmetry_->counterpart.size())) out.insert(symmetry_->counterpart[static_cast<size_t>(l)]);
+  return {out.begin(), out.end()};
 }
 
 void EditController::cancelSolve() {

@@ -7,6 +7,8 @@
 #include <QUndoStack>
 #include <map>
 #include <memory>
+#include <optional>
+#include <set>
 
 #include "editing/edit_state.hpp"
 #include "workers/solve_worker.hpp"
@@ -84,6 +86,10 @@ class EditController : public QObject {
   void showLatentInPanel(const std::vector<float>& latent);
   void refreshMarkers();
   void reportSolve(const PoseUpdate& update);
+  // Finds the symmetry for the solver settings' mirror choice when it changed, and shows it.
+  void updateSymmetry();
+  // The nodes plus their mirror counterparts (the nodes alone without symmetry).
+  std::vector<int> withCounterparts(const std::set<int>& nodes) const;
 
   MeshView* view_;
   LatentPanel* latent_;
@@ -100,6 +106,11 @@ class EditController : public QObject {
   long long gesture_ = 0, last_drag_request_ = 0;
   bool dragging_ = false, drag_finishing_ = false;
   std::map<int, Eigen::Vector3d> drag_start_, drag_targets_;
+  std::set<int> drag_mirrored_;  // nodes of drag_start_ that follow a counterpart's mirrored drag
+  // Symmetric editing: the symmetry for mirror_choice_ (none found, or mirroring off).
+  std::optional<edit::MirrorChoice> mirror_choice_;
+  bool symmetry_computed_ = false;
+  std::optional<edit::Symmetry> symmetry_;
   EditSnapshot drag_before_;
   // A slider gesture in progress.
   bool slider_gesture_ = false;

@@ -11,6 +11,7 @@
 
 #include "demea/edit/handles.hpp"
 #include "demea/edit/learned.hpp"
+#include "demea/edit/symmetry.hpp"
 #include "demea/edit/node_transforms.hpp"
 
 namespace demea::studio {
@@ -27,8 +28,10 @@ struct Pose {
 struct SolverSettings {
   edit::SolverKind kind = edit::SolverKind::Learned;
   double prior_weight = edit::kDefaultPriorWeight;
+  // Symmetric editing: drags and pins are mirrored to the counterpart nodes across this plane.
+  std::optional<edit::MirrorChoice> mirror;
   bool operator==(const SolverSettings& other) const {
-    return kind == other.kind && prior_weight == other.prior_weight;
+    return kind == other.kind && prior_weight == other.prior_weight && mirror == other.mirror;
   }
 };
 

@@ -101,6 +101,7 @@ json session_to_json(const EditingSession& session) {
   j["pins"] = node_map_to_json(session.edit.pins, "position");
   j["solver"] = {{"kind", edit::solver_kind_name(session.edit.solver.kind)},
                  {"prior_weight", session.edit.solver.prior_weight}};
+  if (session.edit.solver.mirror) j["solver"]["mirror"] = edit::mirror_choice_name(*session.edit.solver.mirror);
   json keyframes = json::array();
   for (const Keyframe& key : session.keyframes) {
     json k = pose_to_json(key.pose);
@@ -138,6 +139,14 @@ EditingSession session_from_json(const json& j, const std::string& where) {
     if (!solver.at("prior_weight").is_number() || solver.at("prior_weight").get<double>() < 0)
       throw Error(where, "\"solver\".\"prior_weight\" must be a number >= 0");
     session.edit.solver.prior_weight = solver.at("prior_weight").get<double>();
+  }
+  if (solver.contains("mirror")) {
+    if (!solver.at("mirror").is_string()) throw Error(where, "\"solver\".\"mirror\" must be auto, x, y or z");
+    try {
+      session.edit.solver.mirror = edit::parse_mirror_choice(solver.at("mirror").get<std::string>());
+    } catch (const Error& e) {
+      throw Error(where, e.what());
+    }
   }
   if (j.contains("keyframes")) {
     const json& keys = j.at("keyframes");

@@ -29,6 +29,19 @@ SolverPanel::SolverPanel(QWidget* parent) : QWidget(parent) {
   prior_->setValue(edit::kDefaultPriorWeight);
   prior_->setToolTip(tr("How strongly the learned solve keeps the latent near the training distribution"));
   form->addRow(tr("Prior weight"), prior_);
+  mirror_ = new QComboBox(this);
+  mirror_->setObjectName("mirrorPlane");
+  mirror_->addItem(tr("Off"), -1);
+  mirror_->addItem(tr("Detect the plane"), static_cast<int>(edit::MirrorChoice::Detect));
+  mirror_->addItem(tr("X plane (YZ)"), static_cast<int>(edit::MirrorChoice::X));
+  mirror_->addItem(tr("Y plane (XZ)"), static_cast<int>(edit::MirrorChoice::Y));
+  mirror_->addItem(tr("Z plane (XY)"), static_cast<int>(edit::MirrorChoice::Z));
+  mirror_->setToolTip(tr("Mirror every drag and pin to the counterpart node across the template's mirror plane"));
+  form->addRow(tr("Symmetry"), mirror_);
+  mirror_status_ = new QLabel(this);
+  mirror_status_->setObjectName("mirrorStatus");
+  mirror_status_->setWordWrap(true);
+  form->addRow(QString(), mirror_status_);
   layout->addLayout(form);
 
   auto* buttons = new QGridLayout;
@@ -64,17 +77,21 @@ SolverPanel::SolverPanel(QWidget* parent) : QWidget(parent) {
   };
   connect(kind_, &QComboBox::currentIndexChanged, this, emit_settings);
   connect(prior_, &QDoubleSpinBox::valueChanged, this, emit_settings);
+  connect(mirror_, &QComboBox::currentIndexChanged, this, emit_settings);
 }
 
 SolverSettings SolverPanel::settings() const {
   SolverSettings settings;
   settings.kind = static_cast<edit::SolverKind>(kind_->currentData().toInt());
   settings.prior_weight = prior_->value();
+  const int mirror = mirror_->currentData().toInt();
+  if (mirror >= 0) settings.mirror = static_cast<edit::MirrorChoice>(mirror);
   return settings;
 }
 
 void SolverPanel::setSettings(const SolverSettings& settings) {
-  const QSignalBlocker block_kind(kind_), block_prior(prior_);
+  const QSignalBlocker block_kind(kind_), block_prior(prior_), block_mirror(mirror_);
+  mirror_->setCurrentIndex(mirror_->findData(settings.mirror ? static_cast<int>(*settings.mirror) : -1));
   kind_->setCurrentIndex(kind_->findData(static_cast<int>(settings.kind)));
   prior_->setValue(settings.prior_weight);
   prior_->setEnabled(settings.kind != edit::SolverKind::FreeED);
@@ -85,5 +102,9 @@ void SolverPanel::setReport(const QString& text) { report_->setText(text); }
 QString SolverPanel::report() const { return report_->text(); }
 
 void SolverPanel::setSolving(bool solving) { cancel_->setEnabled(solving); }
+
+void SolverPanel::setMirrorStatus(const QString& text) { mirror_status_->setText(text); }
+
+QString SolverPanel::mirrorStatus() const { return mirror_status_->text(); }
 
 }  // namespace demea::studio

@@ -1,6 +1,6 @@
 #pragma once
 // SolverPanel: the editing dock. Which solver moves the mesh when handles are dragged (learned,
-// free ED, hybrid), the prior weight of the learned solve, pin / unpin / clear / re-encode /
+// free ED, hybrid), the prior weight of the learned solve, symmetric editing (mirror plane), pin / unpin / clear / re-encode /
 // cancel buttons, and a line reporting the last solve. It only shows and asks; EditController acts.
 #include <QWidget>
 
@@ -23,6 +23,9 @@ class SolverPanel : public QWidget {
   void setReport(const QString& text);
   QString report() const;
   void setSolving(bool solving);  // enables Cancel
+  // What the mirror choice found (the plane and its error, or that the template has none).
+  void setMirrorStatus(const QString& text);
+  QString mirrorStatus() const;
 
  signals:
   void settingsEdited(const demea::studio::SolverSettings& settings);
@@ -35,6 +38,8 @@ class SolverPanel : public QWidget {
  private:
   QComboBox* kind_ = nullptr;
   QDoubleSpinBox* prior_ = nullptr;
+  QComboBox* mirror_ = nullptr;
+  QLabel* mirror_status_ = nullptr;
   QLabel* report_ = nullptr;
   QPushButton* cancel_ = nullptr;
 };

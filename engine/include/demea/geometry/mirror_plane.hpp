@@ -13,6 +13,8 @@ struct MirrorPlane {
   double offset = 0.0;
 
   Eigen::Vector3d reflect(const Eigen::Vector3d& p) const { return p - 2.0 * (normal.dot(p) - offset) * normal; }
+  // A displacement mirrored: the reflection's linear part.
+  Eigen::Vector3d reflect_direction(const Eigen::Vector3d& d) const { return d - 2.0 * normal.dot(d) * normal; }
 };
 
 // The plane with normal along a coordinate axis (0 x, 1 y, 2 z) through the centre of the points'
