@@ -87,6 +87,7 @@ static Registrar reg({"solve", kUsage, "move ED-graph handles and pins with the 
      {"--solver", "learned|ed|hybrid", "learned", "Latent optimisation, free embedded deformation, or both"},
      {"--latent", "v1,...", "the mean latent", "Latent code to start from"},
      {"--prior", "W", "5", "Weight of the latent prior of the learned solver"},
+     {"--mirror", "auto|x|y|z", "off", "Mirror every handle and pin to its counterpart node across the template's mirror plane (auto: detect it)"},
      {"--out", "MESH", "required", "Mesh to write: .obj, .ply or .glb"},
      {"--json", "", "", "Print one JSON object instead of text"}},
      "demea solve hand-demea-8.demea --handles handles.json --out posed.obj"});
