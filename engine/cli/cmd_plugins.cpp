@@ -48,7 +48,7 @@ static Registrar plugins_reg({"plugins", kPluginsUsage, "list the loaded format 
                               run_plugins,
                               {},
                               {{"--json", "", "", "Print the list as JSON"}},
-                              "DEMEA_PLUGIN_PATH=$HOME/demea-plugins demea plugins --json"});
+                              "demea plugins --json"});
 
 }  // namespace
 }  // namespace demea::cli

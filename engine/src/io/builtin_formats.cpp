@@ -41,23 +41,26 @@ class NativeReader : public MeshReader {
   TextParser parse_;
 };
 
+// Everything Assimp imports; "*" as well, since Assimp also recognises files by their content.
 class AssimpReader : public MeshReader {
  public:
-  std::vector<std::string> extensions() const override {
+  AssimpReader() : extensions_{"*"} {
     std::string list;  // "*.3ds;*.obj;..."
     Assimp::Importer().GetExtensionList(list);
-    std::vector<std::string> out{"*"};  // Assimp also recognises files by their content
     size_t start = 0;
     while (start < list.size()) {
       const size_t end = std::min(list.find(';', start), list.size());
       std::string item = list.substr(start, end - start);
       if (item.rfind("*", 0) == 0) item.erase(0, 1);
-      if (!item.empty()) out.push_back(item);
+      if (!item.empty()) extensions_.push_back(item);
       start = end + 1;
     }
-    return out;
   }
+  std::vector<std::string> extensions() const override { return extensions_; }
   TriMesh read(const std::string& path) const override { return read_with_assimp(path); }
+
+ private:
+  std::vector<std::string> extensions_;
 };
 
 // Y-up by default and the data's own units, except where a format fixes them.
