@@ -27,19 +27,23 @@ int run_plugins(const Args& args) {
   if (json) {
     nlohmann::json out = {{"interface_version", kPluginInterfaceVersion}, {"search_path", plugin_search_dirs()},
                           {"plugins", nlohmann::json::array()}, {"failures", nlohmann::json::array()}};
-    for (const auto& p : plugins)
+    for (const auto& p : plugins) {
+      nlohmann::json provides = nlohmann::json::object();
+      for (const auto& provided : p.provides) provides[provided.kind] = provided.extensions;
       out["plugins"].push_back({{"name", p.name}, {"version", p.version}, {"interface_version", p.interface_version},
-                                {"extensions", p.extensions}, {"provides", p.provides}, {"origin", p.origin}});
+                                {"extensions", p.extensions}, {"provides", provides}, {"origin", p.origin}});
+    }
     for (const auto& f : failures) out["failures"].push_back({{"path", f.path}, {"reason", f.reason}});
     std::cout << out.dump(2) << "\n";
     return 0;
   }
   std::cout << "plugin interface version " << kPluginInterfaceVersion << "; search path: " << joined(plugin_search_dirs())
             << "\n";
-  for (const auto& p : plugins)
-    std::cout << "  " << p.name << " " << p.version << " (interface " << p.interface_version << ", " << p.origin
-              << "): " << joined(p.provides.empty() ? std::vector<std::string>{"nothing"} : p.provides) << "; "
-              << joined(p.extensions) << "\n";
+  for (const auto& p : plugins) {
+    std::cout << "  " << p.name << " " << p.version << " (interface " << p.interface_version << ", " << p.origin << ")\n";
+    for (const auto& provided : p.provides)
+      std::cout << "      " << provided.kind << (provided.extensions.empty() ? "" : ": " + joined(provided.extensions)) << "\n";
+  }
   for (const auto& f : failures) std::cout << "  skipped " << f.path << ": " << f.reason << "\n";
   return 0;
 }

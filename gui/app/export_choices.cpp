@@ -29,17 +29,9 @@ const Known kKnown[] = {
 std::vector<std::string> handled(ExportKind kind) {
   std::vector<std::string> extensions;
   for (const auto& plugin : loaded_plugins()) {
-    const std::string provides = kind == ExportKind::Mesh ? "mesh writer" : "animation writer";
-    if (std::find(plugin.provides.begin(), plugin.provides.end(), provides) == plugin.provides.end()) continue;
-    for (const auto& e : plugin.extensions) {
-      const std::string extension = e == "(folder)" ? "" : e;
-      try {  // a plugin providing both kinds lists both kinds' extensions: ask the registry
-        if (kind == ExportKind::Mesh) mesh_writer_for("x" + extension);
-        else animation_writer_for(extension.empty() ? std::string("x/") : "x" + extension);
-        extensions.push_back(extension);
-      } catch (const std::exception&) {
-      }
-    }
+    const PluginInfo::Provided* provided = plugin.find(kind == ExportKind::Mesh ? "mesh writer" : "animation writer");
+    if (provided == nullptr) continue;
+    for (const auto& e : provided->extensions) extensions.push_back(e == "(folder)" ? "" : e);
   }
   return extensions;
 }

@@ -41,7 +41,14 @@ TEST(Plugins, BuiltInFormatsAndIqmAreRegisteredPlugins) {
   const PluginInfo* iqm = find_plugin(plugins, "iqm");
   ASSERT_NE(iqm, nullptr);
   EXPECT_EQ(iqm->version, "1.0");
-  EXPECT_EQ(iqm->provides, std::vector<std::string>{"skinned-asset source"});
+  ASSERT_EQ(iqm->provides.size(), 1u);
+  EXPECT_EQ(iqm->provides[0].kind, "skinned-asset source");
+  ASSERT_NE(formats->find("animation writer"), nullptr);
+  EXPECT_EQ(formats->find("animation writer")->extensions,
+            (std::vector<std::string>{"(folder)", ".glb", ".gltf", ".mdd", ".pc2"}));
+  ASSERT_NE(formats->find("mesh writer"), nullptr);
+  EXPECT_EQ(formats->find("mesh writer")->extensions,
+            (std::vector<std::string>{".dae", ".fbx", ".glb", ".gltf", ".obj", ".ply", ".stl"}));
 }
 
 TEST(Plugins, SharedModuleWriterIsLoadedAndWrites) {
@@ -106,6 +113,7 @@ TEST(Plugins, CliListsModulesFromThePluginPathAndSkipsTheWrongOne) {
   EXPECT_NE(err.find("skipped"), std::string::npos) << err;
   const auto text = demea::testing::run_cli("plugins", "DEMEA_PLUGIN_PATH=" + kModules + " ");
   EXPECT_NE(text.out.find("test_vtk 0.3"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("      mesh writer: .vtk\n"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("skipped"), std::string::npos) << text.out;
 }
 

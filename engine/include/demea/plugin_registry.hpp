@@ -13,12 +13,20 @@
 namespace demea {
 
 struct PluginInfo {
+  // One kind of handler the plugin registered and the extensions they handle, sorted, unique
+  // ("(folder)" for a folder target, "*" for a reader that recognises files by content).
+  struct Provided {
+    std::string kind;  // "mesh reader", "mesh writer", "animation writer", "skinned-asset source"
+    std::vector<std::string> extensions;
+  };
   std::string name;
   std::string version;
   int interface_version = 0;
   std::vector<std::string> extensions;  // of everything it registered, sorted, unique
-  std::vector<std::string> provides;    // "mesh reader", "mesh writer", "animation writer", "skinned-asset source"
+  std::vector<Provided> provides;       // in the order first registered
   std::string origin;                   // "built-in" or the module's path
+
+  const Provided* find(const std::string& kind) const;  // nullptr when it provides no such kind
 };
 
 struct PluginFailure {

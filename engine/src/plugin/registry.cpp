@@ -33,9 +33,15 @@ std::vector<const PluginDeclaration*>& pending_builtins() {
 }
 
 void add_extensions(PluginInfo* info, const std::vector<std::string>& extensions, const char* kind) {
-  for (const auto& e : extensions) info->extensions.push_back(e.empty() ? "(folder)" : e);
-  if (std::find(info->provides.begin(), info->provides.end(), kind) == info->provides.end())
-    info->provides.emplace_back(kind);
+  auto it = std::find_if(info->provides.begin(), info->provides.end(),
+                         [&](const PluginInfo::Provided& p) { return p.kind == kind; });
+  if (it == info->provides.end()) it = info->provides.insert(info->provides.end(), {kind, {}});
+  for (const auto& e : extensions) it->extensions.push_back(e.empty() ? "(folder)" : e);
+}
+
+void sort_unique(std::vector<std::string>* items) {
+  std::sort(items->begin(), items->end());
+  items->erase(std::unique(items->begin(), items->end()), items->end());
 }
 
 // Collects what one plugin registers, then publishes it with its info.
@@ -59,8 +65,11 @@ class Collector : public PluginRegistrar {
     sources_.push_back(std::move(source));
   }
   void publish(State& state) {
-    std::sort(info_.extensions.begin(), info_.extensions.end());
-    info_.extensions.erase(std::unique(info_.extensions.begin(), info_.extensions.end()), info_.extensions.end());
+    for (auto& provided : info_.provides) {
+      sort_unique(&provided.extensions);
+      info_.extensions.insert(info_.extensions.end(), provided.extensions.begin(), provided.extensions.end());
+    }
+    sort_unique(&info_.extensions);
     const std::lock_guard<std::mutex> lock(state.mutex);
     state.plugins.push_back(info_);
     for (auto& r : readers_) state.readers.push_back(std::move(r));
@@ -157,6 +166,12 @@ std::string extension_list(const std::vector<std::shared_ptr<Handler>>& handlers
 }
 
 }  // namespace
+
+const PluginInfo::Provided* PluginInfo::find(const std::string& kind) const {
+  for (const auto& p : provides)
+    if (p.kind == kind) return &p;
+  return nullptr;
+}
 
 bool detail::add_builtin_plugin(const PluginDeclaration* declaration) {
   pending_builtins().push_back(declaration);
