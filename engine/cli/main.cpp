@@ -57,7 +57,12 @@ int main(int argc, char** argv) {
   // libgomp (used by LibTorch and OpenBLAS) spins idle threads by default; on a busy 2-core machine
   // that made 2-thread training 10x slower than 1 thread (8 vs 86 samples/s). The policy is read
   // only when libgomp loads, so set it and restart once.
-  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+  // --help, --man and --version only print, so they skip the restart (CliHelp runs every command's help).
+  const bool prints_only = std::any_of(argv + 1, argv + argc, [](const char* arg) {
+    const std::string a = arg;
+    return a == "--help" || a == "-h" || a == "--man" || a == "--version";
+  });
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr && !prints_only) {
     ::setenv("OMP_WAIT_POLICY", "passive", 1);
     ::execv("/proc/self/exe", argv);  // returns only on failure; then run with the default policy
   }

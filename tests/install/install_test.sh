@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The install test: builds the .deb packages of BUILD_DIR with cpack, unpacks them with dpkg -x
-# into a temporary root, checks that no installed file names the build or source folder, validates
-# the desktop file, AppStream metainfo, MIME type and man pages, and then, with the source and
-# build folders hidden (an empty tmpfs over each, in a private mount namespace), runs the installed
-# programs: demea --version, demea bundle inspect on the demo model, demea data hand --count 10
-# (the hand asset from the install prefix), Studio's --selftest under xvfb-run, and a separate
-# CMake project that finds the installed libdemea (find_package(demea), demea::engine).
+# The install test: builds the .deb packages of BUILD_DIR with cpack, checks that apt can resolve
+# their dependencies (apt-get install -s), unpacks them with dpkg -x into a temporary root, checks
+# that no installed file names the build or source folder, validates the desktop file, AppStream
+# metainfo, icons, MIME type and man pages, and then, with the source and build folders hidden (an
+# empty tmpfs over each, in a private mount namespace), runs the installed programs: demea
+# --version, demea bundle inspect on the demo model, demea data hand --count 10 (the hand asset
+# from the install prefix), Studio's --selftest under xvfb-run, and a separate CMake project that
+# finds the installed libdemea (find_package(demea), demea::engine).
 # Usage: install_test.sh SOURCE_DIR BUILD_DIR [OUT_DIR]   (OUT_DIR keeps the packages; default: a temp folder)
 set -euo pipefail
 src="$(cd "$1" && pwd)"
@@ -25,6 +26,9 @@ for package in "$deb" "$dev"; do
   echo "install test: $(basename "$package") $(du -k "$package" | cut -f1) KiB, depends: $(dpkg-deb -f "$package" Depends)"
 done
 dpkg-deb -f "$deb" Depends | grep -q "libc6" || fail "shlibdeps computed no dependencies"
+# apt resolves both packages' dependencies on this release (a simulation: nothing is installed).
+apt-get install -s "$deb" "$dev" >"$work/apt.log" 2>&1 || { cat "$work/apt.log"; fail "apt-get install -s"; }
+echo "install test: apt-get install -s $(grep -c '^Inst ' "$work/apt.log") packages: dependencies resolve"
 
 root="$work/root"
 dpkg -x "$deb" "$root"

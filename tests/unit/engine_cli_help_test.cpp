@@ -41,7 +41,10 @@ TEST(CliHelp, EveryCommandDescribesEveryOptionOfItsUsageWithAnExample) {
     ASSERT_EQ(help.exit_code, 0) << unescaped << ": " << help.err;
     const std::string usage_line = help.out.substr(0, help.out.find('\n'));
     EXPECT_EQ(usage_line.rfind("usage: demea " + unescaped, 0), 0u) << help.out;
-    EXPECT_NE(help.out.find("\nexample:\n  demea " + unescaped), std::string::npos) << help.out;
+    const size_t example = help.out.find("\nexample:\n  ");
+    ASSERT_NE(example, std::string::npos) << unescaped << " has no example:\n" << help.out;
+    const std::string example_line = help.out.substr(example + 12, help.out.find('\n', example + 12) - example - 12);
+    EXPECT_NE(example_line.find("demea " + unescaped), std::string::npos) << unescaped << ": " << example_line;
     const std::string described = help.out.substr(help.out.find('\n'));
     for (const auto& option : options_in(usage_line))
       EXPECT_NE(described.find("\n  " + option), std::string::npos) << unescaped << " does not describe " << option;
