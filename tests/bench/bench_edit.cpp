@@ -112,7 +112,10 @@ void reachable_target(benchmark::State& state, const Model& model, SolverKind ki
     state.PauseTiming();
     std::vector<double> direction(stats.mean.size());
     double norm = 0;
-    for (auto& d : direction) norm += (d = gaussian(random)) * d;
+    for (auto& d : direction) {
+      d = gaussian(random);
+      norm += d * d;
+    }
     std::vector<float> goal = stats.mean;
     for (size_t d = 0; d < goal.size(); ++d)
       goal[d] += static_cast<float>(1.5 * direction[d] / std::sqrt(norm) * (stats.std.empty() ? 1.0 : stats.std[d]));

@@ -63,6 +63,45 @@ nn::Autoencoder make_network(const NetworkConfig& c) {
   return nn::Autoencoder(small_template(), c, small_template().mesh.V, 0.5);
 }
 
+TEST(NetworkConfig, WidthsFitTheLevelsOfTheTemplate) {
+  const NetworkConfig paper;
+  EXPECT_EQ(paper.fitted_to_levels(5).encoder_widths, paper.encoder_widths);
+  const NetworkConfig six = paper.fitted_to_levels(6);
+  EXPECT_EQ(six.encoder_widths, (std::vector<int>{16, 32, 64, 128, 128}));
+  EXPECT_EQ(six.decoder_widths, (std::vector<int>{128, 128, 64, 32, 32, 16}));
+  EXPECT_THROW(small_config("demea").fitted_to_levels(6), Error);  // widths of its own: no guess
+  EXPECT_THROW(paper.fitted_to_levels(4), Error);
+  NetworkConfig fc = paper;
+  fc.model = "fca";
+  fc.variant = "";
+  EXPECT_NO_THROW(fc.fitted_to_levels(7));
+}
+
+TEST(Template, AMeshOver80kVerticesGetsADeeperGraphAndMoreLevelsThatTheNetworkUses) {
+  // 90k vertices: level 2 would hold 5625 nodes, more than four times the 1256 cap, so the graph
+  // moves to level 3 (1256 nodes) and a sixth level keeps two levels below it.
+  const MeshTemplate t = build_template(demea::testing::body_like(90000));
+  const std::vector<int> sizes = t.level_sizes();
+  ASSERT_EQ(sizes.size(), 6u);
+  EXPECT_EQ(t.graph_level, 3);
+  EXPECT_EQ(t.graph.num_nodes(), 1256);
+  for (size_t k = 1; k < sizes.size(); ++k) EXPECT_LT(sizes[k], sizes[k - 1]);
+  EXPECT_EQ(t.skinning.nodes.cols(), 12);
+  NetworkConfig c;
+  c.latent = 8;
+  torch::manual_seed(1);
+  nn::Autoencoder network(t, c, t.mesh.V, 1.0);
+  EXPECT_EQ(network->config().decoder_widths.size(), 6u);
+  at::NoGradGuard no_grad;
+  const auto decoded = network->decode(at::zeros({1, 8}));
+  EXPECT_EQ(decoded.vertices.size(1), t.mesh.num_vertices());
+  EXPECT_EQ(decoded.nodes.size(1), 1256);
+  // The DFaust-sized template keeps the paper's five levels with its graph on level 2.
+  const MeshTemplate dfaust = build_template(demea::testing::body_like(6890));
+  EXPECT_EQ(dfaust.level_sizes().size(), 5u);
+  EXPECT_EQ(dfaust.graph_level, 2);
+}
+
 TEST(Autoencoder, EveryModelDecodesMeshesOfTheTemplateSize) {
   const auto n = small_template().mesh.num_vertices();
   for (const auto& c : {small_config("demea"), small_config("demea", "gl"), small_config("demea", "lp"),

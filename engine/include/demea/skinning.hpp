@@ -11,7 +11,8 @@ struct Skinning {
   int k() const { return static_cast<int>(nodes.cols()); }
 };
 
-// Number of neighbours the paper uses: 6 for a graph on hierarchy level 1, 12 on level 2.
+// Number of neighbours the paper uses: 6 for a graph on hierarchy level 1, 12 on level 2 (and
+// on the deeper graph levels of large meshes).
 int skinning_neighbours_for_level(int graph_level);
 
 // For each vertex its k nearest graph nodes by Euclidean distance (ties on the smaller node index),

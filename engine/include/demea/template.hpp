@@ -16,11 +16,16 @@ class TensorFile;
 struct TemplateOptions {
   // ED-graph node count; 0 chooses the paper's rule: the graph is hierarchy level 1, unless level 1
   // would hold more than 1500 vertices (DFaust: 1723), then level 2. Reproduces Table 1's bold
-  // levels for all four datasets. On level 2 the default is capped at 1256 nodes (CoMA's graph, the
-  // paper's largest), so a 100k-vertex scan gets 1256 nodes rather than 6250.
+  // levels for all four datasets. The default graph holds at most 1256 nodes (CoMA's graph, the
+  // paper's largest); a mesh whose level 2 would exceed four times that (over about 80k vertices)
+  // gets its graph on the first deeper level within it, so a 100k-vertex scan gets 1256 nodes on
+  // level 3 rather than 6250 on level 2.
   int graph_nodes = 0;
   // Named in errors about the mesh (a file path, or "template mesh").
   std::string source = "template mesh";
+  // Level k+1 aims at |level k| / factors[k]. The hierarchy has as many levels as the mesh needs:
+  // when the graph lies on level 3 or deeper, more levels follow (factor: the last one given) so
+  // that two coarser levels lie below the graph, as below the paper's level-2 graphs.
   std::vector<int> factors = {4, 4, 4, 4};
   // Spiral length per level; empty means default_spiral_length() of each level.
   std::vector<int> spiral_lengths;

@@ -27,6 +27,12 @@ struct NetworkConfig {
   bool uses_edl() const { return model == "demea" || model == "fced"; }
   // Throws demea::Error when a name or size is not valid.
   void validate() const;
+  // The widths for a template of `levels` hierarchy levels: these, when they fit (levels - 1
+  // encoder and `levels` decoder widths); the paper's tables (the defaults above, for five levels)
+  // extended by 128-wide layers on the extra coarse levels when the template has more levels
+  // (demea/template.hpp gives meshes over about 20k vertices six or more); otherwise a
+  // demea::Error asking for widths that fit.
+  NetworkConfig fitted_to_levels(int levels) const;
   nlohmann::json to_json() const;
   static NetworkConfig from_json(const nlohmann::json& j, const std::string& source);
 };

@@ -19,8 +19,10 @@ void require_finite(const Vertices& points, const std::string& what) {
 
 int skinning_neighbours_for_level(int graph_level) {
   if (graph_level == 1) return 6;
-  if (graph_level == 2) return 12;
-  throw Error("skinning", "the embedded graph must be on hierarchy level 1 or 2, got level " +
+  // The paper's level-2 count also on the deeper graph levels of large meshes (its graphs never
+  // lie deeper): the nodes there are as far apart, relative to the mesh, as on level 2 of DFaust.
+  if (graph_level >= 2) return 12;
+  throw Error("skinning", "the embedded graph must be on hierarchy level 1 or deeper, got level " +
                               std::to_string(graph_level));
 }
 

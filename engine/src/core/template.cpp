@@ -125,7 +125,8 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
   if (options.factors.size() < 2) throw Error("template: the hierarchy needs at least two coarser levels");
   const MeshTopology topology = mesh_topology(mesh);
   const int surface = topology.surface_vertices();
-  const std::vector<int> sizes = natural_level_sizes(surface, options.factors);
+  std::vector<int> factors = options.factors;
+  std::vector<int> sizes = natural_level_sizes(surface, factors);
 
   MeshTemplate t;
   t.mesh = mesh;
@@ -135,7 +136,16 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
   int nodes = options.graph_nodes;
   if (nodes == 0) {
     t.graph_level = sizes[1] > kLargestLevelOneGraph ? 2 : 1;
-    nodes = t.graph_level == 2 ? std::min(sizes[2], kLargestDefaultGraph) : sizes[1];
+    // A large mesh: the graph goes deeper while its level would hold more than a factor above the
+    // cap, and the hierarchy grows (by the last factor) to keep two levels below the graph.
+    while (t.graph_level >= 2 && sizes[static_cast<size_t>(t.graph_level)] > factors.back() * kLargestDefaultGraph) {
+      ++t.graph_level;
+      while (static_cast<int>(sizes.size()) < t.graph_level + 3) {
+        factors.push_back(factors.back());
+        sizes.push_back((sizes.back() + factors.back() - 1) / factors.back());
+      }
+    }
+    nodes = t.graph_level >= 2 ? std::min(sizes[static_cast<size_t>(t.graph_level)], kLargestDefaultGraph) : sizes[1];
   } else {
     t.graph_level = std::abs(sizes[2] - nodes) < std::abs(sizes[1] - nodes) ? 2 : 1;
   }
@@ -152,7 +162,7 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
   t.graph = build_ed_graph(level_zero, nodes);
 
   HierarchyOptions h;
-  h.factors = options.factors;
+  h.factors = factors;
   h.representative = topology.representative;
   h.locked_vertices.assign(t.graph.node_vertex.data(), t.graph.node_vertex.data() + t.graph.node_vertex.size());
   h.locked_down_to = t.graph_level;

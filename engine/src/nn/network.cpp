@@ -82,7 +82,7 @@ std::vector<PlannedLayer> plan_decoder(const NetworkConfig& c, int top, int grap
 
 AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& config,
                                  const Vertices& mean, double scale, bool fold_resampling)
-    : config_(config) {
+    : config_(config.fitted_to_levels(t.hierarchy.num_levels())) {
   config_.validate();
   vertices_ = t.mesh.num_vertices();
   nodes_ = t.graph.num_nodes();

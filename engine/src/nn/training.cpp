@@ -45,6 +45,23 @@ void NetworkConfig::validate() const {
     throw Error("Chebyshev orders must be between 1 and 20");
 }
 
+NetworkConfig NetworkConfig::fitted_to_levels(int levels) const {
+  const int top = levels - 1;
+  if (model == "fca" || model == "fced") return *this;  // no convolutions, no widths
+  if (static_cast<int>(encoder_widths.size()) == top && static_cast<int>(decoder_widths.size()) == top + 1) return *this;
+  const NetworkConfig paper;
+  if (encoder_widths != paper.encoder_widths || decoder_widths != paper.decoder_widths || top < 4)
+    throw Error("the template has " + std::to_string(levels) + " hierarchy levels: give " + std::to_string(top) +
+                " encoder widths and " + std::to_string(top + 1) + " decoder widths");
+  NetworkConfig fitted = *this;
+  // Extra levels are the coarsest ones: the encoder ends, and the decoder starts, with them.
+  for (int extra = 4; extra < top; ++extra) {
+    fitted.encoder_widths.push_back(paper.encoder_widths.back());
+    fitted.decoder_widths.insert(fitted.decoder_widths.begin(), paper.decoder_widths.front());
+  }
+  return fitted;
+}
+
 nlohmann::json NetworkConfig::to_json() const {
   return {{"model", model},
           {"variant", uses_edl() ? variant : std::string()},
