@@ -265,31 +265,39 @@ bool FreeEDSolver::damped_step(const Eigen::VectorXd& gradient, double damping, 
       if (offsets[static_cast<size_t>(e)] >= 0) values[offsets[static_cast<size_t>(e)]] += m(e / 3, e % 3);
   };
   Eigen::VectorXd reduced(3 * nodes);
-  std::vector<Eigen::LLT<Matrix9>> inverse_a(static_cast<size_t>(nodes));
-  std::vector<std::vector<Matrix9x3>> couplings(static_cast<size_t>(nodes));
+  // Per node the inverse of its damped A-A block, and (A_k^-1 H_{A_k, t_j}) for its ring: kept
+  // between steps so no step allocates; the products are fixed-size and coefficient-based (Eigen's
+  // blocked GEMM path costs more than it saves at 9 x 9).
+  inverse_a_.resize(static_cast<size_t>(nodes));
+  couplings_.resize(static_cast<size_t>(nodes));
+  solved_couplings_.resize(static_cast<size_t>(nodes));
   for (int k = 0; k < nodes; ++k) {
     const Matrix12& own = blocks_[static_cast<size_t>(k)];
     reduced.segment<3>(3 * k) = gradient.segment<3>(12 * k + 9);
     Matrix9 a = own.topLeftCorner<9, 9>();
     a.diagonal().array() += damping;
-    inverse_a[static_cast<size_t>(k)].compute(a);
-    if (inverse_a[static_cast<size_t>(k)].info() != Eigen::Success) return false;
+    const Eigen::LLT<Matrix9> llt(a);
+    if (llt.info() != Eigen::Success) return false;
+    inverse_a_[static_cast<size_t>(k)] = llt.solve(Matrix9::Identity());
   }
   for (int k = 0; k < nodes; ++k) {
     const auto& ring = rings_[static_cast<size_t>(k)];
-    const auto& solver = inverse_a[static_cast<size_t>(k)];
-    auto& c = couplings[static_cast<size_t>(k)];
-    c.clear();
-    for (int j : ring) c.push_back(coupling(k, j));
-    const Eigen::Matrix<double, 9, 1> solved_gradient = solver.solve(gradient.segment<9>(12 * k));
-    std::vector<Matrix9x3> w;
-    for (const auto& cj : c) w.push_back(solver.solve(cj));
+    const Matrix9& inverse = inverse_a_[static_cast<size_t>(k)];
+    auto& c = couplings_[static_cast<size_t>(k)];
+    auto& w = solved_couplings_[static_cast<size_t>(k)];
+    c.resize(ring.size());
+    w.resize(ring.size());
+    for (size_t a = 0; a < ring.size(); ++a) {
+      c[a] = coupling(k, ring[a]);
+      w[a].noalias() = inverse.lazyProduct(c[a]);
+    }
+    const Eigen::Matrix<double, 9, 1> solved_gradient = inverse * gradient.segment<9>(12 * k);
     size_t pair = 0;
     for (size_t a = 0; a < ring.size(); ++a) {
-      reduced.segment<3>(3 * ring[a]) -= c[a].transpose() * solved_gradient;
+      reduced.segment<3>(3 * ring[a]).noalias() -= c[a].transpose() * solved_gradient;
       for (size_t b = 0; b <= a; ++b, ++pair) {
         // ring is sorted, so ring[a] >= ring[b]: the block's rows belong to ring[a].
-        add_block(ring_blocks_[static_cast<size_t>(k)][pair], -(c[a].transpose() * w[b]));
+        add_block(ring_blocks_[static_cast<size_t>(k)][pair], -(c[a].transpose().lazyProduct(w[b])));
       }
     }
   }
@@ -312,8 +320,8 @@ bool FreeEDSolver::damped_step(const Eigen::VectorXd& gradient, double damping, 
   for (int k = 0; k < nodes; ++k) {
     Eigen::Matrix<double, 9, 1> rhs = -gradient.segment<9>(12 * k);
     const auto& ring = rings_[static_cast<size_t>(k)];
-    for (size_t a = 0; a < ring.size(); ++a) rhs -= couplings[static_cast<size_t>(k)][a] * dt.segment<3>(3 * ring[a]);
-    step.segment<9>(12 * k) = inverse_a[static_cast<size_t>(k)].solve(rhs);
+    for (size_t a = 0; a < ring.size(); ++a) rhs.noalias() -= couplings_[static_cast<size_t>(k)][a] * dt.segment<3>(3 * ring[a]);
+    step.segment<9>(12 * k).noalias() = inverse_a_[static_cast<size_t>(k)] * rhs;
     step.segment<3>(12 * k + 9) = dt.segment<3>(3 * k);
   }
   return true;

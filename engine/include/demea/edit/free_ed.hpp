@@ -128,6 +128,10 @@ class FreeEDSolver {
   std::vector<std::array<int, 9>> schur_offsets_;
   std::vector<std::vector<int>> ring_blocks_;
   std::unique_ptr<SparseCholesky> cholesky_;  // of schur_, analysed once
+  // damped_step's buffers: per node its damped A-A inverse, the ring's couplings H_{A_k, t_j},
+  // and those couplings multiplied by the inverse.
+  std::vector<Eigen::Matrix<double, 9, 9>> inverse_a_;
+  std::vector<std::vector<Eigen::Matrix<double, 9, 3>>> couplings_, solved_couplings_;
   int analyses_ = 0;
 };
 
