@@ -7,6 +7,7 @@
 
 #include "demea/error.hpp"
 #include "mesh_io_formats.hpp"
+#include "io/byte_order.hpp"
 
 namespace demea::detail {
 namespace {
@@ -54,13 +55,6 @@ struct Element {
 };
 
 enum class Encoding { Ascii, BinaryLittle, BinaryBig };
-
-bool host_is_little_endian() {
-  const uint16_t probe = 1;
-  unsigned char first = 0;
-  std::memcpy(&first, &probe, 1);
-  return first == 1;
-}
 
 // Reads values one at a time from the body in the file's encoding.
 class BodyReader {

@@ -7,18 +7,12 @@
 #include <limits>
 
 #include "demea/error.hpp"
+#include "io/byte_order.hpp"
 
 namespace demea {
 namespace {
 
 constexpr char kPc2Magic[12] = {'P', 'O', 'I', 'N', 'T', 'C', 'A', 'C', 'H', 'E', '2', '\0'};
-
-bool host_is_little_endian() {
-  const uint16_t one = 1;
-  unsigned char first = 0;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
 
 // 4-byte values in the byte order of the file.
 class Writer4 {
