@@ -155,6 +155,25 @@ TEST(SkinnedAsset, AnimatedFbxGivesClipsWithFramesForEveryJoint) {
   }
 }
 
+TEST(SkinnedAsset, SourceVerticesKeepTheFilesSeamDuplicatesClosedInEveryPose) {
+  // BCN_Epileptic.X (assimp-testmodels) splits vertices at UV seams: the welded rest has fewer.
+  const std::string path = "/usr/share/assimp/models/X/BCN_Epileptic.X";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const SkinnedAsset welded = load_skinned_asset(path);
+  ASSERT_GT(welded.source_to_rest.size(), welded.rest.num_vertices());
+  const SkinnedAsset source = with_source_vertices(welded);
+  EXPECT_EQ(source.rest.num_vertices(), welded.source_to_rest.size());
+  EXPECT_EQ(source.rest.F, welded.source_faces);
+  std::vector<Affine> local = rest_locals(source);
+  for (size_t j = 1; j < local.size(); j += 3) local[j] = local[j] * Affine(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()));
+  const Vertices posed = linear_blend_skinning(source, local), posed_welded = linear_blend_skinning(welded, local);
+  for (Eigen::Index i = 0; i < posed.rows(); ++i)
+    ASSERT_EQ(posed.row(i), posed_welded.row(welded.source_to_rest(i))) << "source vertex " << i;
+  // The hand's GLB has no seam duplicates: its map is the identity order of 1159 vertices.
+  const SkinnedAsset hand = load_skinned_asset(kHand);
+  EXPECT_EQ(with_source_vertices(hand).rest.num_vertices(), hand.source_to_rest.size());
+}
+
 // A plugin source registered later is tried before the built-in Assimp source.
 class ExtensionSource : public SkinnedAssetSource {
  public:

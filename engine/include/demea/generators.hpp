@@ -103,6 +103,8 @@ struct PoseDatasetOptions {
   uint64_t seed = 0;
   std::string units = "m";       // the asset's units (recorded, not converted)
   bool use_clips = false;        // the asset's own animation frames first (see below)
+  // The file's own vertices (with_source_vertices: seam duplicates kept), not the welded ones.
+  bool source_vertices = false;
 };
 
 // Random poses of any skinned asset: each joint with a parent gets a local rotation

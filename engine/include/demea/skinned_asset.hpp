@@ -37,7 +37,18 @@ struct SkinnedAsset {
   std::vector<std::vector<std::pair<int, double>>> weights;
   std::vector<AnimationClip> clips;
   std::string source;              // file path, for messages
+  // The vertices as the file holds them (for Assimp: after joining identical vertices, so seam
+  // duplicates with other normals or UVs stay apart), each mapped to the rest vertex it was
+  // welded into, and the triangles over them. Empty where the source welds nothing.
+  Eigen::VectorXi source_to_rest;
+  Faces source_faces;
 };
+
+// The asset with the file's own vertices (source_to_rest) instead of the welded ones: each keeps
+// the position and skin weights of the rest vertex it was welded into, so seams stay closed in
+// every pose, and meshes posed from it have the file's vertex count and order (exports for
+// Blender's shape keys and point caches depend on it). The asset itself when it has no map.
+SkinnedAsset with_source_vertices(const SkinnedAsset& asset);
 
 // Global (mesh-space) joint transforms for local transforms `local` (one per joint).
 std::vector<Affine> global_joint_transforms(const std::vector<Joint>& joints,

@@ -266,6 +266,8 @@ class AssimpSkinnedSource : public SkinnedAssetSource {
     asset.rest = weld_vertices(collected.mesh, LoadOptions().weld_tolerance * diagonal, &remap);
     if (asset.rest.F.rows() == 0) throw Error(path, "every triangle is degenerate");
     asset.weights = weld_weights(collected, remap, asset.rest.num_vertices(), asset.joints, path);
+    asset.source_to_rest = remap;
+    asset.source_faces = collected.mesh.F;
     for (unsigned a = 0; a < scene->mNumAnimations; ++a)
       asset.clips.push_back(sample_clip(*scene->mAnimations[a], asset.joints, nodes, node_of_joint));
     return asset;

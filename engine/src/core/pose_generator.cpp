@@ -10,7 +10,8 @@ namespace demea {
 void generate_pose_dataset(const std::string& asset_path, const std::string& out_dir,
                            const PoseDatasetOptions& options, const Progress& progress) {
   if (!(options.scale >= 0) || !(options.max_degrees >= 0)) throw Error("--scale must be a non-negative number");
-  const SkinnedAsset asset = load_skinned_asset(asset_path);
+  const SkinnedAsset asset = options.source_vertices ? with_source_vertices(load_skinned_asset(asset_path))
+                                                     : load_skinned_asset(asset_path);
   std::vector<size_t> posable;
   for (size_t j = 0; j < asset.joints.size(); ++j)
     if (asset.joints[j].parent >= 0) posable.push_back(j);
@@ -49,6 +50,7 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
     clip_frames = std::move(spread);
   }
   meta.provenance["use_clips"] = options.use_clips;
+  meta.provenance["source_vertices"] = options.source_vertices;
   meta.provenance["clip_frames"] = clip_frames.size();
   const auto make = [&](int64_t i, float* xyz) {
     if (i < static_cast<int64_t>(clip_frames.size())) {

@@ -22,6 +22,26 @@ std::vector<Affine> global_joint_transforms(const std::vector<Joint>& joints, co
   return global;
 }
 
+SkinnedAsset with_source_vertices(const SkinnedAsset& asset) {
+  if (asset.source_to_rest.size() == 0) return asset;
+  SkinnedAsset out = asset;
+  const Eigen::Index n = asset.source_to_rest.size();
+  out.rest.V.resize(n, 3);
+  out.weights.assign(static_cast<size_t>(n), {});
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int r = asset.source_to_rest(i);
+    if (r < 0 || r >= asset.rest.num_vertices())
+      throw Error(asset.source, "source vertex " + std::to_string(i) + " maps to rest vertex " + std::to_string(r) +
+                                    " of " + std::to_string(asset.rest.num_vertices()));
+    out.rest.V.row(i) = asset.rest.V.row(r);
+    out.weights[static_cast<size_t>(i)] = asset.weights[static_cast<size_t>(r)];
+  }
+  out.rest.F = asset.source_faces;
+  out.source_to_rest.resize(0);
+  out.source_faces.resize(0, 3);
+  return out;
+}
+
 Vertices blend_vertices(const SkinnedAsset& asset, const std::vector<Affine>& mesh_transforms) {
   const Eigen::Index n = asset.rest.V.rows();
   if (static_cast<Eigen::Index>(asset.weights.size()) != n)

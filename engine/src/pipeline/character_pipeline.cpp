@@ -23,7 +23,8 @@ bool dataset_matches(const std::string& dir, const PoseDatasetOptions& pose, con
     const nlohmann::json p = Dataset::open(dir).meta().provenance;
     return p.value("asset", "") == fs::path(asset).filename().string() && p.value("seed", uint64_t{0}) == pose.seed &&
            p.value("count", int64_t{0}) == pose.count && p.value("max_degrees", 0.0) == pose.max_degrees * pose.scale &&
-           p.value("test_fraction", 0.0) == pose.test_fraction && p.value("use_clips", false) == pose.use_clips;
+           p.value("test_fraction", 0.0) == pose.test_fraction && p.value("use_clips", false) == pose.use_clips &&
+           p.value("source_vertices", false) == pose.source_vertices;
   } catch (const Error&) {
     return false;  // unreadable: make it again
   }
@@ -60,6 +61,7 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   pose.seed = options.seed;
   pose.units = options.units;
   pose.use_clips = options.use_clips;
+  pose.source_vertices = true;  // the model, and every export, keep the asset's vertex count
   report.reused_dataset = options.resume && dataset_matches(data_dir, pose, asset);
   if (!report.reused_dataset) {
     fs::remove_all(data_dir);
