@@ -78,6 +78,10 @@ class MainWindow : public QMainWindow {
   // The session's keyframes as an animation: one .glb (morph targets) or OBJ frames in a folder.
   // Runs in the background; lastKeyframeExport() lists the files once done.
   void exportKeyframes(const QString& target);
+  // File > Export edit history: the poses of the undo history (EditController::historyPoses), one
+  // frame per step, with the dialog's choices as an ExportJob; nullptr after a message when the
+  // history has fewer than two poses.
+  ExportJob* exportEditHistoryAs(const QString& target, const ExportChoices& choices, bool show_dialog = true);
   const std::vector<std::string>& lastKeyframeExport() const { return last_export_; }
   TimelinePanel* timelinePanel() const { return timeline_; }
   // After a crash: asks Restore or Discard for the autosave left behind; true if restored.

@@ -23,6 +23,10 @@
 #include "panels/solver_panel.hpp"
 #include "editing/edit_commands.hpp"
 #include "panels/timeline_panel.hpp"
+#include "demea/io/export.hpp"
+#include "dialogs/export_dialog.hpp"
+#include "export_choices.hpp"
+#include "export_job.hpp"
 #endif
 
 namespace demea::studio {
@@ -111,8 +115,46 @@ void MainWindow::buildEditing() {
     else saveSessionDialog();
   });
   edit->addAction(tr("Save session &as…"), this, &MainWindow::saveSessionDialog);
+  edit->addAction(tr("Export edit &history…"), this, [this] {
+    ExportDialog dialog(ExportKind::Animation, "edit-history", this);
+    if (dialog.exec() == QDialog::Accepted && !dialog.path().isEmpty()) exportEditHistoryAs(dialog.path(), dialog.choices());
+  });
   edit->addSeparator();
   edit->addAction(dock->toggleViewAction());
+#endif
+}
+
+ExportJob* MainWindow::exportEditHistoryAs(const QString& target, const ExportChoices& choices, bool show_dialog) {
+#if DEMEA_STUDIO_WITH_MODEL
+  const std::vector<Pose> poses = edit_ ? edit_->historyPoses() : std::vector<Pose>{};
+  if (!session_ || poses.size() < 2) {
+    showError(tr("No edit history to export"), tr("%1: make at least one edit that moves the pose first").arg(target));
+    return nullptr;
+  }
+  const auto session = session_;
+  const ExportOptions options = to_export_options(choices, session->info().units, session->meshTemplate().representative,
+                                                  "edit-history");
+  const std::string path = target.toStdString();
+  auto* job = new ExportJob(this, tr("Exporting %1 steps…").arg(poses.size()),
+                            [session, poses, path, options](TaskProgress& progress) {
+                              std::vector<Vertices> frames;
+                              const Progress evaluating = progress.progressFor(0);
+                              for (const Pose& pose : poses) {
+                                frames.push_back(evaluate_pose(session->model(), pose).vertices);
+                                if (!evaluating.update(static_cast<long long>(frames.size()),
+                                                       static_cast<long long>(poses.size()), "evaluating the steps"))
+                                  throw Cancelled();
+                              }
+                              const Progress writing = progress.progressFor(1);
+                              return export_animation(path, frames, session->meshTemplate().mesh.F,
+                                                      session->info().units, options, &writing);
+                            }, show_dialog);
+  connectExportJob(job, tr("Cannot export the edit history"));
+  return job;
+#else
+  (void)target, (void)choices, (void)show_dialog;
+  showError(tr("No edit history to export"), tr("this build of Studio cannot open models"));
+  return nullptr;
 #endif
 }
 

@@ -26,7 +26,10 @@
 #include "decode_worker.hpp"
 #include "demea/edit/editor.hpp"
 #include "demea/edit/node_transforms.hpp"
+#include "demea/io/point_cache.hpp"
 #include "editing/edit_controller.hpp"
+#include "export_choices.hpp"
+#include "export_job.hpp"
 #include "editing/session_file.hpp"
 #include "editing/keyframes.hpp"
 #include "editing/session_manager.hpp"
@@ -553,6 +556,19 @@ class EditingTest : public QObject {
     QVERIFY(edit_->state().pins().count(node) && edit_->state().pins().count(counterpart));
     edit_->undoStack()->undo();
     QVERIFY(!edit_->state().pins().count(node) && !edit_->state().pins().count(counterpart));
+    // The edit history as an animation: the start pose and the pose after the drag (the pin moved
+    // no pose); a PC2 cache of that many frames with the model's vertex count.
+    const std::vector<Pose> history = edit_->historyPoses();
+    QVERIFY(history.size() >= 2);
+    QVERIFY(history.back() == edit_->state().pose());
+    const QString cache = dir_.filePath("history.pc2");
+    ExportJob* job = window_->exportEditHistoryAs(cache, ExportChoices{}, false);
+    QVERIFY(job);
+    QSignalSpy finished(job, &ExportJob::finished);
+    QVERIFY(finished.wait(30000));
+    const PointCache read = read_pc2(cache.toStdString());
+    QCOMPARE(static_cast<size_t>(read.frames.size()), history.size());
+    QCOMPARE(static_cast<int>(read.frames.front().rows()), static_cast<int>(view_->positions().rows()));
     edit_->undoStack()->undo();  // the drag
     QVERIFY(!edit_->state().handles().count(node) && !edit_->state().handles().count(counterpart));
     QVERIFY(settle(edit_));

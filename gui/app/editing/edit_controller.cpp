@@ -312,6 +312,17 @@ void EditController::setSolver(const SolverSettings& settings) {
     push(tr("Solver %1").arg(edit::solver_kind_name(settings.kind)), before);
 }
 
+std::vector<Pose> EditController::historyPoses() const {
+  std::vector<Pose> poses;
+  for (int i = 0; i < undo_.index(); ++i) {
+    const auto* step = dynamic_cast<const EditStepCommand*>(undo_.command(i));
+    if (!step) continue;  // a keyframe step
+    if (poses.empty()) poses.push_back(step->before().pose);
+    if (step->after().pose != poses.back()) poses.push_back(step->after().pose);
+  }
+  return poses;
+}
+
 void EditController::updateSymmetry() {
   const auto choice = state_.solver().mirror;
   if (!session_ || (symmetry_computed_ && choice == mirror_choice_)) return;

@@ -57,6 +57,11 @@ class EditController : public QObject {
   // Replaces the whole edit (a restored session): no undo step, the stack's clean state moves here.
   void loadSnapshot(const EditSnapshot& snapshot);
 
+  // The steps of the edit history as an animation: the pose before the first step, then the pose
+  // after each step up to the current one (undone steps are left out, and steps that did not move
+  // the pose, such as pins or keyframes, add no frame).
+  std::vector<Pose> historyPoses() const;
+
   // The editing actions (the panel's buttons, menu actions and tests).
   void pinSelected();
   void unpinSelected();
