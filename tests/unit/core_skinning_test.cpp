@@ -142,7 +142,7 @@ TEST(Skinning, NeighbourCountPerGraphLevel) {
   EXPECT_EQ(demea::skinning_neighbours_for_level(1), 6);
   EXPECT_EQ(demea::skinning_neighbours_for_level(2), 12);
   EXPECT_THROW(demea::skinning_neighbours_for_level(0), demea::Error);
-  EXPECT_THROW(demea::skinning_neighbours_for_level(3), demea::Error);
+  EXPECT_EQ(demea::skinning_neighbours_for_level(3), 12);  // large meshes' deeper graphs
 }
 
 TEST(Skinning, RejectsBadInput) {
