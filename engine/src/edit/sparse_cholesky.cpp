@@ -9,18 +9,28 @@ namespace demea::edit {
 namespace {
 
 // CHOLMOD's supernodes go to OpenBLAS, which (Debian's OpenMP build) spreads every call over
-// omp_get_max_threads() threads. Free ED's supernodes are a few dozen columns wide, so waking
-// threads costs more than they do (measured on 2 cores: libgomp's spinning and futexes took a
-// third of a Gauss-Newton iteration). One thread for the calls of this scope, on this thread only.
+// omp_get_max_threads() threads, and CHOLMOD 3.0's supernodal numeric step opens OpenMP regions
+// of a fixed 4 threads of its own. Free ED's supernodes are a few dozen columns wide, so waking
+// threads costs more than they do (measured on 2 cores: a 300-node Gauss-Newton iteration spent
+// 2.7 ms of its 7.2 ms waiting in futexes). For the calls of this scope every OpenMP region runs
+// on one thread: the thread count is this thread's, the active-levels limit is process-wide in
+// libgomp, so a torch region that another thread opens meanwhile runs single-threaded too (for
+// the few milliseconds of a factorisation).
 class SingleBlasThread {
  public:
-  SingleBlasThread() : before_(omp_get_max_threads()) { omp_set_num_threads(1); }
-  ~SingleBlasThread() { omp_set_num_threads(before_); }
+  SingleBlasThread() : threads_(omp_get_max_threads()), levels_(omp_get_max_active_levels()) {
+    omp_set_num_threads(1);
+    omp_set_max_active_levels(0);
+  }
+  ~SingleBlasThread() {
+    omp_set_max_active_levels(levels_);
+    omp_set_num_threads(threads_);
+  }
   SingleBlasThread(const SingleBlasThread&) = delete;
   SingleBlasThread& operator=(const SingleBlasThread&) = delete;
 
  private:
-  int before_;
+  int threads_, levels_;
 };
 
 }  // namespace
