@@ -49,6 +49,8 @@ class Model {
   Vertices decode(const std::vector<float>& latent) const;
   std::vector<Vertices> decode_batch(const std::vector<std::vector<float>>& latents) const;
   std::vector<float> encode(const Vertices& mesh) const;
+  // Encodes many meshes in one pass (a latent map of a whole dataset); same checks as encode.
+  std::vector<std::vector<float>> encode_batch(const std::vector<Vertices>& meshes) const;
   // Deformed ED-graph node positions g_l + t_l for a latent (EDL models only).
   Vertices deformed_nodes(const std::vector<float>& latent) const;
 

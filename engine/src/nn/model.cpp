@@ -60,15 +60,25 @@ std::vector<Vertices> Model::decode_batch(const std::vector<std::vector<float>>&
   return meshes;
 }
 
-std::vector<float> Model::encode(const Vertices& mesh) const {
+std::vector<float> Model::encode(const Vertices& mesh) const { return encode_batch({mesh}).front(); }
+
+std::vector<std::vector<float>> Model::encode_batch(const std::vector<Vertices>& meshes) const {
+  if (meshes.empty()) return {};
   const int n = impl_->bundle.mesh_template.mesh.num_vertices();
-  if (mesh.rows() != n)
-    throw Error(impl_->path, "the mesh has " + std::to_string(mesh.rows()) + " vertices, the model's template " +
-                                 std::to_string(n));
-  if (!mesh.allFinite()) throw Error(impl_->path, "the mesh holds a non-finite coordinate");
+  std::vector<at::Tensor> inputs;
+  for (const Vertices& mesh : meshes) {
+    if (mesh.rows() != n)
+      throw Error(impl_->path, "the mesh has " + std::to_string(mesh.rows()) + " vertices, the model's template " +
+                                   std::to_string(n));
+    if (!mesh.allFinite()) throw Error(impl_->path, "the mesh holds a non-finite coordinate");
+    inputs.push_back(nn::to_tensor(mesh));
+  }
   at::NoGradGuard no_grad;
-  auto z = impl_->bundle.network->encode(nn::to_tensor(mesh).unsqueeze(0))[0].contiguous();
-  return std::vector<float>(z.data_ptr<float>(), z.data_ptr<float>() + z.numel());
+  const auto z = impl_->bundle.network->encode(at::stack(inputs)).contiguous();
+  std::vector<std::vector<float>> latents;
+  for (int64_t b = 0; b < z.size(0); ++b)
+    latents.emplace_back(z[b].data_ptr<float>(), z[b].data_ptr<float>() + z.size(1));
+  return latents;
 }
 
 Vertices Model::deformed_nodes(const std::vector<float>& latent) const {
