@@ -43,7 +43,8 @@ if(NOT STUDIO_WITH_MODEL)
           character_build_job.hpp dialogs/new_character_model_dialog.cpp dialogs/new_character_model_dialog.hpp
           dialogs/loss_curve_chart.cpp dialogs/loss_curve_chart.hpp editing/edit_controller.cpp
           editing/edit_controller.hpp editing/session_manager.cpp editing/session_manager.hpp
-          workers/solve_worker.cpp workers/solve_worker.hpp)
+          workers/solve_worker.cpp workers/solve_worker.hpp workers/latent_map_job.cpp workers/latent_map_job.hpp
+          panels/latent_map_panel.cpp panels/latent_map_panel.hpp)
     list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/${model_only})
   endforeach()
 endif()

@@ -39,6 +39,7 @@
 #include "editing/session_manager.hpp"
 #include "interpolation_panel.hpp"
 #include "model_session.hpp"
+#include "panels/latent_map_panel.hpp"
 #include "transfer_panel.hpp"
 #endif
 
@@ -77,6 +78,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     }
   });
   buildEditing();  // main_window_editing.cpp
+  buildLatentMap();
   QSettings settings;
   restoreGeometry(settings.value("window/geometry").toByteArray());
   restoreState(settings.value("window/state").toByteArray());
@@ -124,6 +126,7 @@ bool MainWindow::openMesh(const QString& path) {
   sessions_->documentChanged();
   interpolation_->setSession(nullptr);
   transfer_->setSession(nullptr);
+  latent_map_->setSession(nullptr);
 #endif
   mesh_ = std::move(mesh);
   document_path_ = path;
@@ -177,6 +180,7 @@ bool MainWindow::openBundle(const QString& path) {
   worker_->request(session->meanLatent());
   interpolation_->setSession(session);
   transfer_->setSession(session);
+  latent_map_->setSession(session);
   edit_->setSession(session);
   sessions_->documentChanged();
   updateFacts();
@@ -248,6 +252,7 @@ bool MainWindow::openDataset(const QString& dir) {
 #if DEMEA_STUDIO_WITH_MODEL
   interpolation_->setDataset(&*dataset_);
   transfer_->setDataset(&*dataset_);
+  latent_map_->setDataset(&*dataset_);
   if (comparison_) comparison_->setDataset(&*dataset_);
 #endif
   if (samples > 0) showTestSample(sample_index_->value());

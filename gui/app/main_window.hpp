@@ -7,6 +7,7 @@
 
 #include "demea/dataset.hpp"
 #include "demea/dataset_recipe.hpp"
+#include "demea/latent_ops.hpp"
 #include "demea/mesh.hpp"
 #include "export_choices.hpp"
 
@@ -37,6 +38,7 @@ class HeatmapPanel;
 class InterpolationPanel;
 class TransferPanel;
 class LatentPanel;
+class LatentMapPanel;
 class MeshView;
 class ModelSession;
 class NewCharacterModelDialog;
@@ -72,6 +74,8 @@ class MainWindow : public QMainWindow {
   // with Cancel unless show_dialog is false); nullptr after a message when there is nothing to export.
   ExportJob* exportMeshAs(const QString& path, const ExportChoices& choices, bool show_dialog = true);
   ExportJob* exportAnimationAs(const QString& target, const ExportChoices& choices, bool show_dialog = true);
+  // The path drawn on the Latent map dock as an animation, one frame per path frame, the same way.
+  ExportJob* exportLatentPathAs(const QString& target, const ExportChoices& choices, bool show_dialog = true);
   // Editing sessions (.demea-session): false after a dialog naming the file.
   bool saveSession(const QString& path);
   bool openSession(const QString& path);
@@ -99,6 +103,7 @@ class MainWindow : public QMainWindow {
   // Model-only panels (nullptr in a build without the engine's model library).
   InterpolationPanel* interpolationPanel() const { return interpolation_; }
   TransferPanel* transferPanel() const { return transfer_; }
+  LatentMapPanel* latentMapPanel() const { return latent_map_; }
   // The comparison window, created on first use (nullptr without the model library).
   ComparisonWindow* comparisonWindow();
   // Adds a bundle to the comparison window and shows it; false when refused.
@@ -138,6 +143,9 @@ class MainWindow : public QMainWindow {
   std::optional<DatasetRecipe> missingDatasetRecipe() const;
   void showDecoded(const Vertices& V, const std::vector<float>& latent);
   void buildEditing();
+  void buildLatentMap();  // main_window_latent_map.cpp
+  ExportJob* exportLatentSequence(const std::vector<Latent>& latents, const QString& target, const ExportChoices& choices,
+                                  const std::string& name, bool show_dialog);
   void requestDecode(const std::vector<float>& z);
   void encodeMeshFile();
   void encodeTestSample();
@@ -153,6 +161,7 @@ class MainWindow : public QMainWindow {
   LatentPanel* latent_ = nullptr;
   InterpolationPanel* interpolation_ = nullptr;
   TransferPanel* transfer_ = nullptr;
+  LatentMapPanel* latent_map_ = nullptr;
   SolverPanel* solver_panel_ = nullptr;
   EditController* edit_ = nullptr;
   SessionManager* sessions_ = nullptr;

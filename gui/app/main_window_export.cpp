@@ -11,6 +11,7 @@
 #if DEMEA_STUDIO_WITH_MODEL
 #include "demea/latent_ops.hpp"
 #include "interpolation_panel.hpp"
+#include "panels/latent_map_panel.hpp"
 #include "model_session.hpp"
 #endif
 
@@ -76,10 +77,35 @@ ExportJob* MainWindow::exportAnimationAs(const QString& target, const ExportChoi
               tr("choose the two ends of an interpolation in the Interpolation panel first"));
     return nullptr;
   }
-  const std::vector<Latent> latents = interpolation_->sequenceLatents();
+  return exportLatentSequence(interpolation_->sequenceLatents(), target, choices, "interpolation", show_dialog);
+#else
+  (void)target, (void)choices, (void)show_dialog;
+  showError(tr("No animation to export"), tr("this build of Studio cannot open models"));
+  return nullptr;
+#endif
+}
+
+ExportJob* MainWindow::exportLatentPathAs(const QString& target, const ExportChoices& choices, bool show_dialog) {
+#if DEMEA_STUDIO_WITH_MODEL
+  const std::vector<Latent> latents = latent_map_ ? latent_map_->pathLatents() : std::vector<Latent>{};
+  if (!session_ || latents.size() < 2) {
+    showError(tr("No path to export"), tr("%1: compute the latent map and draw a path on it first (Shift+drag)").arg(target));
+    return nullptr;
+  }
+  return exportLatentSequence(latents, target, choices, "latent-path", show_dialog);
+#else
+  (void)target, (void)choices, (void)show_dialog;
+  showError(tr("No path to export"), tr("this build of Studio cannot open models"));
+  return nullptr;
+#endif
+}
+
+ExportJob* MainWindow::exportLatentSequence(const std::vector<Latent>& latents, const QString& target,
+                                            const ExportChoices& choices, const std::string& name, bool show_dialog) {
+#if DEMEA_STUDIO_WITH_MODEL
   const auto session = session_;
   const ExportOptions options = to_export_options(choices, session->info().units,
-                                                  session->meshTemplate().representative, "interpolation");
+                                                  session->meshTemplate().representative, name);
   const std::string path = target.toStdString();
   auto* job = new ExportJob(this, tr("Exporting %1 frames…").arg(latents.size()),
                             [session, latents, path, options](TaskProgress& progress) {
@@ -91,8 +117,7 @@ ExportJob* MainWindow::exportAnimationAs(const QString& target, const ExportChoi
   connectExportJob(job, tr("Cannot export the animation"));
   return job;
 #else
-  (void)target, (void)choices, (void)show_dialog;
-  showError(tr("No animation to export"), tr("this build of Studio cannot open models"));
+  (void)latents, (void)target, (void)choices, (void)name, (void)show_dialog;
   return nullptr;
 #endif
 }

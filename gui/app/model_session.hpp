@@ -32,6 +32,9 @@ class ModelSession {
     return model_->decode_batch(zs);
   }
   std::vector<float> encode(const Vertices& V) const { return model_->encode(V); }
+  std::vector<std::vector<float>> encodeBatch(const std::vector<Vertices>& meshes) const {
+    return model_->encode_batch(meshes);
+  }
   Vertices deformedNodes(const std::vector<float>& z) const { return model_->deformed_nodes(z); }
   // Test-split error statistics of this bundle on the dataset in `data_dir` (demea::evaluate_model):
   // {"mean","std","median","max","rms","units","samples",...}. Throws Cancelled when cancelled.

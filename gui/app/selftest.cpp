@@ -5,6 +5,7 @@
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QFileInfo>
+#include <QMouseEvent>
 #include <QSlider>
 #include <QTimer>
 #include <algorithm>
@@ -24,6 +25,8 @@
 #if DEMEA_STUDIO_WITH_MODEL
 #include "comparison_window.hpp"
 #include "interpolation_panel.hpp"
+#include "panels/latent_map_panel.hpp"
+#include "views/latent_map_view.hpp"
 #include "transfer_panel.hpp"
 #endif
 #include "demea/gltf.hpp"
@@ -287,6 +290,37 @@ void exercise_comparison(SelfTest& t, const QString& bundle, const QString& inpu
   t.shot("10-test-split-table", comparison);
 }
 
+// The Latent map dock: encodes the open dataset, hovers a sample, clicks another, shows the map.
+void exercise_latent_map(SelfTest& t) {
+  MainWindow& window = t.window;
+  LatentMapPanel* panel = window.latentMapPanel();
+  QDockWidget* dock = window.dock("latentMapDock");
+  dock->show();
+  dock->raise();
+  window.resizeDocks({dock}, {560}, Qt::Horizontal);
+  t.check(panel->computeMap() && wait_until([&] { return panel->hasMap() && !panel->busy(); }, 300000),
+          "latent map of the dataset's training and test samples");
+  if (!panel->hasMap()) return;
+  const LatentMap& map = *panel->data().map;
+  LatentMapView* view = panel->view();
+  panel->setColoring(LatentMapPanel::Coloring::Clip);
+  const int clicked = map.nearest_point(map.bounds().center() + map.bounds().sizes().cwiseProduct(Eigen::Vector2d(0.2, 0.1)));
+  QMouseEvent press(QEvent::MouseButtonPress, view->toScreen(map.point(clicked)), view->mapToGlobal(view->toScreen(map.point(clicked))),
+                    Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(view, &press);
+  QMouseEvent release(QEvent::MouseButtonRelease, press.position(), press.globalPosition(), Qt::LeftButton, Qt::NoButton, Qt::NoModifier);
+  QApplication::sendEvent(view, &release);
+  t.check(window.latentPanel()->latent() == map.latent(clicked), "clicking a sample decodes its latent");
+  wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
+  const int hovered = map.nearest_point(map.bounds().center() - map.bounds().sizes().cwiseProduct(Eigen::Vector2d(0.15, 0.05)));
+  const QPointF pixel = view->toScreen(map.point(hovered));
+  QMouseEvent move(QEvent::MouseMove, pixel, view->mapToGlobal(pixel), Qt::NoButton, Qt::NoButton, Qt::NoModifier);
+  QApplication::sendEvent(view, &move);
+  t.check(wait_until([&] { return view->hoveredIndex() == hovered && !view->hoverThumbnail().isNull(); }, 5000),
+          "hovering a sample shows its label and thumbnail");
+  t.shot("11-latent-map");
+}
+
 }  // namespace
 
 void exercise_model_panels(SelfTest& t, const QString& dataset_dir) {
@@ -312,6 +346,8 @@ void exercise_model_panels(SelfTest& t, const QString& dataset_dir) {
   QStringList source;
   for (int i = 0; i < 5; ++i) source << sequence_frame_path(t.dir.filePath("interpolation").toStdString(), "interpolation", i).c_str();
   exercise_transfer(t, source, target);
+  if (window.dataset()) exercise_latent_map(t);
+  else std::cout << "note: no --dataset given; the latent map is not exercised\n";
   exercise_comparison(t, window.documentPath(), a, dataset_dir);
 }
 #endif

@@ -36,6 +36,16 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_panels_test>)
   set_tests_properties(gui_panels_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED tiny_bundle
     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea;DEMEA_TEST_DATA=${tiny_dir}/hand")
+  # The Latent map dock (issue 16) on the same bundle, and its hover frame time over 50,000 points.
+  add_executable(gui_latent_map_test latent_map_test.cpp)
+  set_target_properties(gui_latent_map_test PROPERTIES AUTOMOC ON)
+  target_link_libraries(gui_latent_map_test PRIVATE demea_studio_app Qt6::Test)
+  demea_strict_warnings(gui_latent_map_test)
+  vtk_module_autoinit(TARGETS gui_latent_map_test MODULES ${VTK_LIBRARIES})
+  add_test(NAME gui_latent_map_test
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_latent_map_test>)
+  set_tests_properties(gui_latent_map_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED tiny_bundle
+    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea;DEMEA_TEST_DATA=${tiny_dir}/hand")
 endif()
 
 # Editing the shipped demo hand (issue 11): selection, pins, drags, undo, sessions, crash recovery.
