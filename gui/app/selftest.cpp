@@ -297,7 +297,10 @@ void exercise_latent_map(SelfTest& t) {
   QDockWidget* dock = window.dock("latentMapDock");
   dock->show();
   dock->raise();
-  window.resizeDocks({dock}, {560}, Qt::Horizontal);
+  // The map gets the whole right column for its screenshot, and the 3D view the height.
+  const QStringList beside = {"heatmapDock", "testSetDock", "interpolationDock", "transferDock", "keyframesDock"};
+  for (const QString& name : beside) window.dock(name)->hide();
+  window.resizeDocks({dock}, {620}, Qt::Horizontal);
   t.check(panel->computeMap() && wait_until([&] { return panel->hasMap() && !panel->busy(); }, 300000),
           "latent map of the dataset's training and test samples");
   if (!panel->hasMap()) return;
@@ -318,7 +321,22 @@ void exercise_latent_map(SelfTest& t) {
   QApplication::sendEvent(view, &move);
   t.check(wait_until([&] { return view->hoveredIndex() == hovered && !view->hoverThumbnail().isNull(); }, 5000),
           "hovering a sample shows its label and thumbnail");
+  window.heatmapPanel()->clearReference();  // the heatmap compared test sample 0 with another pose
+  // A path drawn with Shift+drag from the clicked sample towards the hovered one.
+  const QPointF from = view->toScreen(map.point(clicked)) + QPointF(0, -40), to = pixel + QPointF(-30, 50);
+  for (int i = 0; i <= 10; ++i) {
+    const QPointF at = from + (to - from) * (i / 10.0) + QPointF(0, 25 * std::sin(i * 0.6));
+    const QEvent::Type type = i == 0 ? QEvent::MouseButtonPress : i == 10 ? QEvent::MouseButtonRelease : QEvent::MouseMove;
+    QMouseEvent event(type, at, view->mapToGlobal(at), type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton,
+                      type == QEvent::MouseButtonRelease ? Qt::NoButton : Qt::LeftButton, Qt::ShiftModifier);
+    QApplication::sendEvent(view, &event);
+  }
+  t.check(panel->pathLatents().size() == static_cast<size_t>(panel->pathFrames()), "a drawn path gives one latent per frame");
+  QApplication::sendEvent(view, &move);
+  for (QAction* action : window.findChildren<QAction*>())
+    if (action->text().contains("wireframe", Qt::CaseInsensitive)) action->setChecked(false);
   t.shot("11-latent-map");
+  for (const QString& name : beside) window.dock(name)->show();
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ const demea::LatentMap& map() {
 }
 
 void FitPca50k(benchmark::State& state) {
+  latents();  // made before the clock runs
   for (auto _ : state) benchmark::DoNotOptimize(demea::LatentMap(latents()));
 }
 BENCHMARK(FitPca50k)->Unit(benchmark::kMillisecond);

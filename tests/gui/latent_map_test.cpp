@@ -184,6 +184,20 @@ class LatentMapTest : public QObject {
     QVERIFY((window_->view()->positions() - expected).cwiseAbs().maxCoeff() < 1e-4);
   }
 
+  // Undo sets the pose without touching the sliders' signal, as a solve does: the marker follows
+  // the pose the view shows (EditController::meshShown).
+  void markerFollowsPosesTheEditorShows() {
+    const Latent dragged = window_->latentPanel()->latent();
+    QUndoStack* undo = window_->editController()->undoStack();
+    undo->undo();
+    QTRY_VERIFY_WITH_TIMEOUT(idle() && window_->editController()->shownPose().latent != dragged, 10000);
+    const Latent shown = window_->editController()->shownPose().latent;
+    QVERIFY((*panel_->currentPoint() - panel_->data().map->project(shown)).norm() < 1e-9);
+    undo->redo();
+    QTRY_VERIFY_WITH_TIMEOUT(idle() && window_->editController()->shownPose().latent == dragged, 10000);
+    QVERIFY((*panel_->currentPoint() - panel_->data().map->project(dragged)).norm() < 1e-9);
+  }
+
   void markerFollowsASliderMove() {
     QSlider* slider = window_->latentPanel()->slider(0);
     slider->setValue(slider->maximum());

@@ -116,7 +116,9 @@ LatentMapPanel::LatentMapPanel(QWidget* parent)
   });
   connect(job_, &LatentMapJob::finished, this, [this](const LatentMapData& data) {
     finishJob();
+    if (job_session_ != session_) return;  // the model changed meanwhile: these latents are not its
     setData(data, data_dir_);
+    summary_->setText(summary_->text() + tr(" Encoded in %1 s.").arg(job_clock_.elapsed() / 1000.0, 0, 'f', 1));
   });
   connect(job_, &LatentMapJob::failed, this, [this](const QString& message) {
     finishJob();
@@ -154,7 +156,13 @@ bool LatentMapPanel::computeMap() {
     emit failed(title, tr("open the model's dataset folder first (File ▸ Open dataset folder)"));
     return false;
   }
+  if (job_->running()) {
+    emit failed(title, tr("a latent map is still being computed; wait for it or cancel it"));
+    return false;
+  }
   data_dir_ = QString::fromStdString(dataset_->dir());
+  job_session_ = session_;
+  job_clock_.start();
   if (!job_->start(session_, data_dir_, max_samples_->value())) return false;
   compute_->setEnabled(false);
   progress_->setValue(0);

@@ -5,6 +5,7 @@
 // latent under the cursor (LatentMap::unproject), a drawn path becomes an animation through the
 // sequence export, and the current latent's nearest samples are listed. Encoding runs in a
 // LatentMapJob, thumbnails on a LatestJobRunner: nothing here waits for the model.
+#include <QElapsedTimer>
 #include <QHash>
 #include <QImage>
 #include <QWidget>
@@ -80,7 +81,8 @@ class LatentMapPanel : public QWidget {
   void updatePathControls();
   void finishJob();
 
-  std::shared_ptr<const ModelSession> session_;
+  std::shared_ptr<const ModelSession> session_, job_session_;  // job_session_: the model the job encodes with
+  QElapsedTimer job_clock_;
   const Dataset* dataset_ = nullptr;
   QString data_dir_;  // the dataset the map was computed from
   LatentMapData data_;
