@@ -19,7 +19,10 @@ void MainWindow::buildLatentMap() {
   dock->setObjectName("latentMapDock");
   dock->setWidget(latent_map_);
   addDockWidget(Qt::RightDockWidgetArea, dock);
-  if (QDockWidget* editing = findChild<QDockWidget*>("editingDock")) tabifyDockWidget(editing, dock);
+  if (QDockWidget* editing = findChild<QDockWidget*>("editingDock")) {
+    tabifyDockWidget(editing, dock);
+    editing->raise();  // the map is one click away; the editing panel stays in front
+  }
   // A click or a drag on the map moves the sliders like a user would: one undo step per gesture.
   connect(latent_map_, &LatentMapPanel::latentRequested, latent_, &LatentPanel::setLatent);
   connect(latent_map_, &LatentMapPanel::gestureStarted, latent_, &LatentPanel::sliderGestureStarted);
