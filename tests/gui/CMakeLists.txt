@@ -3,6 +3,23 @@
 # in baselines/; DEMEA_UPDATE_BASELINES=1 rewrites them.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
 find_program(XVFB_RUN xvfb-run REQUIRED)
+
+# demea_add_gui_test(name SOURCES ... [FIXTURE f] [ENVIRONMENT VAR=value ...]): one QtTest program
+# over demea_studio_app, run under xvfb-run with software OpenGL.
+function(demea_add_gui_test name)
+  cmake_parse_arguments(T "" "FIXTURE" "SOURCES;ENVIRONMENT" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  set_target_properties(${name} PROPERTIES AUTOMOC ON)
+  target_link_libraries(${name} PRIVATE demea_studio_app Qt6::Test)
+  demea_strict_warnings(${name})
+  vtk_module_autoinit(TARGETS ${name} MODULES ${VTK_LIBRARIES})
+  add_test(NAME ${name} COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:${name}>)
+  set(environment QT_QPA_PLATFORM=xcb LIBGL_ALWAYS_SOFTWARE=1 ${T_ENVIRONMENT})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${environment}")
+  if(T_FIXTURE)
+    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED ${T_FIXTURE})
+  endif()
+endfunction()
 add_executable(gui_studio_test studio_test.cpp image_compare.cpp ${CMAKE_SOURCE_DIR}/tests/support/test_meshes.cpp)
 set_target_properties(gui_studio_test PROPERTIES AUTOMOC ON)
 target_include_directories(gui_studio_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
@@ -27,25 +44,10 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   add_test(NAME gui_tiny_bundle
            COMMAND sh -c "rm -rf '${tiny_dir}' && '$<TARGET_FILE:demea>' data hand --count 120 --seed 3 --out '${tiny_dir}/hand' && '$<TARGET_FILE:demea>' train --data '${tiny_dir}/hand' --template '${tiny_dir}/hand/template.ply' --model demea --latent 8 --epochs 1 --threads 1 --max-samples 40 --seed 1 --out '${tiny_dir}/hand-demea-8.demea'")
   set_tests_properties(gui_tiny_bundle PROPERTIES FIXTURES_SETUP tiny_bundle TIMEOUT 300)
-  add_executable(gui_panels_test panels_test.cpp)
-  set_target_properties(gui_panels_test PROPERTIES AUTOMOC ON)
-  target_link_libraries(gui_panels_test PRIVATE demea_studio_app Qt6::Test)
-  demea_strict_warnings(gui_panels_test)
-  vtk_module_autoinit(TARGETS gui_panels_test MODULES ${VTK_LIBRARIES})
-  add_test(NAME gui_panels_test
-           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_panels_test>)
-  set_tests_properties(gui_panels_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED tiny_bundle
-    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea;DEMEA_TEST_DATA=${tiny_dir}/hand")
+  set(tiny_environment DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea DEMEA_TEST_DATA=${tiny_dir}/hand)
+  demea_add_gui_test(gui_panels_test SOURCES panels_test.cpp FIXTURE tiny_bundle ENVIRONMENT ${tiny_environment})
   # The Latent map dock (issue 16) on the same bundle, and its hover frame time over 50,000 points.
-  add_executable(gui_latent_map_test latent_map_test.cpp)
-  set_target_properties(gui_latent_map_test PROPERTIES AUTOMOC ON)
-  target_link_libraries(gui_latent_map_test PRIVATE demea_studio_app Qt6::Test)
-  demea_strict_warnings(gui_latent_map_test)
-  vtk_module_autoinit(TARGETS gui_latent_map_test MODULES ${VTK_LIBRARIES})
-  add_test(NAME gui_latent_map_test
-           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_latent_map_test>)
-  set_tests_properties(gui_latent_map_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED tiny_bundle
-    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea;DEMEA_TEST_DATA=${tiny_dir}/hand")
+  demea_add_gui_test(gui_latent_map_test SOURCES latent_map_test.cpp FIXTURE tiny_bundle ENVIRONMENT ${tiny_environment})
 endif()
 
 # Editing the shipped demo hand (issue 11): selection, pins, drags, undo, sessions, crash recovery.

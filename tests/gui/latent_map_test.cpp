@@ -27,6 +27,7 @@
 #include "model_session.hpp"
 #include "panels/latent_map_panel.hpp"
 #include "studio_test_main.hpp"
+#include "tiny_bundle.hpp"
 #include "views/latent_map_view.hpp"
 
 using namespace demea;
@@ -80,15 +81,12 @@ class LatentMapTest : public QObject {
 
  private slots:
   void initTestCase() {
-    QStandardPaths::setTestModeEnabled(true);
-    bundle_ = qEnvironmentVariable("DEMEA_TEST_BUNDLE");
-    data_ = qEnvironmentVariable("DEMEA_TEST_DATA");
-    if (bundle_.isEmpty() || !QFile::exists(bundle_) || data_.isEmpty())
+    const TinyBundle tiny = tiny_bundle_from_environment();
+    if (!tiny.present())
       QSKIP("no tiny bundle: the gui_tiny_bundle fixture did not produce DEMEA_TEST_BUNDLE/DEMEA_TEST_DATA");
-    window_ = std::make_unique<MainWindow>();
-    window_->setHeadless(true);
-    window_->resize(1400, 900);
-    window_->show();
+    bundle_ = tiny.bundle;
+    data_ = tiny.data;
+    window_ = headless_main_window();
     QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
     QVERIFY(window_->openBundle(bundle_));
     session_ = ModelSession::open(bundle_.toStdString());
