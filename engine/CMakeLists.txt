@@ -34,5 +34,12 @@ if(DEMEA_NN_SOURCES)
   target_include_directories(demea_nn PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   # Torch stays PRIVATE: nothing outside engine/src/nn ever sees its headers.
   target_link_libraries(demea_nn PUBLIC demea_core PRIVATE ${TORCH_LIBRARIES})
+  # Distributed training: LibTorch's c10d Gloo backend, whose header is empty without the define
+  # and includes Gloo's headers (Debian's libgloo-dev; the code itself is in libtorch_cpu).
+  find_path(GLOO_INCLUDE_DIR gloo/config.h)
+  if(NOT GLOO_INCLUDE_DIR)
+    message(FATAL_ERROR "gloo/config.h not found: install libgloo-dev (packaging/install-deps.sh)")
+  endif()
+  target_compile_definitions(demea_nn PRIVATE USE_C10D_GLOO)
   demea_strict_warnings(demea_nn)
 endif()

@@ -10,6 +10,8 @@ PACKAGES=(
   libeigen3-dev libsuitesparse-dev libopenmesh-dev libassimp-dev assimp-testmodels
   # learning
   libtorch-dev libopenblas0-openmp python3-torch
+  # distributed training: the Gloo headers that LibTorch's ProcessGroupGloo.hpp includes
+  libgloo-dev
   # data
   nlohmann-json3-dev libhdf5-dev libbullet-dev
   # GUI: Qt 6 and VTK 9.1 (VTK's own Qt modules are Qt5-only in Debian and are never used)

@@ -12,7 +12,23 @@ namespace {
 const char* kUsage =
     "train --data DIR --template TEMPLATE_OR_MESH --model demea|ca|mca|fca|fced [--variant edl|gl|lp] "
     "[--conv spiral|spectral] --latent N [--epochs E] [--threads T] --out FILE.demea [--resume] [--seed S] "
-    "[--max-samples M] [--batch-size B] [--learning-rate LR]";
+    "[--max-samples M] [--batch-size B] [--learning-rate LR] [--device cpu|cuda[:N]] "
+    "[--world-size N --rank R --master ADDR:PORT] [--dist-timeout SECONDS]";
+
+// --master ADDR:PORT; the address may be a host name or an IPv4 address.
+void parse_master(const std::string& text, DistributedOptions& options) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+    throw Error("--master '" + text + "': expected ADDR:PORT, for example 127.0.0.1:29500");
+  options.master_addr = text.substr(0, colon);
+  try {
+    size_t used = 0;
+    options.master_port = std::stoi(text.substr(colon + 1), &used);
+    if (used != text.size() - colon - 1) throw std::invalid_argument("port");
+  } catch (const std::exception&) {
+    throw Error("--master '" + text + "': the port is not a number");
+  }
+}
 
 int run_train(const Args& args) {
   ArgParser parser(args, kUsage);
@@ -30,6 +46,15 @@ int run_train(const Args& args) {
   options.learning_rate = parser.double_option("--learning-rate", 1e-4);
   options.resume = parser.flag("--resume");
   const int threads = parser.int_option("--threads", 0);
+  options.device = parser.option("--device", "cpu");
+  // The environment (WORLD_SIZE, RANK, MASTER_ADDR, MASTER_PORT) first; options override it.
+  options.distributed = DistributedOptions::from_environment();
+  options.distributed.world_size = parser.int_option("--world-size", options.distributed.world_size);
+  options.distributed.rank = parser.int_option("--rank", options.distributed.rank);
+  options.distributed.timeout_s = parser.int_option("--dist-timeout", options.distributed.timeout_s);
+  if (parser.has_option("--master")) parse_master(parser.option("--master"), options.distributed);
+  options.distributed.validate();
+  check_device(options.device);
   if (!parser.positionals().empty()) throw Error("unexpected argument; usage: demea " + std::string(kUsage));
   if (data.empty() || template_path.empty() || out.empty() || options.network.latent <= 0)
     throw Error("--data, --template, --latent and --out are required; usage: demea " + std::string(kUsage));
@@ -42,6 +67,12 @@ int run_train(const Args& args) {
   TerminalProgress bar("train " + options.network.model);
   const TrainReport report = train_model(data, t, out, options, bar.progress());
   bar.finish();
+  if (options.distributed.rank != 0) {
+    std::cout << "rank " << options.distributed.rank << " of " << options.distributed.world_size << ": "
+              << report.epochs_run << " epochs run, final train loss " << report.final_train_loss
+              << " (rank 0 writes " << out << ")\n";
+    return 0;
+  }
   const auto& e = report.test_errors;
   std::cout << std::setprecision(6) << "wrote " << out << " (" << report.epochs_run << " epochs run, "
             << compute_threads() << " threads)\n"
@@ -67,7 +98,12 @@ static Registrar reg({"train", kUsage, "train an autoencoder (DEMEA or a baselin
      {"--max-samples", "M", "0 (all)", "Train on the first M samples only"},
      {"--batch-size", "B", "8", "Batch size"},
      {"--learning-rate", "LR", "0.0001", "Adam learning rate"},
-     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"}},
+     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"},
+     {"--device", "cpu|cuda[:N]", "cpu", "Where tensors live (CUDA needs a CUDA build of LibTorch)"},
+     {"--world-size", "N", "1 ($WORLD_SIZE)", "Processes training together; each takes its part of every batch"},
+     {"--rank", "R", "0 ($RANK)", "This process's rank, 0..N-1; rank 0 writes the bundle and checkpoints"},
+     {"--master", "ADDR:PORT", "127.0.0.1:29500 ($MASTER_ADDR, $MASTER_PORT)", "Where rank 0 hosts the rendezvous"},
+     {"--dist-timeout", "SECONDS", "120", "Longest wait for another rank before giving up with an error"}},
      "demea train --data hand10k --template hand10k/template.ply --model demea --latent 8 --out hand.demea"});
 
 }  // namespace

@@ -14,43 +14,14 @@
 #include "demea/training.hpp"
 #include "nn/bundle.hpp"
 #include "nn/training_steps.hpp"
+#include "small_training.hpp"
 #include "test_meshes.hpp"
 
 namespace {
 
 using namespace demea;
+using namespace demea::testing;
 namespace fs = std::filesystem;
-
-const MeshTemplate& small_template() {
-  static const MeshTemplate t = [] {
-    TemplateOptions options;
-    options.factors = {2, 2, 2, 2};
-    return build_template(demea::testing::icosphere(2), options);
-  }();
-  return t;
-}
-
-NetworkConfig small_config(const std::string& model, const std::string& variant = "edl",
-                           const std::string& conv = "spiral") {
-  NetworkConfig c;
-  c.model = model;
-  c.variant = c.uses_edl() ? variant : "";
-  c.conv = conv;
-  c.latent = 4;
-  c.encoder_widths = {8, 8, 8, 8};
-  c.decoder_widths = {8, 8, 8, 8, 8};
-  return c;
-}
-
-// Sample k: the sphere stretched along x and bent, deterministic.
-Vertices shape(int k) {
-  Vertices V = small_template().mesh.V;
-  for (int i = 0; i < V.rows(); ++i) {
-    V(i, 0) *= 1.0 + 0.15 * k;
-    V(i, 2) += 0.2 * std::sin(0.7 * k + 2 * V(i, 0));
-  }
-  return V;
-}
 
 at::Tensor batch_of(const std::vector<int>& ks) {
   std::vector<at::Tensor> rows;
@@ -177,21 +148,6 @@ TEST(Autoencoder, GraphLossVariantTrainsOnNodes) {
 
 // --- bundles ---------------------------------------------------------------------------------
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("demea_nn_test_" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(counter()++));
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  static int& counter() {
-    static int c = 0;
-    return c;
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
-
 std::string write_bundle(const TempDir& dir, const NetworkConfig& c) {
   auto net = make_network(c);
   nn::BundleContent content;
@@ -280,31 +236,6 @@ TEST(Model, SolveHandlesMovesTheDraggedNodeTowardsItsTarget) {
 }
 
 // --- training --------------------------------------------------------------------------------
-
-std::string write_dataset(const TempDir& dir) {
-  const std::string data = dir / "data";
-  fs::create_directories(data);
-  DatasetMeta meta;
-  meta.units = "m";
-  meta.validation = {{"kind", "every_nth"}, {"n", 4}};
-  meta.provenance = {{"generator", "unit test"}};
-  {
-    NpyWriter train(data + "/train.npy", small_template().mesh.num_vertices());
-    for (int k = 0; k < 12; ++k) {
-      train.append(shape(k % 6));
-      meta.train_labels.push_back({"a", "s", k});
-    }
-    train.close();
-    NpyWriter test(data + "/test.npy", small_template().mesh.num_vertices());
-    for (int k = 0; k < 3; ++k) {
-      test.append(shape(k + 1));
-      meta.test_labels.push_back({"a", "t", k});
-    }
-    test.close();
-  }
-  write_dataset_files(data, small_template().mesh, meta);
-  return data;
-}
 
 TEST(Training, ResumeContinuesTheLossCurveExactly) {
   TempDir dir;

@@ -37,6 +37,26 @@ struct NetworkConfig {
   static NetworkConfig from_json(const nlohmann::json& j, const std::string& source);
 };
 
+// Data-parallel training over several processes, on one machine or many (PyTorch's c10d with the
+// Gloo backend). Every rank runs train_model with the same data, template and options except
+// `rank`; rank 0 hosts the rendezvous at master_addr:master_port and alone writes files.
+struct DistributedOptions {
+  int world_size = 1, rank = 0;
+  std::string master_addr = "127.0.0.1";
+  int master_port = 29500;
+  int timeout_s = 120;  // longest wait for a peer, at the rendezvous and in every collective
+  // Throws demea::Error for a rank outside [0, world_size), a port outside 1..65535 and so on.
+  void validate() const;
+  // WORLD_SIZE, RANK, MASTER_ADDR and MASTER_PORT (the variables PyTorch's launchers set) where
+  // they are set, else the values of `defaults`. Throws demea::Error for a malformed value.
+  static DistributedOptions from_environment(const DistributedOptions& defaults);
+  static DistributedOptions from_environment();
+};
+
+// Where tensors live: "cpu" or "cuda[:N]". Throws demea::Error at once for a device this
+// LibTorch build cannot use (Debian's is CPU-only).
+void check_device(const std::string& device);
+
 struct TrainOptions {
   NetworkConfig network;
   int epochs = 0;           // 0: the preset for the dataset (epoch_preset), else 50
@@ -46,6 +66,8 @@ struct TrainOptions {
   long long max_samples = 0;  // 0: all training samples
   bool resume = false;        // continue from OUT and OUT.ckpt
   std::string template_source;  // provenance only
+  DistributedOptions distributed;  // batch_size is per rank: the step's batch is world_size x batch_size
+  std::string device = "cpu";
 };
 
 // Paper epochs per dataset name found in the dataset's provenance or folder name: dfaust 50,

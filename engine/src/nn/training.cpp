@@ -1,12 +1,14 @@
 // Network configuration, threads and the training loop (paper Sec. 3.4).
 #include <ATen/Parallel.h>
 #include <c10/util/Exception.h>
+#include <torch/cuda.h>
 #include <torch/utils.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -19,6 +21,7 @@
 #include "demea/error.hpp"
 #include "demea/training.hpp"
 #include "nn/bundle.hpp"
+#include "nn/distributed.hpp"
 #include "nn/training_steps.hpp"
 
 namespace demea {
@@ -118,6 +121,51 @@ void set_compute_threads(int threads) {
 
 int compute_threads() { return at::get_num_threads(); }
 
+void DistributedOptions::validate() const {
+  if (world_size < 1 || world_size > 65536) throw Error("world size must be between 1 and 65536");
+  if (rank < 0 || rank >= world_size)
+    throw Error("rank " + std::to_string(rank) + " is outside 0.." + std::to_string(world_size - 1) +
+                " (world size " + std::to_string(world_size) + ")");
+  if (master_port < 1 || master_port > 65535) throw Error("master port must be between 1 and 65535");
+  if (master_addr.empty()) throw Error("the master address is empty");
+  if (timeout_s < 1) throw Error("the distributed timeout must be at least 1 second");
+}
+
+DistributedOptions DistributedOptions::from_environment(const DistributedOptions& defaults) {
+  DistributedOptions options = defaults;
+  const auto integer = [](const char* variable, int& value) {
+    const char* text = std::getenv(variable);
+    if (!text || !*text) return;
+    char* end = nullptr;
+    const long parsed = std::strtol(text, &end, 10);
+    if (*end != '\0' || parsed < 0 || parsed > 1 << 30)
+      throw Error(std::string("environment variable ") + variable + "='" + text + "' is not a number");
+    value = static_cast<int>(parsed);
+  };
+  integer("WORLD_SIZE", options.world_size);
+  integer("RANK", options.rank);
+  integer("MASTER_PORT", options.master_port);
+  if (const char* addr = std::getenv("MASTER_ADDR"); addr && *addr) options.master_addr = addr;
+  return options;
+}
+
+DistributedOptions DistributedOptions::from_environment() { return from_environment(DistributedOptions()); }
+
+void check_device(const std::string& device) {
+  if (device == "cpu") return;
+  if (device.rfind("cuda", 0) != 0) throw Error("unknown device '" + device + "' (expected cpu or cuda[:N])");
+  try {
+    const torch::Device parsed(device);
+    if (!torch::cuda::is_available())
+      throw Error("device '" + device + "': this LibTorch build has no CUDA support or no GPU is visible "
+                  "(Debian's libtorch is CPU-only; use --device cpu or a CUDA build of LibTorch)");
+    if (parsed.has_index() && parsed.index() >= static_cast<int>(torch::cuda::device_count()))
+      throw Error("device '" + device + "': only " + std::to_string(torch::cuda::device_count()) + " GPUs are visible");
+  } catch (const c10::Error& e) {
+    throw Error("unknown device '" + device + "': " + e.what_without_backtrace());
+  }
+}
+
 namespace {
 
 using nn::Autoencoder;
@@ -167,9 +215,42 @@ void write_loss_curve(const std::string& path, const nlohmann::json& curve) {
 
 }  // namespace
 
+namespace {
+
+// What every rank must agree on before the first step; rank 0's values are the reference.
+void check_ranks_agree(nn::Communicator& communicator, const std::vector<int64_t>& facts,
+                       const std::vector<std::string>& names) {
+  if (communicator.world_size() == 1) return;
+  auto reference = at::tensor(facts, at::kLong);
+  std::vector<at::Tensor> one{reference};
+  communicator.broadcast(one);
+  std::string mismatch;
+  for (size_t i = 0; i < facts.size(); ++i)
+    if (reference[static_cast<int64_t>(i)].item<int64_t>() != facts[i])
+      mismatch += (mismatch.empty() ? "" : ", ") + names[i] + " " + std::to_string(facts[i]) + " here, " +
+                  std::to_string(reference[static_cast<int64_t>(i)].item<int64_t>()) + " on rank 0";
+  auto disagree = at::full({1}, mismatch.empty() ? 0 : 1, at::kLong);
+  communicator.max(disagree);
+  if (!mismatch.empty())
+    throw Error("distributed training, rank " + std::to_string(communicator.rank()) +
+                ": this rank's data or options differ from rank 0's: " + mismatch);
+  if (disagree.item<int64_t>() != 0)
+    throw Error("distributed training, rank " + std::to_string(communicator.rank()) +
+                ": another rank's data or options differ from rank 0's (its message says how)");
+}
+
+int64_t parameter_count(torch::nn::Module& module) {
+  int64_t count = 0;
+  for (const auto& p : module.parameters()) count += p.numel();
+  return count;
+}
+
+}  // namespace
+
 TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_template,
                         const std::string& out, const TrainOptions& options, const Progress& progress) {
   options.network.validate();
+  check_device(options.device);
   const Dataset data = Dataset::open(data_dir);
   if (data.train().vertices() != mesh_template.mesh.num_vertices())
     throw Error(data_dir, "the dataset has " + std::to_string(data.train().vertices()) +
@@ -184,6 +265,9 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     val_indices.resize(static_cast<size_t>(options.max_samples));
   if (options.batch_size < 1) throw Error("batch size must be at least 1");
 
+  nn::Communicator communicator(options.distributed);
+  const int world = communicator.world_size(), rank = communicator.rank();
+  const bool root = communicator.is_root();
   const std::string name = dataset_name(data);
   const int epochs = options.epochs > 0 ? options.epochs : (epoch_preset(name) > 0 ? epoch_preset(name) : 50);
 
@@ -193,10 +277,10 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   content.info.units = data.meta().units;
   content.info.hyper_parameters = {{"optimizer", "adam"},         {"learning_rate", options.learning_rate},
                                    {"beta1", options.beta1},      {"beta2", options.beta2},
-                                   {"epsilon", options.epsilon},  {"batch_size", options.batch_size},
+                                   {"epsilon", options.epsilon},  {"batch_size", options.batch_size * world},
                                    {"epochs", epochs},            {"seed", options.seed},
                                    {"loss", content.network.variant == "gl" ? "graph_l1" : "per_vertex_l1"},
-                                   {"max_samples", options.max_samples}};
+                                   {"max_samples", options.max_samples}, {"ranks", world}};
   content.info.dataset = {{"dir", std::filesystem::absolute(data_dir).string()},
                           {"name", name},
                           {"provenance", data.meta().provenance},
@@ -206,10 +290,11 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
                           {"template", options.template_source}};
   content.info.training_curve = nlohmann::json::array();
 
+  // Only rank 0 reads the checkpoint: the others receive its weights and optimizer state.
   MeshTemplate t = mesh_template;
   nn::TrainingState state;
   int first_epoch = 1;
-  if (options.resume && std::filesystem::exists(checkpoint_path(out))) {
+  if (root && options.resume && std::filesystem::exists(checkpoint_path(out))) {
     state = nn::load_checkpoint(checkpoint_path(out));
     if (state.bundle.content.network.to_json() != content.network.to_json())
       throw Error(checkpoint_path(out), "the checkpoint was trained with a different architecture");
@@ -226,7 +311,35 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     state.adam = nn::AdamState(*state.bundle.network);
   }
   Autoencoder& network = state.bundle.network;
+  check_ranks_agree(communicator,
+                    {t.mesh.num_vertices(), static_cast<int64_t>(train_indices.size()),
+                     static_cast<int64_t>(val_indices.size()), content.network.latent, epochs, options.batch_size,
+                     static_cast<int64_t>(options.seed), parameter_count(*network),
+                     static_cast<int64_t>(std::hash<std::string>()(content.network.to_json().dump()) >> 1)},
+                    {"template vertices", "training samples", "validation samples", "latent size", "epochs",
+                     "batch size", "seed", "network parameters", "architecture hash"});
+  if (world > 1) {
+    auto progress_state = at::tensor(std::vector<int64_t>{first_epoch, state.adam.steps}, at::kLong);
+    std::vector<at::Tensor> tensors{progress_state};
+    nn::broadcast_module(communicator, *network);
+    for (size_t i = 0; i < state.adam.first_moment.size(); ++i) {
+      tensors.push_back(state.adam.first_moment[i]);
+      tensors.push_back(state.adam.second_moment[i]);
+    }
+    communicator.broadcast(tensors);
+    first_epoch = static_cast<int>(progress_state[0].item<int64_t>());
+    state.adam.steps = progress_state[1].item<int64_t>();
+  }
   const nn::AdamSettings adam{options.learning_rate, options.beta1, options.beta2, options.epsilon};
+  nn::GradientAverager averager(communicator, *network);
+
+  // Every step takes world x batch_size samples of the epoch's order (the same order on every
+  // rank, from the seed) and gives rank r its r-th part, so that 2 ranks x batch 4 see the
+  // batches that 1 rank x batch 8 sees.
+  const size_t step_size = static_cast<size_t>(options.batch_size) * static_cast<size_t>(world);
+  std::vector<int64_t> my_val_indices;
+  for (size_t i = static_cast<size_t>(rank); i < val_indices.size(); i += static_cast<size_t>(world))
+    my_val_indices.push_back(val_indices[i]);
 
   TrainReport report;
   const auto total = static_cast<long long>(epochs) * static_cast<long long>(train_indices.size());
@@ -237,36 +350,52 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     nn::LatentAccumulator latent_stats(content.network.latent);
     double loss_sum = 0;
     int64_t batches = 0;
-    for (size_t start = 0; start < order.size(); start += static_cast<size_t>(options.batch_size)) {
-      const size_t end = std::min(order.size(), start + static_cast<size_t>(options.batch_size));
-      const std::vector<int64_t> batch(order.begin() + static_cast<long>(start), order.begin() + static_cast<long>(end));
+    for (size_t start = 0; start < order.size(); start += step_size) {
+      const size_t end = std::min(order.size(), start + step_size), in_step = end - start;
+      const size_t first = start + in_step * static_cast<size_t>(rank) / static_cast<size_t>(world),
+                   last = start + in_step * static_cast<size_t>(rank + 1) / static_cast<size_t>(world);
+      // A rank left without samples in a short last step still joins the gradient sum, with zeros.
+      const bool idle = first == last;
+      const std::vector<int64_t> batch = idle ? std::vector<int64_t>{order[start]}
+                                              : std::vector<int64_t>(order.begin() + static_cast<long>(first),
+                                                                     order.begin() + static_cast<long>(last));
+      const double weight = idle ? 0.0 : static_cast<double>(batch.size()) / static_cast<double>(in_step);
       const double loss = nn::training_step(network, state.adam, adam, nn::gather_samples(data.train(), batch),
-                                            &latent_stats);
+                                            idle ? nullptr : &latent_stats, world > 1 ? &averager : nullptr, weight);
       if (!std::isfinite(loss))
         throw Error(out, "training diverged (loss is not finite) in epoch " + std::to_string(epoch));
-      loss_sum += loss;
+      loss_sum += weight * loss;
       ++batches;
-      done += static_cast<long long>(batch.size());
+      done += static_cast<long long>(in_step);
       std::ostringstream status;
       status << "epoch " << epoch << "/" << epochs << " loss " << std::setprecision(4) << loss;
+      if (world > 1) status << " (rank " << rank << "/" << world << ")";
       if (!progress.update(done, total, status.str())) throw Cancelled();
     }
+    loss_sum = communicator.sum(loss_sum);
+    latent_stats.reduce_across(communicator);
     const double train_loss = loss_sum / static_cast<double>(std::max<int64_t>(1, batches));
-    const double val_error = val_indices.empty() ? train_loss : nn::mean_vertex_error(network, data.train(), val_indices);
+    double val_error = train_loss;
+    if (!val_indices.empty()) {
+      const auto [sum, count] = nn::vertex_error_sum(network, data.train(), my_val_indices);
+      val_error = communicator.sum(sum) / std::max(1.0, communicator.sum(static_cast<double>(count)));
+    }
     content.info.training_curve.push_back({{"epoch", epoch}, {"train_loss", train_loss}, {"val_error", val_error}});
     content.latent = latent_stats.stats();
     state.epoch = epoch;
+    report.epochs_run += 1;
+    report.final_train_loss = train_loss;
+    report.final_val_error = val_error;
+    if (!root) continue;
     state.bundle.content = content;
     state.bundle.mesh_template = t;
     // The checkpoint alone suffices to resume, so it goes first; the bundle follows.
     nn::save_checkpoint(checkpoint_path(out), state);
     make_bundle_file(content, t, network).save(out);
     write_loss_curve(loss_curve_path(out), content.info.training_curve);
-    report.epochs_run += 1;
-    report.final_train_loss = train_loss;
-    report.final_val_error = val_error;
   }
   report.last_epoch = epochs;
+  if (!root) return report;
 
   // The final bundle: latent statistics with the final weights over the whole training set, and
   // the errors on the test split.

@@ -9,6 +9,7 @@
 #include "demea/error.hpp"
 #include "demea/metrics.hpp"
 #include "demea/training.hpp"
+#include "nn/distributed.hpp"
 
 namespace demea::nn {
 
@@ -70,6 +71,24 @@ LatentStats LatentAccumulator::stats() const {
   return s;
 }
 
+void LatentAccumulator::reduce_across(Communicator& communicator) {
+  if (communicator.world_size() == 1) return;
+  auto sums = at::tensor(sum_, at::kDouble), squares = at::tensor(squares_, at::kDouble);
+  auto count = at::full({1}, count_, at::kLong);
+  auto low = at::tensor(min_, at::kFloat), high = at::tensor(max_, at::kFloat);
+  communicator.sum(sums);
+  communicator.sum(squares);
+  communicator.sum(count);
+  communicator.min(low);
+  communicator.max(high);
+  count_ = count.item<int64_t>();
+  for (int d = 0; d < size_; ++d) {
+    const auto i = static_cast<size_t>(d);
+    sum_[i] = sums[d].item<double>(), squares_[i] = squares[d].item<double>();
+    min_[i] = low[d].item<float>(), max_[i] = high[d].item<float>();
+  }
+}
+
 at::Tensor gather_samples(const NpyArray& samples, const std::vector<int64_t>& indices) {
   const int64_t n = samples.vertices();
   auto batch = at::empty({static_cast<int64_t>(indices.size()), n, 3}, at::kFloat);
@@ -80,12 +99,15 @@ at::Tensor gather_samples(const NpyArray& samples, const std::vector<int64_t>& i
 }
 
 double training_step(Autoencoder& network, AdamState& adam, const AdamSettings& settings,
-                     const at::Tensor& batch, LatentAccumulator* latents) {
+                     const at::Tensor& batch, LatentAccumulator* latents, GradientAverager* averager,
+                     double weight) {
   auto z = network->encode(batch);
   auto decoded = network->decode(z, true);
   auto loss = network->loss(decoded, batch);
   network->zero_grad();
+  if (averager) averager->begin(weight);
   loss.backward();
+  if (averager) averager->finish();
   adam.step(*network, settings);
   if (latents) latents->add(z);
   return loss.item<double>();
@@ -111,7 +133,7 @@ void for_each_batch(const NpyArray& samples, const std::vector<int64_t>& indices
 
 }  // namespace
 
-double mean_vertex_error(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices) {
+ErrorSum vertex_error_sum(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices) {
   network->eval();
   double sum = 0;
   int64_t count = 0;
@@ -124,7 +146,12 @@ double mean_vertex_error(Autoencoder& network, const NpyArray& samples, const st
     }
   });
   network->train();
-  return count ? sum / static_cast<double>(count) : 0.0;
+  return {sum, count};
+}
+
+double mean_vertex_error(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices) {
+  const ErrorSum e = vertex_error_sum(network, samples, indices);
+  return e.count ? e.sum / static_cast<double>(e.count) : 0.0;
 }
 
 LatentStats latent_statistics(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices) {

@@ -10,6 +10,9 @@
 
 namespace demea::nn {
 
+class Communicator;
+class GradientAverager;
+
 struct AdamSettings {
   double learning_rate = 1e-4, beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
 };
@@ -31,6 +34,8 @@ class LatentAccumulator {
   explicit LatentAccumulator(int size);
   void add(const at::Tensor& latents);  // [B, size]
   LatentStats stats() const;
+  // Combines every rank's accumulator into the statistics of all their latents (no-op on 1 rank).
+  void reduce_across(Communicator& communicator);
 
  private:
   int size_;
@@ -42,14 +47,22 @@ class LatentAccumulator {
 // Samples `indices` of an array as a float tensor [B, N, 3].
 at::Tensor gather_samples(const NpyArray& samples, const std::vector<int64_t>& indices);
 
-// One optimisation step on a batch; returns the loss. Adds the batch's latents to `latents`.
+// One optimisation step on a batch; returns the batch's loss. Adds the batch's latents to
+// `latents`. With `averager` (several ranks) the gradients are scaled by `weight` and summed over
+// the ranks (GradientAverager::begin) before Adam's step.
 double training_step(Autoencoder& network, AdamState& adam, const AdamSettings& settings,
-                     const at::Tensor& batch, LatentAccumulator* latents);
+                     const at::Tensor& batch, LatentAccumulator* latents, GradientAverager* averager = nullptr,
+                     double weight = 1.0);
 
 // Reconstructions decode(encode(x)) without gradients, in batches.
 at::Tensor reconstruct(Autoencoder& network, const at::Tensor& samples);
 
-// Mean per-vertex Euclidean error of the reconstructions of `indices`.
+// Sum and count of the per-vertex Euclidean errors of the reconstructions of `indices`, and their mean.
+struct ErrorSum {
+  double sum = 0;
+  int64_t count = 0;
+};
+ErrorSum vertex_error_sum(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices);
 double mean_vertex_error(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices);
 LatentStats latent_statistics(Autoencoder& network, const NpyArray& samples, const std::vector<int64_t>& indices);
 // Error statistics on the test split (see evaluate_model).
