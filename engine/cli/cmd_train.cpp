@@ -69,7 +69,8 @@ int run_train(const Args& args) {
   bar.finish();
   if (options.distributed.rank != 0) {
     std::cout << "rank " << options.distributed.rank << " of " << options.distributed.world_size << ": "
-              << report.epochs_run << " epochs run, final train loss " << report.final_train_loss
+              << report.epochs_run << " epochs run, final train loss " << report.final_train_loss << ", "
+              << std::setprecision(4) << report.samples_per_second << " samples/s over all ranks"
               << " (rank 0 writes " << out << ")\n";
     return 0;
   }
@@ -77,6 +78,8 @@ int run_train(const Args& args) {
   std::cout << std::setprecision(6) << "wrote " << out << " (" << report.epochs_run << " epochs run, "
             << compute_threads() << " threads)\n"
             << "  final train loss " << report.final_train_loss << ", validation error " << report.final_val_error << "\n"
+            << "  " << report.samples_per_second << " samples/s over " << options.distributed.world_size << " rank(s), "
+            << report.parameters << " parameters\n"
             << "  test error mean " << e.value("mean", 0.0) << " " << e.value("units", "") << ", median "
             << e.value("median", 0.0) << ", max " << e.value("max", 0.0) << "\n"
             << "  loss curve " << loss_curve_path(out) << ", checkpoint " << checkpoint_path(out) << "\n";

@@ -51,6 +51,16 @@ TEST(Template, GraphNodesAreExactlyTheGraphLevelVertices) {
   EXPECT_TRUE(level.V.isApprox(t.graph.positions, 0.0));
 }
 
+TEST(Template, ATemplateFileIsRecognisedByItsContentWhateverItsName) {
+  const MeshTemplate t = build_template(demea::testing::lumpy_sphere(3));
+  const std::string path = temp_path("hand.template");  // `demea template --out` takes any name
+  save_template(path, t);
+  const MeshTemplate loaded = load_or_build_template(path);
+  EXPECT_EQ(loaded.level_sizes(), t.level_sizes());
+  EXPECT_TRUE(loaded.graph.node_vertex == t.graph.node_vertex);
+  std::remove(path.c_str());
+}
+
 TEST(Template, RoundTripThroughAFileIsExactAndDeterministic) {
   const MeshTemplate t = build_template(demea::testing::lumpy_sphere(3));
   const std::string a = temp_path("a.demea-template"), b = temp_path("b.demea-template");

@@ -151,6 +151,37 @@ TEST(Pool, AppliesSparseMatrixPerBatch) {
   EXPECT_TRUE(at::allclose(y.select(1, 1), 0.25 * x.select(1, 1) + 0.75 * x.select(1, 2)));
 }
 
+// Tensors off the CPU (CUDA) take LibTorch's gather and scatter-add instead of the CPU kernel:
+// the same product, checked here on the CPU, with empty rows and several widths.
+TEST(SparseOperator, TheAnyDevicePathMatchesTheCpuKernel) {
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(5, 4);
+  M(0, 0) = 1, M(0, 3) = -2, M(2, 1) = 0.5, M(3, 2) = 0.25, M(3, 3) = 0.75, M(4, 0) = 3;  // row 1 empty
+  const nn::SparseOperator op(dense_to_sparse(M));
+  for (int64_t features : {3, 12, 5}) {
+    for (auto dtype : {at::kFloat, at::kDouble}) {
+      const auto x = at::randn({2, 4, features}, dtype);
+      EXPECT_TRUE(at::allclose(op.apply_any_device(x), op.apply(x), 1e-6, 1e-6)) << features;
+    }
+  }
+}
+
+TEST(EmbeddedDeformation, TheAnyDeviceAffineMapAndItsGradientMatchTheFormula) {
+  const auto m = at::randn({2, 5, 12}, at::kDouble), p = at::randn({5, 3}, at::kDouble);
+  const auto out = nn::affine_per_vertex_any_device(m, p);
+  for (int b = 0; b < 2; ++b)
+    for (int v = 0; v < 5; ++v)
+      for (int r = 0; r < 3; ++r) {
+        double expected = p[v][r].item<double>() + m[b][v][4 * r + 3].item<double>();
+        for (int c = 0; c < 3; ++c) expected += m[b][v][4 * r + c].item<double>() * p[v][c].item<double>();
+        EXPECT_NEAR(out[b][v][r].item<double>(), expected, 1e-12);
+      }
+  // Its hand-written gradient equals LibTorch's gradient of the forward expression.
+  const auto leaf = m.clone().requires_grad_(true);
+  const auto grad = at::randn({2, 5, 3}, at::kDouble);
+  nn::affine_per_vertex_any_device(leaf, p).backward(grad);
+  EXPECT_TRUE(at::allclose(nn::affine_per_vertex_backward_any_device(grad, p), leaf.grad(), 1e-12, 1e-12));
+}
+
 // --- embedded deformation -------------------------------------------------------------------
 
 struct SmallDeformation {

@@ -56,6 +56,9 @@ class TensorFile {
   // Validates the header (size bound, JSON, dtypes, shapes, byte ranges inside the file, no
   // overlaps) and throws demea::Error(path, ...) on a truncated or corrupted file.
   static TensorFile load(const std::string& path);
+  // True when the file starts like a safetensors file (a header length that fits, then '{'), so
+  // that a template or bundle is recognised whatever its name ends with.
+  static bool starts_like_tensor_file(const std::string& path);
   static TensorFile parse(const std::vector<uint8_t>& file_bytes, const std::string& source);
 
   std::string source;  // where it was loaded from, for messages

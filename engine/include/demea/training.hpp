@@ -76,6 +76,10 @@ int epoch_preset(const std::string& dataset_name);
 
 struct TrainReport {
   int epochs_run = 0, last_epoch = 0;
+  // Training samples per second over all ranks, measured over the optimisation steps of the
+  // epochs run (not the validation, evaluation or file writes).
+  double samples_per_second = 0;
+  int64_t parameters = 0;  // trainable numbers; each rank sends about this many floats per step
   double final_train_loss = 0, final_val_error = 0;
   nlohmann::json test_errors;
 };

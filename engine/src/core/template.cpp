@@ -335,7 +335,8 @@ MeshTemplate load_or_build_template(const std::string& path, const TemplateOptio
   auto ends_with = [&](const std::string& suffix) {
     return path.size() >= suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
-  if (ends_with(".demea-template") || ends_with(".demea")) return load_template(path);
+  if (ends_with(".demea-template") || ends_with(".demea") || TensorFile::starts_like_tensor_file(path))
+    return load_template(path);
   return build_template(load_mesh(path), options);
 }
 

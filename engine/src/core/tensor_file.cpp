@@ -181,6 +181,18 @@ TensorFile TensorFile::load(const std::string& path) {
   return parse(bytes, path);
 }
 
+bool TensorFile::starts_like_tensor_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return false;
+  const std::streamoff size = in.tellg();
+  unsigned char head[9] = {};
+  in.seekg(0);
+  if (size < 9 || !in.read(reinterpret_cast<char*>(head), 9)) return false;
+  uint64_t header_length = 0;
+  for (int i = 0; i < 8; ++i) header_length |= static_cast<uint64_t>(head[i]) << (8 * i);
+  return header_length <= kMaxHeaderBytes && header_length <= static_cast<uint64_t>(size) - 8 && head[8] == '{';
+}
+
 TensorFile TensorFile::parse(const std::vector<uint8_t>& bytes, const std::string& source) {
   if (bytes.size() < 8) throw Error(source, "too short to be a safetensors file (truncated?)");
   uint64_t header_length = 0;

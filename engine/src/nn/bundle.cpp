@@ -34,7 +34,7 @@ std::vector<float> get_finite_floats(const TensorFile& file, const std::string& 
 
 void put_weights(const torch::nn::Module& network, TensorFile& file) {
   for (const auto& item : network.named_parameters()) {
-    auto t = item.value().detach().to(at::kFloat).contiguous();
+    auto t = item.value().detach().cpu().to(at::kFloat).contiguous();
     std::vector<float> values(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
     file.put_floats(kWeightsPrefix + item.key(), values, t.sizes().vec());
   }

@@ -67,6 +67,7 @@ struct AffinePerVertex : torch::autograd::Function<AffinePerVertex> {
     auto m = blended.contiguous();
     auto p = positions.to(m.scalar_type()).contiguous();
     ctx->saved_data["positions"] = p;
+    if (!m.is_cpu()) return affine_per_vertex_any_device(m, p);
     auto out = at::empty({m.size(0), m.size(1), 3}, m.options());
     AT_DISPATCH_FLOATING_TYPES(m.scalar_type(), "affine_forward", [&] {
       affine_forward(m.data_ptr<scalar_t>(), p.data_ptr<scalar_t>(), out.data_ptr<scalar_t>(), m.size(0), m.size(1));
@@ -77,6 +78,7 @@ struct AffinePerVertex : torch::autograd::Function<AffinePerVertex> {
                                                  torch::autograd::variable_list grad) {
     auto p = ctx->saved_data["positions"].toTensor();
     auto g = grad[0].contiguous();
+    if (!g.is_cpu()) return {affine_per_vertex_backward_any_device(g, p), at::Tensor()};
     auto grad_m = at::empty({g.size(0), g.size(1), 12}, g.options());
     AT_DISPATCH_FLOATING_TYPES(g.scalar_type(), "affine_backward", [&] {
       affine_backward(g.data_ptr<scalar_t>(), p.data_ptr<scalar_t>(), grad_m.data_ptr<scalar_t>(), g.size(0), g.size(1));
@@ -86,6 +88,16 @@ struct AffinePerVertex : torch::autograd::Function<AffinePerVertex> {
 };
 
 }  // namespace
+
+at::Tensor affine_per_vertex_any_device(const at::Tensor& m, const at::Tensor& p) {
+  const auto a = m.view({m.size(0), m.size(1), 3, 4});
+  return p + at::matmul(a.slice(3, 0, 3), p.unsqueeze(-1)).squeeze(-1) + a.select(3, 3);
+}
+
+at::Tensor affine_per_vertex_backward_any_device(const at::Tensor& grad, const at::Tensor& p) {
+  const auto homogeneous = at::cat({p, at::ones({p.size(0), 1}, p.options())}, 1);  // [V, 4]
+  return (grad.unsqueeze(-1) * homogeneous.view({1, p.size(0), 1, 4})).reshape({grad.size(0), grad.size(1), 12});
+}
 
 EmbeddedDeformationImpl::EmbeddedDeformationImpl(const Vertices& template_vertices,
                                                  const EDGraph& graph, const Skinning& skinning) {

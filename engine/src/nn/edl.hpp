@@ -21,6 +21,12 @@ at::Tensor euler_to_rotation(const at::Tensor& angles);
 // (p, 1). Measured reason for this form over C Q with C = w (p - g, 1): the same multiply-adds,
 // but 12 contiguous features vectorise where 3 did not, 3.5x faster for the 6890-vertex layer.
 // Identity parameters give A = 0 and hence the template exactly.
+// The per-vertex affine map p + M [p; 1] (M: [B, V, 12] row-major 3 x 4) and its gradient in M,
+// from LibTorch operations: what the EDL runs for tensors off the CPU (CUDA); the CPU has its own
+// kernel. Public so that tests compare the two on the CPU.
+at::Tensor affine_per_vertex_any_device(const at::Tensor& m, const at::Tensor& p);
+at::Tensor affine_per_vertex_backward_any_device(const at::Tensor& grad, const at::Tensor& p);
+
 class EmbeddedDeformationImpl : public torch::nn::Module {
  public:
   EmbeddedDeformationImpl(const Vertices& template_vertices, const EDGraph& graph,

@@ -11,7 +11,7 @@ at::Tensor to_tensor(const Vertices& v, at::ScalarType dtype) {
 }
 
 Vertices to_vertices(const at::Tensor& t) {
-  auto d = t.detach().to(at::kDouble).contiguous();
+  auto d = t.detach().cpu().to(at::kDouble).contiguous();
   Vertices v(d.size(0), 3);
   std::copy(d.data_ptr<double>(), d.data_ptr<double>() + d.numel(), v.data());
   return v;

@@ -94,9 +94,22 @@ void multiply_typed(const SparseOperator::Rows& m, const T* values, const T* x, 
     multiply_rows<T, 0>(m, values, x, y, batch, rows, cols, features);
 }
 
+// Tensors on another device (CUDA): the same product from LibTorch's own gather and scatter-add;
+// the CPU keeps the kernel above.
+at::Tensor multiply_any_device(const SparseOperator::Rows& m, int64_t rows, const at::Tensor& x) {
+  const auto device = x.device();
+  const auto offsets = m.offsets.to(device);
+  const auto row_of = at::repeat_interleave(at::arange(rows, offsets.options()),
+                                            offsets.slice(0, 1) - offsets.slice(0, 0, rows));
+  const auto values = (x.scalar_type() == at::kDouble ? m.values_double : m.values_float).to(device);
+  const auto gathered = x.index_select(1, m.columns.to(device).to(at::kLong)) * values.view({1, -1, 1});
+  return at::zeros({x.size(0), rows, x.size(2)}, x.options()).index_add_(1, row_of, gathered);
+}
+
 at::Tensor multiply(const SparseOperator::Rows& m, int64_t rows, int64_t cols, const at::Tensor& x) {
   if (x.dim() != 3 || x.size(1) != cols)
     throw Error("sparse product: expected features [batch, " + std::to_string(cols) + ", F]");
+  if (!x.is_cpu()) return multiply_any_device(m, rows, x);
   auto input = x.contiguous();
   auto y = at::empty({x.size(0), rows, x.size(2)}, x.options());
   if (x.scalar_type() == at::kFloat)
@@ -151,6 +164,11 @@ struct SparseProduct : torch::autograd::Function<SparseProduct> {
 
 SparseOperator::SparseOperator(const SparseMatrix& m)
     : forward_(compress(m)), transposed_(compress(m.transpose())), rows_(m.rows()), cols_(m.cols()) {}
+
+at::Tensor SparseOperator::apply_any_device(const at::Tensor& x) const {
+  at::NoGradGuard no_grad;
+  return multiply_any_device(forward_, rows_, x);
+}
 
 at::Tensor SparseOperator::apply(const at::Tensor& x) const {
   if (!x.requires_grad() || !at::GradMode::is_enabled()) return multiply(forward_, rows_, cols_, x);

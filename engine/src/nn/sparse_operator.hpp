@@ -17,6 +17,9 @@ class SparseOperator {
   // y = M x per batch item: x [B, cols, F] (float or double, any strides) -> [B, rows, F]. The
   // gradient flows to x (M^T dy); M itself is constant.
   at::Tensor apply(const at::Tensor& x) const;
+  // The product as apply() computes it for tensors off the CPU (LibTorch's gather and scatter-add,
+  // any device), without gradient; public so that tests compare it with the CPU kernel.
+  at::Tensor apply_any_device(const at::Tensor& x) const;
 
   int64_t rows() const { return rows_; }
   int64_t cols() const { return cols_; }

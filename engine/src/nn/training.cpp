@@ -304,10 +304,13 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     content.normalisation = state.bundle.content.normalisation;
     content.info.training_curve = state.bundle.content.info.training_curve;
     first_epoch = state.epoch + 1;
+    state.bundle.network->to(torch::Device(options.device));
+    state.adam.to(torch::Device(options.device));
   } else {
     torch::manual_seed(options.seed);
     content.normalisation = compute_normalisation(data.train(), train_indices);
     state.bundle.network = Autoencoder(t, content.network, content.normalisation.mean, content.normalisation.scale);
+    state.bundle.network->to(torch::Device(options.device));
     state.adam = nn::AdamState(*state.bundle.network);
   }
   Autoencoder& network = state.bundle.network;
@@ -342,6 +345,9 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     my_val_indices.push_back(val_indices[i]);
 
   TrainReport report;
+  report.parameters = parameter_count(*network);
+  double step_seconds = 0;
+  long long stepped = 0;
   const auto total = static_cast<long long>(epochs) * static_cast<long long>(train_indices.size());
   long long done = static_cast<long long>(first_epoch - 1) * static_cast<long long>(train_indices.size());
   for (int epoch = first_epoch; epoch <= epochs; ++epoch) {
@@ -350,6 +356,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     nn::LatentAccumulator latent_stats(content.network.latent);
     double loss_sum = 0;
     int64_t batches = 0;
+    const auto epoch_start = std::chrono::steady_clock::now();
     for (size_t start = 0; start < order.size(); start += step_size) {
       const size_t end = std::min(order.size(), start + step_size), in_step = end - start;
       const size_t first = start + in_step * static_cast<size_t>(rank) / static_cast<size_t>(world),
@@ -373,6 +380,9 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
       if (!progress.update(done, total, status.str())) throw Cancelled();
     }
     loss_sum = communicator.sum(loss_sum);
+    step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_start).count();
+    stepped += static_cast<long long>(order.size());
+    report.samples_per_second = static_cast<double>(stepped) / std::max(1e-9, step_seconds);
     latent_stats.reduce_across(communicator);
     const double train_loss = loss_sum / static_cast<double>(std::max<int64_t>(1, batches));
     double val_error = train_loss;

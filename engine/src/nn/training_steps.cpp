@@ -46,7 +46,7 @@ LatentAccumulator::LatentAccumulator(int size)
       max_(static_cast<size_t>(size), -std::numeric_limits<float>::infinity()) {}
 
 void LatentAccumulator::add(const at::Tensor& latents) {
-  auto z = latents.detach().to(at::kDouble).contiguous();
+  auto z = latents.detach().cpu().to(at::kDouble).contiguous();
   const double* p = z.data_ptr<double>();
   for (int64_t b = 0; b < z.size(0); ++b, ++count_)
     for (int d = 0; d < size_; ++d) {
@@ -98,9 +98,17 @@ at::Tensor gather_samples(const NpyArray& samples, const std::vector<int64_t>& i
   return batch;
 }
 
+at::Device device_of(Autoencoder& network) { return network->parameters().front().device(); }
+
+void AdamState::to(const at::Device& device) {
+  for (auto& m : first_moment) m = m.to(device);
+  for (auto& v : second_moment) v = v.to(device);
+}
+
 double training_step(Autoencoder& network, AdamState& adam, const AdamSettings& settings,
-                     const at::Tensor& batch, LatentAccumulator* latents, GradientAverager* averager,
+                     const at::Tensor& samples, LatentAccumulator* latents, GradientAverager* averager,
                      double weight) {
+  const auto batch = samples.to(device_of(network));
   auto z = network->encode(batch);
   auto decoded = network->decode(z, true);
   auto loss = network->loss(decoded, batch);
@@ -115,7 +123,7 @@ double training_step(Autoencoder& network, AdamState& adam, const AdamSettings& 
 
 at::Tensor reconstruct(Autoencoder& network, const at::Tensor& samples) {
   at::NoGradGuard no_grad;
-  return network->decode(network->encode(samples)).vertices;
+  return network->decode(network->encode(samples.to(device_of(network)))).vertices.cpu();
 }
 
 namespace {
@@ -158,7 +166,7 @@ LatentStats latent_statistics(Autoencoder& network, const NpyArray& samples, con
   at::NoGradGuard no_grad;
   LatentAccumulator accumulator(network->config().latent);
   for_each_batch(samples, indices, [&](const std::vector<int64_t>&, const at::Tensor& x) {
-    accumulator.add(network->encode(x));
+    accumulator.add(network->encode(x.to(device_of(network))));
   });
   return accumulator.stats();
 }
@@ -200,7 +208,7 @@ void save_checkpoint(const std::string& path, const TrainingState& state) {
   TensorFile file = make_bundle_file(state.bundle.content, state.bundle.mesh_template, state.bundle.network);
   for (size_t i = 0; i < state.adam.names.size(); ++i) {
     for (const auto& [suffix, tensor] : {std::pair{".m", &state.adam.first_moment[i]}, std::pair{".v", &state.adam.second_moment[i]}}) {
-      auto t = tensor->detach().to(at::kFloat).contiguous();
+      auto t = tensor->detach().cpu().to(at::kFloat).contiguous();
       file.put_floats("adam." + state.adam.names[i] + suffix, std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel()),
                       t.sizes().vec());
     }

@@ -22,6 +22,7 @@ struct AdamState {
   AdamState() = default;
   explicit AdamState(torch::nn::Module& network);
   void step(torch::nn::Module& network, const AdamSettings& settings);
+  void to(const at::Device& device);  // the moments follow the network's parameters
 
   int64_t steps = 0;
   std::vector<std::string> names;
@@ -44,7 +45,11 @@ class LatentAccumulator {
   std::vector<float> min_, max_;
 };
 
-// Samples `indices` of an array as a float tensor [B, N, 3].
+// Where the network's parameters live; batches are moved there (every path below takes CPU
+// tensors and returns CPU tensors, whatever the network's device).
+at::Device device_of(Autoencoder& network);
+
+// Samples `indices` of an array as a float tensor [B, N, 3] on the CPU.
 at::Tensor gather_samples(const NpyArray& samples, const std::vector<int64_t>& indices);
 
 // One optimisation step on a batch; returns the batch's loss. Adds the batch's latents to
