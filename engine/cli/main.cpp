@@ -27,7 +27,10 @@ const char* kDescription =
 const std::vector<HelpOption> kEnvironment = {
     {"DEMEA_RESOURCE_DIR", "", "",
      "Folder with the shipped hand asset and demo models; by default share/demea beside the installed program"},
-    {"OMP_WAIT_POLICY", "", "passive", "OpenMP idle policy; demea sets passive unless it is set"}};
+    {"OMP_WAIT_POLICY", "", "passive", "OpenMP idle policy; demea sets passive unless it is set"},
+    {"WORLD_SIZE, RANK, MASTER_ADDR, MASTER_PORT", "", "",
+     "demea train's --world-size, --rank and --master when those are not given (the names PyTorch's launchers set)"},
+    {"GLOO_SOCKET_IFNAME", "", "", "Network interface for distributed training when the master is not on loopback"}};
 
 std::vector<Command> sorted_commands() {
   auto commands = registry();
