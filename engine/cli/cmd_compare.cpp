@@ -18,6 +18,8 @@ std::string method_name(const BundleInfo& info) {
   if (info.model != "demea")
     for (auto& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   if (!info.variant.empty() && info.variant != "edl") name += " w/ " + info.variant;
+  if (const std::string rotation = info.architecture.value("rotation", "euler"); rotation != "euler")
+    name += " w/ " + rotation;
   if (info.conv == "spectral" && info.model != "fca" && info.model != "fced") name += " (spectral)";
   return name;
 }

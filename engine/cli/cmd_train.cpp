@@ -10,7 +10,7 @@ namespace demea::cli {
 namespace {
 
 const char* kUsage =
-    "train --data DIR --template TEMPLATE_OR_MESH --model demea|ca|mca|fca|fced [--variant edl|gl|lp] "
+    "train --data DIR --template TEMPLATE_OR_MESH --model demea|ca|mca|fca|fced [--variant edl|gl|lp] [--rotation euler|quaternion|6d] "
     "[--conv spiral|spectral] --latent N [--epochs E] [--threads T] --out FILE.demea [--resume] [--seed S] "
     "[--max-samples M] [--batch-size B] [--learning-rate LR] [--device cpu|cuda[:N]] "
     "[--world-size N --rank R --master ADDR:PORT] [--dist-timeout SECONDS]";
@@ -37,6 +37,7 @@ int run_train(const Args& args) {
   TrainOptions options;
   options.network.model = parser.option("--model", "demea");
   options.network.variant = parser.option("--variant", "edl");
+  options.network.rotation = parse_rotation(parser.option("--rotation", "euler"));
   options.network.conv = parser.option("--conv", "spiral");
   options.network.latent = parser.int_option("--latent", 0);
   options.epochs = parser.int_option("--epochs", 0);
@@ -92,6 +93,7 @@ static Registrar reg({"train", kUsage, "train an autoencoder (DEMEA or a baselin
      {"--template", "TEMPLATE_OR_MESH", "required", "A template from demea template, or a mesh to build one from"},
      {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
      {"--variant", "edl|gl|lp", "edl", "DEMEA's deformation layer variant"},
+     {"--rotation", "euler|quaternion|6d", "euler (the paper's)", "How the EDL decodes node rotations (variant edl)"},
      {"--conv", "spiral|spectral", "spiral", "Graph convolution"},
      {"--latent", "N", "required", "Latent size"},
      {"--epochs", "E", "0 (the dataset preset, else 50)", "Training epochs"},

@@ -259,6 +259,27 @@ TEST(EulerRotation, IsOrthonormalAndFollowsZYXConvention) {
   EXPECT_TRUE(at::allclose(y, at::tensor({0.0, 0.0, 1.0}, at::kDouble), 1e-12, 1e-12));
 }
 
+// Quaternion and 6D outputs: zeros give the identity, any output a rotation (orthonormal, det +1),
+// and the 6D form of a rotation's first two columns gives that rotation back.
+TEST(DecodedRotation, QuaternionAnd6DGiveRotationsAndZeroIsTheIdentity) {
+  const auto eye = at::eye(3, at::kDouble);
+  for (auto rotation : {Rotation::Euler, Rotation::Quaternion, Rotation::SixD}) {
+    const int k = rotation_channels(rotation);
+    EXPECT_TRUE(at::allclose(nn::decoded_rotation(at::zeros({k}, at::kDouble), rotation), eye, 1e-12, 1e-12))
+        << rotation_name(rotation);
+    const auto R = nn::decoded_rotation(3 * at::randn({5, 7, k}, at::kDouble), rotation);  // far from identity
+    ASSERT_EQ(R.sizes(), (std::vector<int64_t>{5, 7, 3, 3}));
+    EXPECT_TRUE(at::allclose(at::matmul(R, R.transpose(-1, -2)), eye.expand({5, 7, 3, 3}), 1e-10, 1e-10));
+    EXPECT_TRUE(at::allclose(at::linalg_det(R), at::ones({5, 7}, at::kDouble), 1e-10, 1e-10));
+  }
+  const auto R = nn::euler_to_rotation(at::tensor({0.3, -2.7, 2.9}, at::kDouble));
+  const auto raw = at::cat({R.select(1, 0) - at::tensor({1.0, 0.0, 0.0}, at::kDouble),
+                            R.select(1, 1) - at::tensor({0.0, 1.0, 0.0}, at::kDouble)});
+  EXPECT_TRUE(at::allclose(nn::six_d_to_rotation(raw), R, 1e-12, 1e-12));
+  EXPECT_EQ(parse_rotation("6d"), Rotation::SixD);
+  EXPECT_THROW(parse_rotation("axis-angle"), Error);
+}
+
 TEST(EmbeddedDeformation, SparseFormMatchesGatherReference) {
   torch::manual_seed(6);
   const auto d = small_deformation();

@@ -132,6 +132,31 @@ TEST(Autoencoder, TinyDemeaOverfitsFourSamples) {
   EXPECT_LT(last, 0.25 * first) << "first " << first << " last " << last;
 }
 
+TEST(Autoencoder, EveryRotationFormTrainsAndRoundTripsThroughABundle) {
+  for (auto rotation : {Rotation::Quaternion, Rotation::SixD}) {
+    NetworkConfig c = small_config("demea");
+    c.rotation = rotation;
+    auto net = make_network(c);
+    nn::AdamState adam(*net);
+    auto x = batch_of({0, 1, 2, 3});
+    double first = 0, last = 0;
+    for (int step = 0; step < 100; ++step) {
+      last = nn::training_step(net, adam, nn::AdamSettings{1e-3, 0.9, 0.999, 1e-8}, x, nullptr);
+      if (step == 0) first = last;
+    }
+    // Euler reaches a quarter of its first loss in these 100 steps (TinyDemeaOverfitsFourSamples);
+    // the quaternion form was measured slower here (0.308 -> 0.126), so the bar is a half.
+    EXPECT_LT(last, 0.5 * first) << rotation_name(rotation) << ": first " << first << " last " << last;
+    EXPECT_EQ(NetworkConfig::from_json(c.to_json(), "test").rotation, rotation);
+  }
+  NetworkConfig gl = small_config("demea", "gl");
+  gl.rotation = Rotation::SixD;
+  EXPECT_THROW(gl.validate(), Error);
+  nlohmann::json old = small_config("demea").to_json();
+  old.erase("rotation");  // bundles written before the choice existed
+  EXPECT_EQ(NetworkConfig::from_json(old, "old").rotation, Rotation::Euler);
+}
+
 TEST(Autoencoder, GraphLossVariantTrainsOnNodes) {
   auto net = make_network(small_config("demea", "gl"));
   auto x = batch_of({0, 1});

@@ -14,10 +14,20 @@ namespace demea {
 // downsample) per hierarchy level below the coarsest, flatten, FC + ELU to the latent. Decoder:
 // FC + ELU to the coarsest level, upsampling modules (upsample, conv + ELU), two refinement
 // convs + ELU, and a final conv without activation.
+// How an EDL decoder's per-node outputs become rotations: the paper's Euler angles (3 numbers,
+// with a singularity and wrap-around), a normalised quaternion (4) or the 6D form of Zhou et al.
+// 2019 (two 3-vectors, Gram-Schmidt; continuous everywhere). Zero outputs give the identity.
+enum class Rotation { Euler, Quaternion, SixD };
+std::string rotation_name(Rotation rotation);  // "euler", "quaternion", "6d"
+// Throws demea::Error naming the choices for another name.
+Rotation parse_rotation(const std::string& name);
+int rotation_channels(Rotation rotation);  // 3, 4, 6
+
 struct NetworkConfig {
   std::string model = "demea";   // "demea", "ca", "mca", "fca", "fced"
   std::string variant = "edl";   // EDL models: "edl", "gl" or "lp"; "" for the others
   std::string conv = "spiral";   // "spiral" or "spectral"
+  Rotation rotation = Rotation::Euler;  // variant "edl" only
   int latent = 32;
   std::vector<int> encoder_widths = {16, 32, 64, 128};     // conv outputs on levels 0, 1, 2, 3
   std::vector<int> decoder_widths = {128, 64, 32, 32, 16};  // coarsest FC features, then levels 3..0

@@ -9,18 +9,55 @@
 
 namespace demea::nn {
 
+namespace {
+
+at::Tensor matrix_from_rows(const std::vector<at::Tensor>& entries, const at::Tensor& like) {
+  auto shape = like.sizes().vec();
+  shape.back() = 3;
+  shape.push_back(3);
+  return at::stack(entries, -1).view(shape);
+}
+
+at::Tensor unit(const at::Tensor& v) { return v / v.norm(2, -1, true).clamp_min(1e-8); }
+
+}  // namespace
+
 at::Tensor euler_to_rotation(const at::Tensor& angles) {
   auto ca = angles.select(-1, 0).cos(), sa = angles.select(-1, 0).sin();
   auto cb = angles.select(-1, 1).cos(), sb = angles.select(-1, 1).sin();
   auto cc = angles.select(-1, 2).cos(), sc = angles.select(-1, 2).sin();
-  auto entries = at::stack({cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa,  //
-                            sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa,  //
-                            -sb, cb * sa, cb * ca},
-                           -1);
-  auto shape = angles.sizes().vec();
-  shape.back() = 3;
-  shape.push_back(3);
-  return entries.view(shape);
+  return matrix_from_rows({cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa,  //
+                           sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa,  //
+                           -sb, cb * sa, cb * ca},
+                          angles);
+}
+
+at::Tensor quaternion_to_rotation(const at::Tensor& raw) {
+  const auto identity = at::tensor({1.0, 0.0, 0.0, 0.0}, raw.options());
+  const auto q = unit(raw + identity);
+  const auto w = q.select(-1, 0), x = q.select(-1, 1), y = q.select(-1, 2), z = q.select(-1, 3);
+  return matrix_from_rows({1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),  //
+                           2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),  //
+                           2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)},
+                          raw);
+}
+
+at::Tensor six_d_to_rotation(const at::Tensor& raw) {
+  const auto a1 = raw.narrow(-1, 0, 3) + at::tensor({1.0, 0.0, 0.0}, raw.options());
+  const auto a2 = raw.narrow(-1, 3, 3) + at::tensor({0.0, 1.0, 0.0}, raw.options());
+  const auto b1 = unit(a1);
+  const auto b2 = unit(a2 - (b1 * a2).sum(-1, true) * b1);
+  const auto b3 = at::cross(b1, b2, -1);
+  return at::stack({b1, b2, b3}, -1);  // the b's are the columns
+}
+
+at::Tensor decoded_rotation(const at::Tensor& raw, Rotation rotation) {
+  switch (rotation) {
+    case Rotation::Quaternion: return quaternion_to_rotation(raw);
+    case Rotation::SixD: return six_d_to_rotation(raw);
+    case Rotation::Euler: break;
+  }
+  return euler_to_rotation(raw);
 }
 
 namespace {

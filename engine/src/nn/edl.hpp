@@ -6,6 +6,7 @@
 
 #include "demea/ed_graph.hpp"
 #include "demea/skinning.hpp"
+#include "demea/training.hpp"
 #include "nn/sparse_operator.hpp"
 
 namespace demea::nn {
@@ -13,6 +14,13 @@ namespace demea::nn {
 // Rotation matrices from Euler angles (a, b, c) in radians: R = Rz(c) Ry(b) Rx(a), i.e. first
 // about x by a, then about y by b, then about z by c (fixed axes). angles [..., 3] -> [..., 3, 3].
 at::Tensor euler_to_rotation(const at::Tensor& angles);
+// [..., 4] -> [..., 3, 3]: (1, 0, 0, 0) + raw, normalised, as a unit quaternion (w, x, y, z).
+at::Tensor quaternion_to_rotation(const at::Tensor& raw);
+// [..., 6] -> [..., 3, 3]: columns b1, b2, b3 from Gram-Schmidt of a1 = (1, 0, 0) + raw[0:3] and
+// a2 = (0, 1, 0) + raw[3:6] (Zhou et al. 2019).
+at::Tensor six_d_to_rotation(const at::Tensor& raw);
+// The decoder's rotation outputs [..., rotation_channels(r)] as matrices [..., 3, 3].
+at::Tensor decoded_rotation(const at::Tensor& raw, Rotation rotation);
 
 // vertex p -> sum_l w_l (R_l (p - g_l) + g_l + t_l). Since the weights sum to 1 this equals
 // p + sum_l w_l A_l (p, 1) with A_l = [R_l - I | t_l - (R_l - I) g_l] (3 x 4), which is linear in

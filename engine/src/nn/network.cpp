@@ -94,7 +94,7 @@ AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& con
       "node_vertex", at::from_blob(const_cast<int*>(t.graph.node_vertex.data()), {nodes_}, at::kInt).to(at::kLong));
 
   if (config_.uses_edl()) {
-    output_channels_ = config_.variant == "edl" ? 6 : 3;
+    output_channels_ = config_.variant == "edl" ? rotation_channels(config_.rotation) + 3 : 3;
     edl_ = register_module("edl", EmbeddedDeformation(t.mesh.V, t.graph, t.skinning));
   }
   const int in_size = static_cast<int>(vertices_) * 3;
@@ -172,8 +172,9 @@ Decoded AutoencoderImpl::decode(const at::Tensor& latent, bool training) {
   auto translations = node_translations(raw);
   out.nodes = edl_->deformed_nodes(translations);
   if (config_.variant == "gl" && training) return out;  // the graph loss needs no mesh
-  auto rotations = config_.variant == "edl" ? euler_to_rotation(raw.narrow(-1, 0, 3))
-                                            : edl_->local_procrustes(out.nodes);
+  auto rotations = config_.variant == "edl"
+                       ? decoded_rotation(raw.narrow(-1, 0, rotation_channels(config_.rotation)), config_.rotation)
+                       : edl_->local_procrustes(out.nodes);
   out.vertices = edl_->forward(rotations, translations);
   return out;
 }

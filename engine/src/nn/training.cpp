@@ -26,6 +26,25 @@
 
 namespace demea {
 
+std::string rotation_name(Rotation rotation) {
+  switch (rotation) {
+    case Rotation::Euler: return "euler";
+    case Rotation::Quaternion: return "quaternion";
+    case Rotation::SixD: return "6d";
+  }
+  return "euler";
+}
+
+Rotation parse_rotation(const std::string& name) {
+  for (Rotation r : {Rotation::Euler, Rotation::Quaternion, Rotation::SixD})
+    if (rotation_name(r) == name) return r;
+  throw Error("unknown rotation '" + name + "' (expected euler, quaternion or 6d)");
+}
+
+int rotation_channels(Rotation rotation) {
+  return rotation == Rotation::Euler ? 3 : rotation == Rotation::Quaternion ? 4 : 6;
+}
+
 void NetworkConfig::validate() const {
   const std::vector<std::string> models = {"demea", "ca", "mca", "fca", "fced"};
   if (std::find(models.begin(), models.end(), model) == models.end())
@@ -36,6 +55,8 @@ void NetworkConfig::validate() const {
   } else if (!variant.empty() && variant != "edl") {
     throw Error("variant '" + variant + "' needs an EDL model (demea or fced)");
   }
+  if (rotation != Rotation::Euler && !(uses_edl() && variant == "edl"))
+    throw Error("rotation '" + rotation_name(rotation) + "' needs the EDL variant edl (gl and lp decode no rotations)");
   if (conv != "spiral" && conv != "spectral")
     throw Error("unknown convolution '" + conv + "' (expected spiral or spectral)");
   if (latent < 1 || latent > 4096) throw Error("latent size must be between 1 and 4096");
@@ -69,6 +90,7 @@ nlohmann::json NetworkConfig::to_json() const {
   return {{"model", model},
           {"variant", uses_edl() ? variant : std::string()},
           {"conv", conv},
+          {"rotation", rotation_name(rotation)},
           {"latent", latent},
           {"encoder_widths", encoder_widths},
           {"decoder_widths", decoder_widths},
@@ -82,12 +104,15 @@ NetworkConfig NetworkConfig::from_json(const nlohmann::json& j, const std::strin
     c.model = j.at("model").get<std::string>();
     c.variant = j.at("variant").get<std::string>();
     c.conv = j.at("conv").get<std::string>();
+    c.rotation = parse_rotation(j.value("rotation", std::string("euler")));  // bundles before 0.2: Euler
     c.latent = j.at("latent").get<int>();
     c.encoder_widths = j.at("encoder_widths").get<std::vector<int>>();
     c.decoder_widths = j.at("decoder_widths").get<std::vector<int>>();
     c.chebyshev_order = j.at("chebyshev_order").get<int>();
     c.refine_chebyshev_order = j.at("refine_chebyshev_order").get<int>();
   } catch (const nlohmann::json::exception& e) {
+    throw Error(source, std::string("invalid architecture: ") + e.what());
+  } catch (const Error& e) {
     throw Error(source, std::string("invalid architecture: ") + e.what());
   }
   try {
