@@ -11,6 +11,7 @@
 #include <QTemporaryDir>
 #include <QTreeWidget>
 #include <QUndoStack>
+#include <QWheelEvent>
 #include <QtTest>
 #include <algorithm>
 #include <iostream>
@@ -276,6 +277,20 @@ class LatentMapTest : public QObject {
       paints.push_back(view->lastPaintMilliseconds());
       hovered += view->hoveredIndex() >= 0;
     }
+    // Zooming redraws every dot: the wheel's frame time.
+    std::vector<double> zooms;
+    for (int i = 0; i < 20; ++i) {
+      const QPointF centre = view->rect().center();
+      QWheelEvent wheel(centre, view->mapToGlobal(centre), QPoint(), QPoint(0, i % 2 ? -120 : 120), Qt::NoButton,
+                        Qt::NoModifier, Qt::NoScrollPhase, false);
+      QElapsedTimer clock;
+      clock.start();
+      QApplication::sendEvent(view, &wheel);
+      view->repaint();
+      zooms.push_back(static_cast<double>(clock.nsecsElapsed()) / 1e6);
+    }
+    std::cout << "latent map, 50000 points: zoom frame (every dot redrawn) over 20 wheel steps: median "
+              << percentile(zooms, 0.5) << " ms, max " << percentile(zooms, 1.0) << " ms\n";
     std::cout << "latent map, " << kPoints << " points of " << kDimensions << " dimensions (fit " << fit_ms
               << " ms), view " << view->width() << " x " << view->height() << ": hover frame (pick, marker, "
               << "8 neighbours, repaint) over " << kMoves << " moves, " << hovered << " on a sample: median "
@@ -283,6 +298,7 @@ class LatentMapTest : public QObject {
               << percentile(frames, 1.0) << " ms; paintEvent alone median " << percentile(paints, 0.5) << " ms\n";
     QVERIFY(hovered > 0);
     QVERIFY2(percentile(frames, 0.95) < 33, "hovering over 50,000 points must stay above 30 frames a second");
+    QVERIFY2(percentile(zooms, 0.5) < 50, "zooming over 50,000 points must stay interactive");
   }
 
   void cleanupTestCase() { window_.reset(); }

@@ -293,6 +293,7 @@ void LatentMapPanel::onHovered(int index) {
 }
 
 void LatentMapPanel::showThumbnail(int index, const QImage& image) {
+  if (thumbnails_.size() >= kCachedThumbnails) thumbnails_.clear();  // bounded: about 19 MB at most
   thumbnails_.insert(index, image);
   if (view_->hoveredIndex() == index) view_->setHoverCard(index, data_.label(index), image);
 }

@@ -30,7 +30,7 @@ class LatentMapPanel : public QWidget {
   Q_OBJECT
  public:
   enum class Coloring { Identity, Clip, Split, Error };
-  static constexpr int kNeighbours = 8, kThumbnailPixels = 96;
+  static constexpr int kNeighbours = 8, kThumbnailPixels = 96, kCachedThumbnails = 512;
 
   explicit LatentMapPanel(QWidget* parent = nullptr);
   ~LatentMapPanel() override;
