@@ -197,6 +197,32 @@ class LatentMapTest : public QObject {
     QVERIFY((*panel_->currentPoint() - panel_->data().map->project(dragged)).norm() < 1e-9);
   }
 
+  // A drag of an ED node solves for the latent; every pose the solve shows moves the marker.
+  void markerFollowsAnEditSolve() {
+    EditController* edit = window_->editController();
+    MeshView* view = window_->view();
+    const LatentMap& map = *panel_->data().map;
+    const Latent before = edit->shownPose().latent;
+    int shown = 0, off_marker = 0;
+    const auto connection = connect(edit, &EditController::meshShown, this, [&] {
+      ++shown;
+      if (!panel_->currentPoint() || (*panel_->currentPoint() - map.project(edit->shownPose().latent)).norm() > 1e-9)
+        ++off_marker;
+    });
+    const Vertices& V = view->positions();
+    const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    emit view->nodePressed(0, false);
+    emit view->selectionDragStarted(0);
+    for (int step = 1; step <= 3; ++step) emit view->selectionDragMoved(Eigen::Vector3d(0.03 * step * diagonal, 0, 0));
+    emit view->selectionDragFinished();
+    QTRY_VERIFY_WITH_TIMEOUT(!edit->busy() && idle(), 30000);
+    disconnect(connection);
+    QVERIFY(shown > 0);
+    QCOMPARE(off_marker, 0);
+    QVERIFY(edit->shownPose().latent != before);
+    QVERIFY((*panel_->currentPoint() - map.project(edit->shownPose().latent)).norm() < 1e-9);
+  }
+
   void markerFollowsASliderMove() {
     QSlider* slider = window_->latentPanel()->slider(0);
     slider->setValue(slider->maximum());
