@@ -33,15 +33,18 @@ int run_compare(const Args& args) {
   std::ostringstream table;
   table << std::fixed << std::setprecision(4);
   std::string units;
-  table << "| method | latent | mean | std | median | max | edge distortion | bundle |\n"
-        << "|---|---|---|---|---|---|---|---|\n";
+  table << "| method | latent | mean | std | median | max | edge distortion | edge change p99 | edge change max | "
+           "normal p95 (deg) | bundle |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& path : bundles) {
     const auto model = Model::load(path);
     const nlohmann::json e = evaluate_model(path, data);
     units = e["units"].get<std::string>();
     table << "| " << method_name(model->info()) << " | " << model->latent_size() << " | " << e["mean"].get<double>()
           << " | " << e["std"].get<double>() << " | " << e["median"].get<double>() << " | " << e["max"].get<double>()
-          << " | " << e["edge_distortion_mean"].get<double>() << " | " << path << " |\n";
+          << " | " << e["edge_distortion_mean"].get<double>() << " | " << e["artifacts"]["edge_change_p99"].get<double>()
+          << " | " << e["artifacts"]["edge_change_max"].get<double>() << " | "
+          << e["artifacts"]["normal_deviation_p95_deg"].get<double>() << " | " << path << " |\n";
   }
   std::cout << "Average per-vertex errors on the test split of " << data << " (in " << units << ")\n\n"
             << table.str();

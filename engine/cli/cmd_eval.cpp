@@ -33,7 +33,10 @@ int run_eval(const Args& args) {
             << "  per-vertex error mean " << result["mean"].get<double>() << " " << units << ", std "
             << result["std"].get<double>() << ", median " << result["median"].get<double>() << ", max "
             << result["max"].get<double>() << "\n"
-            << "  edge-length distortion mean " << result["edge_distortion_mean"].get<double>() << "\n";
+            << "  edge-length distortion mean " << result["edge_distortion_mean"].get<double>() << "\n"
+            << "  artifacts: edge-length change p99 " << result["artifacts"]["edge_change_p99"].get<double>()
+            << ", max " << result["artifacts"]["edge_change_max"].get<double>() << "; face-normal angle p95 "
+            << result["artifacts"]["normal_deviation_p95_deg"].get<double>() << " deg\n";
   return 0;
 }
 

@@ -88,6 +88,37 @@ TEST(EdgeLengthDistortion, OnePerUniqueEdgeAndZeroForIdentity) {
   EXPECT_NEAR(scaled.maxCoeff(), 0.5, 1e-12);
 }
 
+TEST(FaceNormalDeviation, TiltedFaceAndDegenerateFace) {
+  const Vertices reference = rows({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}});
+  // The first face tilted by 30 degrees about the x axis; the second face is degenerate.
+  const double a = M_PI / 6;
+  const Vertices predicted = rows({{0, 0, 0}, {1, 0, 0}, {0, std::cos(a), std::sin(a)}, {0, 0, 0}});
+  Faces F(2, 3);
+  F << 0, 1, 2, 0, 1, 3;
+  const Eigen::VectorXd angle = demea::face_normal_deviation(predicted, reference, F);
+  EXPECT_NEAR(angle[0], 30.0, 1e-9);
+  EXPECT_TRUE(std::isnan(angle[1]));
+  const Eigen::VectorXd per_vertex = demea::vertex_normal_deviation(predicted, reference, F);
+  EXPECT_NEAR(per_vertex[2], 30.0, 1e-9);
+  EXPECT_EQ(per_vertex[3], 0.0) << "only a degenerate face touches vertex 3";
+}
+
+TEST(Artifacts, ASpikeShowsInTheHighPercentilesNotInTheMean) {
+  const demea::TriMesh sphere = demea::testing::icosphere(3);
+  Vertices spiked = sphere.V;
+  spiked.row(0) *= 1.5;  // one vertex pulled out: a spike
+  const Eigen::VectorXd edges = demea::edge_length_distortion(spiked, sphere.V, sphere.F);
+  const Eigen::VectorXd normals = demea::face_normal_deviation(spiked, sphere.V, sphere.F);
+  const demea::ArtifactStats s = demea::artifact_stats(edges, normals);
+  EXPECT_LT(edges.mean(), 0.01);      // the mean over all edges hardly moves
+  EXPECT_GT(s.edge_change_max, 2.0);  // the spike's own edges more than triple in length
+  EXPECT_EQ(s.edge_change_max, edges.maxCoeff());
+  EXPECT_EQ(demea::vertex_edge_distortion(spiked, sphere.V, sphere.F).maxCoeff(), s.edge_change_max);
+  EXPECT_EQ(demea::quantile({1, 2, 3, 4, 5}, 0.5), 3.0);
+  EXPECT_DOUBLE_EQ(demea::quantile({1, 2, 3, 4, std::nan("")}, 0.99), 3.97);
+  EXPECT_EQ(demea::quantile({}, 0.5), 0.0);
+}
+
 TEST(UniqueEdges, SortedAndShared) {
   Faces F(2, 3);
   F << 0, 1, 2, 2, 1, 3;

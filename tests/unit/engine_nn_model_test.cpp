@@ -286,6 +286,11 @@ TEST(Training, ResumeContinuesTheLossCurveExactly) {
   const auto evaluated = evaluate_model(dir / "full.demea", data);
   EXPECT_NEAR(evaluated["mean"].get<double>(), a->info().test_errors["mean"].get<double>(), 1e-12);
   EXPECT_EQ(evaluated["samples"].get<int>(), 3);
+  const auto& artifacts = evaluated["artifacts"];
+  EXPECT_EQ(artifacts["per_sample"]["edge_change_p99"].size(), 3u);
+  EXPECT_GE(artifacts["edge_change_max"].get<double>(), artifacts["edge_change_p99"].get<double>());
+  EXPECT_GT(artifacts["normal_deviation_p95_deg"].get<double>(), 0.0);
+  EXPECT_FALSE(a->info().test_errors["artifacts"].contains("per_sample")) << "the bundle keeps the summary only";
   EXPECT_EQ(evaluated["units"].get<std::string>(), "m");
 }
 

@@ -21,4 +21,25 @@ Eigen::VectorXd per_vertex_error(const Vertices& a, const Vertices& b);
 Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference,
                                        const Faces& F);
 
+// Angle in degrees between each face's normal on `predicted` and on `reference`; NaN for a face
+// that is degenerate (zero area) on either mesh.
+Eigen::VectorXd face_normal_deviation(const Vertices& predicted, const Vertices& reference, const Faces& F);
+
+// The q-quantile (q in [0, 1]) by linear interpolation between order statistics, ignoring NaNs;
+// 0 for no values.
+double quantile(std::vector<double> values, double q);
+
+// Per vertex, the largest of edge_length_distortion over its edges and the largest
+// face_normal_deviation over its faces (0 for an isolated vertex): local artifacts as heatmaps.
+Eigen::VectorXd vertex_edge_distortion(const Vertices& predicted, const Vertices& reference, const Faces& F);
+Eigen::VectorXd vertex_normal_deviation(const Vertices& predicted, const Vertices& reference, const Faces& F);
+
+// Local artifacts (spikes, crumpled parts) that a mean error cannot see: the 99th percentile and
+// the maximum of the per-edge relative length change, and the 95th percentile of the face-normal
+// angle in degrees.
+struct ArtifactStats {
+  double edge_change_p99 = 0, edge_change_max = 0, normal_deviation_p95_deg = 0;
+};
+ArtifactStats artifact_stats(const Eigen::VectorXd& edge_distortion, const Eigen::VectorXd& normal_deviation);
+
 }  // namespace demea

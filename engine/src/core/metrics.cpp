@@ -1,5 +1,7 @@
 #include "demea/metrics.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -64,6 +66,62 @@ Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices
     distortion[e] = std::abs(predicted_length - reference_length) / reference_length;
   }
   return distortion;
+}
+
+Eigen::VectorXd face_normal_deviation(const Vertices& predicted, const Vertices& reference, const Faces& F) {
+  require_same_shape(predicted, reference, "face normal deviation");
+  Eigen::VectorXd angle(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int c = 0; c < 3; ++c)
+      if (F(f, c) < 0 || F(f, c) >= reference.rows()) throw Error("face normal deviation: face index out of range");
+    const auto normal = [&](const Vertices& V) -> Eigen::Vector3d {
+      const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+      return (b - a).cross(c - a);
+    };
+    const Eigen::Vector3d p = normal(predicted), r = normal(reference);
+    const double norms = p.norm() * r.norm();
+    // atan2 of |p x r| and p . r: accurate for small angles too, unlike acos.
+    angle[f] = norms > 0 ? std::atan2(p.cross(r).norm(), p.dot(r)) * 180.0 / M_PI : std::nan("");
+  }
+  return angle;
+}
+
+double quantile(std::vector<double> values, double q) {
+  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return std::isnan(v); }), values.end());
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const double position = std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  const auto below = static_cast<size_t>(std::floor(position));
+  const size_t above = std::min(values.size() - 1, below + 1);
+  return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
+}
+
+Eigen::VectorXd vertex_edge_distortion(const Vertices& predicted, const Vertices& reference, const Faces& F) {
+  const auto edges = unique_edges(F);
+  const Eigen::VectorXd per_edge = edge_length_distortion(predicted, reference, F);
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(reference.rows());
+  for (Eigen::Index e = 0; e < edges.rows(); ++e)
+    for (int end = 0; end < 2; ++end) out[edges(e, end)] = std::max(out[edges(e, end)], per_edge[e]);
+  return out;
+}
+
+Eigen::VectorXd vertex_normal_deviation(const Vertices& predicted, const Vertices& reference, const Faces& F) {
+  const Eigen::VectorXd per_face = face_normal_deviation(predicted, reference, F);
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(reference.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    if (!std::isnan(per_face[f]))
+      for (int c = 0; c < 3; ++c) out[F(f, c)] = std::max(out[F(f, c)], per_face[f]);
+  return out;
+}
+
+ArtifactStats artifact_stats(const Eigen::VectorXd& edge_distortion, const Eigen::VectorXd& normal_deviation) {
+  const std::vector<double> edges(edge_distortion.data(), edge_distortion.data() + edge_distortion.size());
+  const std::vector<double> normals(normal_deviation.data(), normal_deviation.data() + normal_deviation.size());
+  ArtifactStats s;
+  s.edge_change_p99 = quantile(edges, 0.99);
+  s.edge_change_max = edges.empty() ? 0 : *std::max_element(edges.begin(), edges.end());
+  s.normal_deviation_p95_deg = quantile(normals, 0.95);
+  return s;
 }
 
 }  // namespace demea

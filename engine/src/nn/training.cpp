@@ -438,6 +438,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   content.latent = nn::latent_statistics(network, data.train(), train_indices);
   nlohmann::json test_errors = nn::test_errors(network, data, mesh_template.mesh.F);
   content.info.test_errors = test_errors;
+  content.info.test_errors["artifacts"].erase("per_sample");  // demea eval --json has them; the bundle keeps the summary
   make_bundle_file(content, t, network).save(out);
   report.test_errors = test_errors;
   if (report.epochs_run == 0 && !content.info.training_curve.empty()) {

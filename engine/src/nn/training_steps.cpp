@@ -179,6 +179,10 @@ nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Face
   errors.reserve(indices.size() * static_cast<size_t>(data.test().vertices()));
   double distortion_sum = 0;
   int64_t distortion_count = 0;
+  std::vector<double> all_edges, all_normals;  // pooled over the split, for its percentiles
+  nlohmann::json per_sample = {{"edge_change_p99", nlohmann::json::array()},
+                               {"edge_change_max", nlohmann::json::array()},
+                               {"normal_deviation_p95_deg", nlohmann::json::array()}};
   long long done = 0;
   for_each_batch(data.test(), indices, [&](const std::vector<int64_t>& batch, const at::Tensor& x) {
     auto recon = reconstruct(network, x);
@@ -189,11 +193,23 @@ nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Face
       const auto d = edge_length_distortion(predicted, reference, faces);
       distortion_sum += d.sum();
       distortion_count += d.size();
+      const auto n = face_normal_deviation(predicted, reference, faces);
+      const ArtifactStats a = artifact_stats(d, n);
+      per_sample["edge_change_p99"].push_back(a.edge_change_p99);
+      per_sample["edge_change_max"].push_back(a.edge_change_max);
+      per_sample["normal_deviation_p95_deg"].push_back(a.normal_deviation_p95_deg);
+      all_edges.insert(all_edges.end(), d.data(), d.data() + d.size());
+      all_normals.insert(all_normals.end(), n.data(), n.data() + n.size());
     }
     done += static_cast<long long>(batch.size());
     if (!progress.update(done, static_cast<long long>(indices.size()))) throw Cancelled();
   });
   const ErrorStats s = summarize(errors);
+  const double edge_max = all_edges.empty() ? 0.0 : *std::max_element(all_edges.begin(), all_edges.end());
+  const nlohmann::json artifacts = {{"edge_change_p99", quantile(std::move(all_edges), 0.99)},
+                                    {"edge_change_max", edge_max},
+                                    {"normal_deviation_p95_deg", quantile(std::move(all_normals), 0.95)},
+                                    {"per_sample", per_sample}};
   return {{"mean", s.mean},
           {"std", s.std},
           {"median", s.median},
@@ -201,7 +217,8 @@ nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Face
           {"rms", s.rms},
           {"units", data.meta().units},
           {"samples", indices.size()},
-          {"edge_distortion_mean", distortion_count ? distortion_sum / static_cast<double>(distortion_count) : 0.0}};
+          {"edge_distortion_mean", distortion_count ? distortion_sum / static_cast<double>(distortion_count) : 0.0},
+          {"artifacts", artifacts}};
 }
 
 void save_checkpoint(const std::string& path, const TrainingState& state) {
