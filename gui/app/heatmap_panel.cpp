@@ -37,6 +37,13 @@ HeatmapPanel::HeatmapPanel(MeshView* view, QWidget* parent) : QWidget(parent), v
   enabled_->setChecked(true);
   connect(enabled_, &QCheckBox::toggled, this, &HeatmapPanel::refresh);
   form->addRow(enabled_);
+  measure_box_ = new QComboBox(this);
+  measure_box_->setObjectName("measure");
+  measure_box_->addItems({tr("Error"), tr("Edge distortion"), tr("Normal deviation")});
+  measure_box_->setToolTip(tr("Distance to the ground truth, or the local artifacts: the largest relative "
+                              "length change of a vertex's edges, the largest angle of its faces' normals"));
+  connect(measure_box_, &QComboBox::currentIndexChanged, this, &HeatmapPanel::refresh);
+  form->addRow(tr("Measure"), measure_box_);
   color_map_box_ = new QComboBox(this);
   color_map_box_->setObjectName("colorMap");
   color_map_box_->addItems(color_map_names());
@@ -108,11 +115,24 @@ void HeatmapPanel::setSharedRange(double high) {
   if (rangeMode() == RangeMode::Shared) refresh();
 }
 
+void HeatmapPanel::setMeasure(HeatmapMeasure measure) { measure_box_->setCurrentIndex(static_cast<int>(measure)); }
+
+HeatmapMeasure HeatmapPanel::measure() const { return static_cast<HeatmapMeasure>(measure_box_->currentIndex()); }
+
+QString HeatmapPanel::measureUnit() const {
+  switch (measure()) {
+    case HeatmapMeasure::EdgeDistortion: return tr("ratio");
+    case HeatmapMeasure::NormalDeviation: return tr("deg");
+    case HeatmapMeasure::Error: break;
+  }
+  return units_;
+}
+
 QString HeatmapPanel::statisticsLine() const {
   if (!stats_.count) return {};
-  return tr("error %1 ± %2 %5, median %3, max %4 %5")
+  return tr("%6 %1 ± %2 %5, median %3, max %4 %5")
       .arg(stats_.mean, 0, 'g', 4).arg(stats_.std, 0, 'g', 3).arg(stats_.median, 0, 'g', 4)
-      .arg(stats_.max, 0, 'g', 4).arg(units_);
+      .arg(stats_.max, 0, 'g', 4).arg(measureUnit(), measure_box_->currentText().toLower());
 }
 
 void HeatmapPanel::refresh() {
@@ -120,7 +140,15 @@ void HeatmapPanel::refresh() {
     if (view_->hasScalars()) view_->clearScalars();
     return;
   }
-  errors_ = per_vertex_error(view_->positions(), reference_->V);
+  switch (measure()) {
+    case HeatmapMeasure::Error: errors_ = per_vertex_error(view_->positions(), reference_->V); break;
+    case HeatmapMeasure::EdgeDistortion:
+      errors_ = vertex_edge_distortion(view_->positions(), reference_->V, reference_->F);
+      break;
+    case HeatmapMeasure::NormalDeviation:
+      errors_ = vertex_normal_deviation(view_->positions(), reference_->V, reference_->F);
+      break;
+  }
   stats_ = summarize(std::vector<double>(errors_.data(), errors_.data() + errors_.size()));
   switch (rangeMode()) {
     case RangeMode::Auto: range_high_ = stats_.max; break;
@@ -130,7 +158,8 @@ void HeatmapPanel::refresh() {
   if (!(range_high_ > 0)) range_high_ = 1e-9;
   fixed_high_->setEnabled(rangeMode() == RangeMode::Fixed);
   if (enabled_->isChecked())
-    view_->setScalars(errors_, 0.0, range_high_, colorMap(), tr("error [%1]").arg(units_));
+    view_->setScalars(errors_, 0.0, range_high_, colorMap(),
+                      tr("%1 [%2]").arg(measure_box_->currentText().toLower(), measureUnit()));
   else
     view_->clearScalars();
   stats_label_->setText(statisticsLine());

@@ -20,6 +20,9 @@ namespace demea::studio {
 class MeshView;
 
 enum class RangeMode { Auto, Fixed, Shared };
+// What the heatmap shows per vertex against the ground truth (demea/metrics.hpp): the distance,
+// the largest relative length change of its edges, the largest normal angle of its faces.
+enum class HeatmapMeasure { Error, EdgeDistortion, NormalDeviation };
 
 class HeatmapPanel : public QWidget {
   Q_OBJECT
@@ -34,6 +37,8 @@ class HeatmapPanel : public QWidget {
   const TriMesh* reference() const { return reference_ ? &*reference_ : nullptr; }
   // Recomputes the errors for the view's current positions and recolours it.
   void refresh();
+  void setMeasure(HeatmapMeasure measure);
+  HeatmapMeasure measure() const;
   // The range used when the range mode is Shared (e.g. the comparison grid's common maximum).
   void setSharedRange(double high);
 
@@ -53,6 +58,7 @@ class HeatmapPanel : public QWidget {
   void updateHistogram();
   ColorMap colorMap() const;
   RangeMode rangeMode() const;
+  QString measureUnit() const;
 
   MeshView* view_;
   std::optional<TriMesh> reference_;
@@ -61,7 +67,7 @@ class HeatmapPanel : public QWidget {
   ErrorStats stats_;
   double range_high_ = 0, shared_high_ = 0;
   QLabel *reference_label_, *stats_label_, *readout_label_;
-  QComboBox *color_map_box_, *range_box_;
+  QComboBox *measure_box_, *color_map_box_, *range_box_;
   QDoubleSpinBox* fixed_high_;
   QCheckBox* enabled_;
   QChartView* histogram_;

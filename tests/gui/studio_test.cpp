@@ -131,6 +131,16 @@ class StudioTest : public QObject {
     const QString problem = images::check_against_baseline(render(view), "heatmap-sphere");
     QVERIFY2(problem.isEmpty(), qPrintable(problem));
 
+    // The artifact measures: the engine's per-vertex maps, with their own units.
+    panel.setMeasure(HeatmapMeasure::NormalDeviation);
+    const Eigen::VectorXd normals = vertex_normal_deviation(sphere.V, truth.V, truth.F);
+    QVERIFY((panel.errors() - normals).cwiseAbs().maxCoeff() < 1e-12);
+    QVERIFY(normals.maxCoeff() > 0.1);
+    QVERIFY2(panel.statisticsLine().contains("deg"), qPrintable(panel.statisticsLine()));
+    panel.setMeasure(HeatmapMeasure::EdgeDistortion);
+    QVERIFY((panel.errors() - vertex_edge_distortion(sphere.V, truth.V, truth.F)).cwiseAbs().maxCoeff() < 1e-12);
+    panel.setMeasure(HeatmapMeasure::Error);
+
     // Another topology is refused and the previous ground truth stays.
     bool refused = false;
     try {
