@@ -2,6 +2,7 @@
 // DEMEA_TEST_DATA): encoding the dataset, hover, click, drag, the marker, paths exported through
 // the sequence export, neighbours; and the hover frame time over 50,000 synthetic points.
 #include <QApplication>
+#include <QDir>
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QFile>
@@ -18,6 +19,7 @@
 #include <random>
 
 #include "decode_worker.hpp"
+#include "demea/dataset.hpp"
 #include "demea/io/export.hpp"
 #include "demea/io/point_cache.hpp"
 #include "editing/edit_controller.hpp"
@@ -266,6 +268,34 @@ class LatentMapTest : public QObject {
     panel_->view()->render(&split);
     QVERIFY(image != split);
     panel_->setColoring(LatentMapPanel::Coloring::Identity);
+  }
+
+  // A dataset of another mesh: a clear message naming both vertex counts, and the map stays.
+  void aDatasetOfAnotherMeshIsRefused() {
+    const QString other = dir_.filePath("triangle-dataset");
+    QVERIFY(QDir().mkpath(other));
+    TriMesh triangle{Vertices(3, 3), Faces(1, 3)};
+    triangle.V << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+    triangle.F << 0, 1, 2;
+    DatasetMeta meta;
+    meta.units = session_->info().units;
+    for (const char* split : {"train", "test"}) {
+      NpyWriter writer(QDir(other).filePath(QString(split) + ".npy").toStdString(), 3);
+      writer.append(triangle.V);
+      writer.close();
+      (std::string(split) == "train" ? meta.train_labels : meta.test_labels).push_back({"a", "b", 0});
+    }
+    write_dataset_files(other.toStdString(), triangle, meta);
+    QVERIFY(window_->openDataset(other));
+    const int samples = panel_->data().map->size();
+    QSignalSpy failed(panel_, &LatentMapPanel::failed);
+    QVERIFY(panel_->computeMap());
+    QTRY_VERIFY_WITH_TIMEOUT(failed.count() == 1 && !panel_->busy(), 20000);
+    const QString message = failed.first().at(1).toString();
+    QVERIFY2(message.contains("3 vertices") && message.contains(QString::number(session_->meshTemplate().mesh.num_vertices())),
+             qPrintable(message));
+    QCOMPARE(panel_->data().map->size(), samples);
+    QVERIFY(window_->openDataset(data_));
   }
 
   void hoverStaysInteractiveWith50000Points() {
