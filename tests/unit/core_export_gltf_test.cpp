@@ -1,19 +1,15 @@
 // glTF animation options (.gltf text container, target names, bounds on every target, baked
-// keyframes) and atomic writes that survive a killed writer.
+// keyframes). Killed writers: core_killed_writers_test.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
-#include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <thread>
 
 #include "demea/io/export.hpp"
 #include "test_meshes.hpp"
@@ -140,38 +136,6 @@ TEST_F(ExportGltf, BakedKeyframesUseTheTargetLimitAndReproduceEveryFrame) {
   options.encoding = AnimationEncoding::MorphTargets;  // forced: one target per frame despite the limit
   export_animation((dir_ / "all.gltf").string(), frames, mesh.F, "m", options);
   EXPECT_EQ(Gltf(dir_ / "all.gltf").json["meshes"][0]["primitives"][0]["targets"].size(), 40u);
-}
-
-// A writer killed in the middle of a write leaves the previous file as it was.
-TEST_F(ExportGltf, KilledWriterLeavesTheOldFileIntact) {
-  const TriMesh mesh = demea::testing::icosphere(5);  // 10242 vertices
-  const auto target = dir_ / "anim.pc2";
-  export_animation(target.string(), {mesh.V, mesh.V}, mesh.F, "m");
-  const std::string good = read_bytes(target);
-  std::vector<Vertices> frames(400, mesh.V);  // ~49 MB of cache
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    try {
-      export_animation(target.string(), frames, mesh.F, "m");
-    } catch (...) {
-    }
-    ::_exit(0);
-  }
-  const fs::path temporary = target.string() + ".tmp-" + std::to_string(child);
-  std::error_code ec;
-  bool seen = false;
-  for (int i = 0; i < 20000 && !seen; ++i) {
-    seen = fs::exists(temporary, ec) && fs::file_size(temporary, ec) > 0;
-    if (!seen) std::this_thread::sleep_for(std::chrono::microseconds(200));
-  }
-  ::kill(child, SIGKILL);
-  int status = 0;
-  ::waitpid(child, &status, 0);
-  ASSERT_TRUE(seen) << "the writer never started writing its temporary file";
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the writer finished before it was killed; the test proves nothing";
-  EXPECT_EQ(read_bytes(target), good);
-  EXPECT_LT(fs::file_size(temporary, ec), 32 + 400 * 12 * size_t(mesh.V.rows()));
 }
 
 }  // namespace

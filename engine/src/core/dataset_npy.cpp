@@ -10,6 +10,7 @@
 #include <fstream>
 #include <regex>
 
+#include "demea/atomic_file.hpp"
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 
@@ -85,6 +86,8 @@ std::string writer_header(int64_t samples, int64_t vertices) {
   header += char((dict.size() >> 8) & 0xff);
   return header + dict;
 }
+
+std::string write_error(int error) { return error != 0 ? std::strerror(error) : "disk full?"; }
 
 }  // namespace
 
@@ -171,10 +174,11 @@ struct NpyWriter::Impl {
 NpyWriter::NpyWriter(const std::string& path, int64_t vertices) : impl_(std::make_unique<Impl>()) {
   if (vertices <= 0) throw Error(path, "an NPY dataset needs at least one vertex per sample");
   impl_->path = path;
-  impl_->temporary = path + ".tmp-" + std::to_string(::getpid());
+  remove_stale_temporaries(path);
+  impl_->temporary = atomic_temporary_path(path);
   impl_->vertices = vertices;
   impl_->out.open(impl_->temporary, std::ios::binary | std::ios::trunc);
-  if (!impl_->out) throw Error(path, std::string("cannot write: ") + std::strerror(errno));
+  if (!impl_->out) throw Error(path, std::string("cannot write here (") + std::strerror(errno) + ")");
   impl_->out << writer_header(0, vertices);
 }
 
@@ -196,20 +200,23 @@ void NpyWriter::append(const Vertices& sample) {
 
 void NpyWriter::append(const float* xyz) {
   if (impl_->closed) throw Error(impl_->path, "append after close");
+  errno = 0;
   impl_->out.write(reinterpret_cast<const char*>(xyz), std::streamsize(impl_->vertices * 3 * sizeof(float)));
-  if (!impl_->out) throw Error(impl_->path, "write failed (disk full?)");
+  if (!impl_->out) throw Error(impl_->path, "write failed (" + write_error(errno) + ")");
   ++count_;
 }
 
 void NpyWriter::close() {
   if (impl_->closed) return;
+  errno = 0;
   impl_->out.seekp(0);
   impl_->out << writer_header(count_, impl_->vertices);
   impl_->out.close();
   if (!impl_->out) {
+    const int error = errno;
     std::remove(impl_->temporary.c_str());
     impl_->closed = true;
-    throw Error(impl_->path, "write failed (disk full?)");
+    throw Error(impl_->path, "write failed (" + write_error(error) + ")");
   }
   if (std::rename(impl_->temporary.c_str(), impl_->path.c_str()) != 0) {
     std::remove(impl_->temporary.c_str());
