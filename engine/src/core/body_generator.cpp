@@ -10,6 +10,7 @@
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/generators.hpp"
+#include "dataset_generated.hpp"
 
 namespace demea {
 
@@ -256,6 +257,7 @@ BodyReport generate_body_dataset(const std::string& out_dir, const BodyOptions& 
     else train_clips.push_back(static_cast<int>(c));
   }
 
+  detail::DatasetFilesGuard guard(out_dir);
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw Error(out_dir, "cannot create folder: " + ec.message());
@@ -309,6 +311,7 @@ BodyReport generate_body_dataset(const std::string& out_dir, const BodyOptions& 
   train.close();
   test.close();
   write_dataset_files(out_dir, male.rest, meta);
+  guard.commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

@@ -12,6 +12,7 @@
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/generators.hpp"
+#include "dataset_generated.hpp"
 
 namespace demea {
 
@@ -48,6 +49,7 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
   if (options.count < 1) throw Error(out_dir, "cloth: --count must be at least 1");
   if (!(options.test_fraction >= 0 && options.test_fraction < 1))
     throw Error(out_dir, "cloth: --test-fraction must be in [0, 1)");
+  detail::DatasetFilesGuard guard(out_dir);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throw Error(out_dir, "cannot create folder: " + ec.message());
@@ -137,6 +139,7 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
   train.close();
   test.close();
   write_dataset_files(out_dir, cloth_template(options.resolution, options.side_m * 1000.0), meta);
+  guard.commit();
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;

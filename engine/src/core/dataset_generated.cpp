@@ -28,10 +28,23 @@ int64_t test_count_for(int64_t count, double fraction) {
   return static_cast<int64_t>(std::llround(double(count) * fraction));
 }
 
+DatasetFilesGuard::DatasetFilesGuard(const std::string& dir) : dir_(dir) {
+  std::error_code ec;
+  for (const char* name : {"train.npy", "test.npy", "template.ply", "meta.json"})
+    if (!std::filesystem::exists(std::filesystem::path(dir) / name, ec)) new_files_.push_back(name);
+}
+
+DatasetFilesGuard::~DatasetFilesGuard() {
+  if (committed_) return;
+  std::error_code ec;
+  for (const std::string& name : new_files_) std::filesystem::remove(std::filesystem::path(dir_) / name, ec);
+}
+
 void write_generated_dataset(const std::string& dir, const TriMesh& template_mesh, DatasetMeta meta,
                              int64_t count, int64_t test_count, const SampleMaker& make,
                              const Progress& progress) {
   if (count < 1) throw Error("--count must be at least 1");
+  DatasetFilesGuard guard(dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir)) throw Error(dir, "cannot create the output folder");
@@ -76,6 +89,7 @@ void write_generated_dataset(const std::string& dir, const TriMesh& template_mes
   train.close();
   test.close();
   write_dataset_files(dir, template_mesh, meta);
+  guard.commit();
 }
 
 }  // namespace demea::detail

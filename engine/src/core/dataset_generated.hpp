@@ -3,6 +3,8 @@
 // makes samples in parallel chunks and streams them, in order, into train.npy and test.npy.
 #include <cstdint>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "demea/dataset.hpp"
 
@@ -27,6 +29,24 @@ using SampleMaker = std::function<SampleLabel(int64_t index, float* xyz)>;
 void write_generated_dataset(const std::string& dir, const TriMesh& template_mesh, DatasetMeta meta,
                              int64_t count, int64_t test_count, const SampleMaker& make,
                              const Progress& progress);
+
+// The dataset files a generator writes into `dir` (train.npy, test.npy, template.ply, meta.json):
+// unless commit() is called (all four written), the destructor removes those of them that were
+// not there before, so a full disk, an error or a cancel leaves no partial dataset that would
+// open as one (the folder stays, empty).
+class DatasetFilesGuard {
+ public:
+  explicit DatasetFilesGuard(const std::string& dir);
+  ~DatasetFilesGuard();
+  DatasetFilesGuard(const DatasetFilesGuard&) = delete;
+  DatasetFilesGuard& operator=(const DatasetFilesGuard&) = delete;
+  void commit() { committed_ = true; }
+
+ private:
+  std::string dir_;
+  bool committed_ = false;
+  std::vector<std::string> new_files_;
+};
 
 // round(count * fraction), checked: fraction in [0, 1).
 int64_t test_count_for(int64_t count, double fraction);
