@@ -21,6 +21,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth mesa-utils libgl1-mesa-dri nodejs
   # tests: Blender 3.4 opens the exported glTF, PC2, MDD, FBX and Collada files (tests/blender)
   blender
+  # fuzzing (tests/fuzz, preset fuzz): clang with libFuzzer and the sanitizer runtimes, its OpenMP
+  clang libclang-rt-14-dev libomp-14-dev
   # packaging and the install test: .deb dependencies, desktop/AppStream/MIME validators, man pages
   dpkg-dev file desktop-file-utils appstream shared-mime-info man-db util-linux
 )

@@ -100,8 +100,10 @@ TriMesh load_mesh(const std::string& path, const LoadOptions& options) {
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "not a regular file");
   if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "file is empty");
 
-  TriMesh mesh = mesh_reader_for(path)->read(path);
+  return detail::finish_loaded_mesh(mesh_reader_for(path)->read(path), path, options);
+}
 
+TriMesh detail::finish_loaded_mesh(TriMesh mesh, const std::string& path, const LoadOptions& options) {
   if (mesh.F.rows() == 0) throw Error(path, "file has no triangles (only points or lines?)");
   validate_mesh(mesh, path);
   if (options.weld) {

@@ -8,6 +8,7 @@
 #include <ostream>
 
 #include "demea/mesh.hpp"
+#include "demea/mesh_io.hpp"
 
 namespace demea::detail {
 
@@ -17,6 +18,9 @@ TriMesh read_obj(const std::string& path, std::string_view content);
 TriMesh read_off(const std::string& path, std::string_view content);
 TriMesh read_ply(const std::string& path, std::string_view content);
 TriMesh read_with_assimp(const std::string& path);
+// What load_mesh does with a reader's mesh: refuses one without triangles, validates it and welds
+// it as `options` say (tests/fuzz runs the readers on bytes and then this).
+TriMesh finish_loaded_mesh(TriMesh mesh, const std::string& path, const LoadOptions& options);
 
 void write_ply(std::ostream& out, const TriMesh& mesh);
 // Shortest round-trip doubles, 1-based faces, no normals (reads back bit-exactly).
