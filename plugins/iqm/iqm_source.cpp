@@ -218,9 +218,12 @@ void read_mesh(const Reader& r, const Header& h, SkinnedAsset& asset) {
 }
 
 // Joints of a file that only has poses (an animation file): hierarchy from the poses, unnamed.
-std::vector<Joint> joints_from_poses(const std::vector<PoseRecord>& poses) {
+std::vector<Joint> joints_from_poses(const Reader& r, const std::vector<PoseRecord>& poses) {
   std::vector<Joint> joints(poses.size());
   for (size_t j = 0; j < poses.size(); ++j) {
+    if (poses[j].parent >= static_cast<int32_t>(j) || poses[j].parent < -1)
+      r.fail("corrupt: pose " + std::to_string(j) + " has parent " + std::to_string(poses[j].parent) +
+             " (parents must come first)");
     joints[j].parent = poses[j].parent;
     joints[j].rest_local = Affine::Identity();
     joints[j].inverse_bind = Affine::Identity();
@@ -235,7 +238,7 @@ void read_animations(const Reader& r, const Header& h, const Text& text, Skinned
     if (!anims.empty()) r.fail("corrupt: animations without poses");
     return;
   }
-  if (asset.joints.empty()) asset.joints = joints_from_poses(poses);
+  if (asset.joints.empty()) asset.joints = joints_from_poses(r, poses);
   if (poses.size() != asset.joints.size())
     r.fail("corrupt: " + std::to_string(poses.size()) + " poses for " +
            std::to_string(asset.joints.size()) + " joints");

@@ -30,8 +30,17 @@ struct NpyHeader {
   size_t data_offset = 0;
 };
 
-std::string header_value(const std::string& header, const std::string& key, const std::string& path) {
-  const std::regex pattern("['\"]" + key + "['\"]\\s*:\\s*(\\([^)]*\\)|'[^']*'|\"[^\"]*\"|True|False)");
+// The header's entry for `key` (compiled once per key: compiling a regex costs far more than a search).
+struct HeaderEntry {
+  std::string key;
+  std::regex pattern;
+  explicit HeaderEntry(const std::string& name)
+      : key(name), pattern("['\"]" + name + "['\"]\\s*:\\s*(\\([^)]*\\)|'[^']*'|\"[^\"]*\"|True|False)") {}
+};
+
+std::string header_value(const std::string& header, const HeaderEntry& entry, const std::string& path) {
+  const std::string& key = entry.key;
+  const std::regex& pattern = entry.pattern;
   std::smatch match;
   if (!std::regex_search(header, match, pattern)) throw Error(path, "NPY header has no '" + key + "' entry");
   return match[1].str();
@@ -56,13 +65,19 @@ NpyHeader parse_header(const unsigned char* bytes, size_t size, const std::strin
   const std::string header(reinterpret_cast<const char*>(bytes + prefix), header_length);
   NpyHeader result;
   result.data_offset = prefix + header_length;
-  result.descr = header_value(header, "descr", path);
+  static const HeaderEntry descr("descr"), fortran_order("fortran_order"), shape_entry("shape");
+  result.descr = header_value(header, descr, path);
   result.descr = result.descr.substr(1, result.descr.size() - 2);
-  result.fortran_order = header_value(header, "fortran_order", path) == "True";
-  const std::string shape = header_value(header, "shape", path);
-  const std::regex number("-?[0-9]+");
-  for (auto it = std::sregex_iterator(shape.begin(), shape.end(), number); it != std::sregex_iterator(); ++it)
-    result.shape.push_back(std::stoll(it->str()));
+  result.fortran_order = header_value(header, fortran_order, path) == "True";
+  const std::string shape = header_value(header, shape_entry, path);
+  static const std::regex number("-?[0-9]+");
+  for (auto it = std::sregex_iterator(shape.begin(), shape.end(), number); it != std::sregex_iterator(); ++it) {
+    try {
+      result.shape.push_back(std::stoll(it->str()));
+    } catch (const std::out_of_range&) {
+      throw Error(path, "NPY shape entry " + it->str() + " is out of range");
+    }
+  }
   return result;
 }
 
@@ -113,7 +128,12 @@ NpyArray NpyArray::open(const std::string& path) {
   if (header.fortran_order) throw Error(path, "array is in Fortran order, expected C order");
   if (header.shape.size() != 3 || header.shape[2] != 3 || header.shape[0] < 0 || header.shape[1] <= 0)
     throw Error(path, "shape is " + shape_text(header.shape) + ", expected (samples, vertices, 3)");
-  const uint64_t expected = header.data_offset + uint64_t(header.shape[0]) * uint64_t(header.shape[1]) * 3 * 4;
+  // In bytes, without overflow: a shape whose data exceeds the file is refused before multiplying.
+  const uint64_t sample_bytes = uint64_t(header.shape[1]) * 3 * 4;
+  if (uint64_t(header.shape[1]) > size || uint64_t(header.shape[0]) > size / sample_bytes)
+    throw Error(path, "data is truncated: " + std::to_string(size) + " bytes cannot hold shape " +
+                          shape_text(header.shape));
+  const uint64_t expected = header.data_offset + uint64_t(header.shape[0]) * sample_bytes;
   if (size < expected)
     throw Error(path, "data is truncated: " + std::to_string(size) + " bytes, shape " + shape_text(header.shape) +
                           " needs " + std::to_string(expected));

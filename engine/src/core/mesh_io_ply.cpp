@@ -127,6 +127,7 @@ Header parse_header(const std::string& path, std::string_view content) {
   size_t start = 0;
   while (start < end) {
     size_t stop = content.find('\n', start);
+    if (stop == std::string_view::npos || stop > end) stop = end;  // "end_header" on the line's end
     std::string_view line = content.substr(start, stop - start);
     start = stop + 1;
     split_whitespace(line, &tokens);
@@ -204,6 +205,7 @@ TriMesh read_ply(const std::string& path, std::string_view content) {
       vertex_count = element.count;
       coordinates.resize(static_cast<size_t>(element.count) * 3);
     }
+    if (element.properties.empty()) continue;  // items of nothing: no bytes to read, however many
     for (long long item = 0; item < element.count; ++item) {
       polygon.clear();
       for (size_t k = 0; k < element.properties.size(); ++k) {

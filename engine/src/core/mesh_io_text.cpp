@@ -118,7 +118,7 @@ TriMesh read_obj(const std::string& path, std::string_view content) {
   for (size_t f = 0; f < triangles.size(); ++f) {
     for (int k = 0; k < 3; ++k) {
       if (triangles[f][k] >= vertex_count)
-        throw Error(path, line_prefix(face_lines[f]) + "face index " + std::to_string(triangles[f][k] + 1) +
+        throw Error(path, line_prefix(face_lines[f]) + "face index " + std::to_string(static_cast<long long>(triangles[f][k]) + 1) +
                               " is out of range (" + std::to_string(vertex_count) + " vertices)");
     }
   }
@@ -150,7 +150,7 @@ TriMesh read_off(const std::string& path, std::string_view content) {
       if (tokens.size() < first + 2 || !parse_long(tokens[first], &vertex_count) ||
           !parse_long(tokens[first + 1], &face_count) || vertex_count < 0 || face_count < 0)
         throw Error(path, line_prefix(number) + "expected vertex and face counts");
-      if (vertex_count * 6 > static_cast<long long>(content.size()))
+      if (vertex_count > static_cast<long long>(content.size()) / 6)  // 6 bytes a vertex at least
         throw Error(path, "header promises " + std::to_string(vertex_count) + " vertices, more than the file holds");
       coordinates.reserve(static_cast<size_t>(vertex_count) * 3);
       return;
