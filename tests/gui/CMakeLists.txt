@@ -94,3 +94,11 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   set_tests_properties(gui_dataset_regeneration_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED regeneration_bundle
     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${regen_dir}/hand-demea-8.demea;DEMEA_TEST_ORIGINAL_DATA=${regen_dir}/original")
 endif()
+
+# Session files killed mid-save, on a full disk and in a read-only folder (issue 17); plain
+# GoogleTest, no X server: session_file.cpp does not touch a widget.
+add_executable(gui_session_file_test session_file_test.cpp)
+target_include_directories(gui_session_file_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_link_libraries(gui_session_file_test PRIVATE demea_studio_app GTest::gtest GTest::gtest_main)
+demea_strict_warnings(gui_session_file_test)
+gtest_discover_tests(gui_session_file_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

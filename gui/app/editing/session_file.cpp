@@ -21,6 +21,17 @@ Eigen::Vector3d read_vector3(const json& j, const std::string& where, const std:
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
+// j[name] when present, `fallback` when absent; a value of the wrong kind is an error naming it.
+template <typename T>
+T optional_field(const json& j, const char* name, T fallback, const std::string& where) {
+  if (!j.is_object() || !j.contains(name)) return fallback;
+  try {
+    return j.at(name).get<T>();
+  } catch (const json::exception&) {
+    throw Error(where, std::string("\"") + name + "\" has the wrong type");
+  }
+}
+
 const json& field(const json& j, const char* name, const std::string& where) {
   if (!j.is_object() || !j.contains(name)) throw Error(where, std::string("missing \"") + name + "\"");
   return j.at(name);
@@ -120,21 +131,26 @@ json session_to_json(const EditingSession& session) {
 }
 
 EditingSession session_from_json(const json& j, const std::string& where) {
-  if (!j.is_object() || j.value("format", std::string()) != kSessionFormat)
+  if (!j.is_object() || !j.contains("format") || j.at("format") != kSessionFormat)
     throw Error(where, std::string("is not a DEMEA Studio session (no \"format\": \"") + kSessionFormat + "\")");
-  if (j.value("version", 0) > kSessionVersion)
-    throw Error(where, "was written by a newer DEMEA Studio (session version " + std::to_string(j.value("version", 0)) + ")");
+  const int version = optional_field(j, "version", 0, where);
+  if (version > kSessionVersion)
+    throw Error(where, "was written by a newer DEMEA Studio (session version " + std::to_string(version) + ")");
   EditingSession session;
   const json& bundle = field(j, "bundle", where);
   if (!field(bundle, "path", where + " bundle").is_string()) throw Error(where, "\"bundle\".\"path\" must be text");
   session.bundle_path = bundle.at("path").get<std::string>();
-  session.bundle_sha256 = bundle.value("sha256", std::string());
+  session.bundle_sha256 = optional_field(bundle, "sha256", std::string(), where + " bundle");
   session.edit.pose = pose_from_json(field(j, "pose", where), where + " pose");
   session.edit.handles = node_map_from_json(field(j, "handles", where), "target", where + " handles");
   session.edit.pins = node_map_from_json(field(j, "pins", where), "position", where + " pins");
   const json& solver = field(j, "solver", where);
   if (!field(solver, "kind", where + " solver").is_string()) throw Error(where, "\"solver\".\"kind\" must be text");
-  session.edit.solver.kind = edit::parse_solver_kind(solver.at("kind").get<std::string>());
+  try {
+    session.edit.solver.kind = edit::parse_solver_kind(solver.at("kind").get<std::string>());
+  } catch (const Error& e) {
+    throw Error(where, e.what());
+  }
   if (solver.contains("prior_weight")) {
     if (!solver.at("prior_weight").is_number() || solver.at("prior_weight").get<double>() < 0)
       throw Error(where, "\"solver\".\"prior_weight\" must be a number >= 0");
@@ -166,7 +182,7 @@ EditingSession session_from_json(const json& j, const std::string& where) {
     camera.position = read_vector3(field(c, "position", where), where, "camera position");
     camera.focal_point = read_vector3(field(c, "focal_point", where), where, "camera focal_point");
     camera.view_up = read_vector3(field(c, "view_up", where), where, "camera view_up");
-    camera.view_angle = c.value("view_angle", 30.0);
+    camera.view_angle = optional_field(c, "view_angle", 30.0, where + " camera");
     session.camera = camera;
   }
   return session;
