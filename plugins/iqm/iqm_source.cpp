@@ -23,6 +23,7 @@ namespace {
 constexpr char kMagic[16] = "INTERQUAKEMODEL";  // 15 characters and the terminating zero
 constexpr uint32_t kVersion = 2;
 constexpr int kChannels = 10;  // translate xyz, rotate xyzw, scale xyz
+constexpr uint64_t kMaxJointFrames = 1'000'000;  // decoded joint transforms over all clips (128 MB)
 
 enum VertexArrayType : uint32_t { kPosition = 0, kBlendIndexes = 4, kBlendWeights = 5 };
 enum Format : uint32_t { kUnsignedByte = 1, kFloat = 7 };
@@ -252,6 +253,13 @@ void read_animations(const Reader& r, const Header& h, const Text& text, Skinned
     r.fail("corrupt: pose masks give " + std::to_string(channels) + " channels, header says " +
            std::to_string(h.num_framechannels));
   const auto data = r.records<uint16_t>(h.ofs_frames, uint64_t(h.num_frames) * h.num_framechannels, "frames");
+  // Frames of poses that animate no channel take no bytes, so the file size bounds nothing: the
+  // decoded transforms are bounded instead (128 bytes each; Red Eclipse's player clips hold ~150k).
+  uint64_t joint_frames = 0;
+  for (const AnimRecord& a : anims) joint_frames += uint64_t(a.num_frames) * poses.size();
+  if (joint_frames > kMaxJointFrames)
+    r.fail("corrupt: the animations decode to " + std::to_string(joint_frames) +
+           " joint transforms, more than the " + std::to_string(kMaxJointFrames) + " this reader accepts");
 
   for (const AnimRecord& a : anims) {
     if (uint64_t(a.first_frame) + a.num_frames > h.num_frames)

@@ -14,6 +14,7 @@
 #include "demea/mesh_io.hpp"
 #include "demea/template.hpp"
 #include "demea/tensor_file.hpp"
+#include "test_meshes.hpp"
 
 namespace {
 
@@ -88,6 +89,34 @@ TEST_F(FuzzFindings, OffVertexCountNearTheLimitIsRefused) {
 TEST_F(FuzzFindings, ObjFaceIndexAtTheIntLimitIsRefused) {
   expect_refusal(write("limit.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2147483648\n"), load,
                  "face index 2147483648 is out of range");
+}
+
+// Eigen assertion (an unchecked resize in a release build): fuzz_bundle gave template.representative
+// two columns, and it was assigned to a vector; every index tensor read into a fixed width is checked.
+TEST_F(FuzzFindings, TemplateIndexTensorsOfTheWrongWidthAreRefused) {
+  TemplateOptions options;
+  options.factors = {2, 2, 2, 2};
+  const MeshTemplate t = build_template(demea::testing::icosphere(2), options);
+  const std::pair<const char*, int64_t> wrong[] = {{"template.representative", 2}, {"template.faces", 2},
+                                                   {"template.level0.faces", 4},   {"template.level0.kept", 2},
+                                                   {"template.graph.node_vertex", 3}, {"template.graph.edges", 1}};
+  for (const auto& [name, cols] : wrong) {
+    TensorFile file;
+    write_template(t, file);
+    file.source = "bad.demea-template";
+    Tensor bad;
+    bad.dtype = DType::I32;
+    bad.shape = {file.get(name).shape[0], cols};
+    bad.bytes.assign(static_cast<size_t>(bad.numel()) * 4, 0);
+    file.put(name, bad);
+    try {
+      read_template(file);
+      ADD_FAILURE() << name << " with " << cols << " columns was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.demea-template: tensor '" + std::string(name) + "' should have"),
+                std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -31,4 +31,11 @@ TEST(EngineFuzzFindings, IqmPoseParentAfterItsChildIsRefused) {
                  [](const std::string& p) { demea::load_skinned_asset(p); }, "parents must come first");
 }
 
+// Hang and memory: an IQM whose poses animate no channel (frames take no bytes) with a clip of
+// 655360 frames (and a header promising 570 million) was decoded frame by frame.
+TEST(EngineFuzzFindings, IqmFramesWithoutChannelsAreBounded) {
+  expect_refusal(kFindings + "iqm-frames-without-channels.iqm",
+                 [](const std::string& p) { demea::load_skinned_asset(p); }, "joint transforms");
+}
+
 }  // namespace

@@ -48,7 +48,7 @@ void put_sparse(TensorFile& file, const std::string& name, const SparseMatrix& m
 SparseMatrix get_sparse(const TensorFile& file, const std::string& name, int rows, int cols) {
   const IntMatrix index = file.get_int_matrix(name + ".indices");
   const auto values = file.get_matrix(name + ".values");
-  if (index.cols() != 2 || values.rows() != index.rows())
+  if (index.cols() != 2 || values.cols() != 1 || values.rows() != index.rows())
     throw Error(file.source, "sparse tensor '" + name + "' has inconsistent shapes");
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(static_cast<size_t>(index.rows()));
@@ -59,6 +59,16 @@ SparseMatrix get_sparse(const TensorFile& file, const std::string& name, int row
   }
   SparseMatrix m(rows, cols);
   m.setFromTriplets(triplets.begin(), triplets.end());
+  return m;
+}
+
+// An I32 tensor with exactly `cols` columns (a rank-1 tensor is one column). Assigning another
+// layout to a fixed-width matrix or a vector is not checked in a release build, so it is refused here.
+IntMatrix int_tensor_with_columns(const TensorFile& file, const std::string& name, Eigen::Index cols) {
+  IntMatrix m = file.get_int_matrix(name);
+  if (m.cols() != cols)
+    throw Error(file.source, "tensor '" + name + "' should have " + std::to_string(cols) + " column" +
+                                 (cols == 1 ? "" : "s") + ", found " + std::to_string(m.cols()));
   return m;
 }
 
@@ -239,15 +249,15 @@ MeshTemplate read_template(const TensorFile& file) {
     throw Error(src, "template metadata has an invalid level layout");
 
   t.mesh.V = file.get_matrix("template.vertices");
-  t.mesh.F = file.get_int_matrix("template.faces");
+  t.mesh.F = int_tensor_with_columns(file, "template.faces", 3);
   if (t.mesh.V.cols() != 3 || t.mesh.F.cols() != 3 || t.mesh.V.rows() != sizes[0])
     throw Error(src, "template mesh shape does not match the metadata");
   check_faces(t.mesh.F, sizes[0], src, "template.faces");
   TriMesh level_zero = t.mesh;
   t.representative = Eigen::VectorXi::LinSpaced(sizes[0], 0, sizes[0] - 1);
   if (meta.value("format", 0) >= 2) {
-    t.representative = file.get_int_matrix("template.representative");
-    level_zero.F = file.get_int_matrix("template.level0.faces");
+    t.representative = int_tensor_with_columns(file, "template.representative", 1);
+    level_zero.F = int_tensor_with_columns(file, "template.level0.faces", 3);
     check_faces(level_zero.F, sizes[0], src, "template.level0.faces");
     if (t.representative.size() != sizes[0])
       throw Error(src, "template.representative has the wrong length");
@@ -273,7 +283,7 @@ MeshTemplate read_template(const TensorFile& file) {
     const std::string level = "template.level" + std::to_string(k);
     const int n = sizes[static_cast<size_t>(k)];
     if (k > 0) {
-      const Eigen::VectorXi kept = file.get_int_matrix("template.level" + std::to_string(k - 1) + ".kept");
+      const Eigen::VectorXi kept = int_tensor_with_columns(file, "template.level" + std::to_string(k - 1) + ".kept", 1);
       const TriMesh& finer = t.hierarchy.levels.back();
       if (kept.size() != n) throw Error(src, level + ": kept list has the wrong length");
       for (Eigen::Index j = 0; j < kept.size(); ++j)
@@ -282,7 +292,7 @@ MeshTemplate read_template(const TensorFile& file) {
       TriMesh coarse;
       coarse.V.resize(n, 3);
       for (int j = 0; j < n; ++j) coarse.V.row(j) = finer.V.row(kept[j]);
-      coarse.F = file.get_int_matrix(level + ".faces");
+      coarse.F = int_tensor_with_columns(file, level + ".faces", 3);
       check_faces(coarse.F, n, src, level + ".faces");
       SparseMatrix down(n, finer.num_vertices());
       for (int j = 0; j < n; ++j) down.insert(j, kept[j]) = 1.0;
@@ -301,21 +311,21 @@ MeshTemplate read_template(const TensorFile& file) {
                                   : scaled_laplacian(t.hierarchy.levels.back().F, n));
   }
 
-  t.graph.node_vertex = file.get_int_matrix("template.graph.node_vertex");
+  t.graph.node_vertex = int_tensor_with_columns(file, "template.graph.node_vertex", 1);
   if (level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)] != t.graph.node_vertex)
     throw Error(src, "graph nodes do not match hierarchy level " + std::to_string(t.graph_level));
   const int nodes = t.graph.num_nodes();
   t.graph.positions.resize(nodes, 3);
   for (int l = 0; l < nodes; ++l) t.graph.positions.row(l) = t.mesh.V.row(t.graph.node_vertex[l]);
-  t.graph.edges = file.get_int_matrix("template.graph.edges");
+  t.graph.edges = int_tensor_with_columns(file, "template.graph.edges", 2);
   if (t.graph.edges.cols() != 2 || (t.graph.edges.size() > 0 && (t.graph.edges.minCoeff() < 0 || t.graph.edges.maxCoeff() >= nodes)))
     throw Error(src, "template.graph.edges has the wrong shape or an index out of range");
 
   t.skinning.nodes = file.get_int_matrix("template.skinning.nodes");
   t.skinning.weights = file.get_matrix("template.skinning.weights");
   if (t.skinning.nodes.rows() != sizes[0] || t.skinning.weights.rows() != sizes[0] ||
-      t.skinning.nodes.cols() != t.skinning.weights.cols() || t.skinning.nodes.minCoeff() < 0 ||
-      t.skinning.nodes.maxCoeff() >= nodes)
+      t.skinning.nodes.cols() != t.skinning.weights.cols() ||
+      (t.skinning.nodes.size() > 0 && (t.skinning.nodes.minCoeff() < 0 || t.skinning.nodes.maxCoeff() >= nodes)))
     throw Error(src, "skinning tensors have the wrong shape or a node index out of range");
   for (Eigen::Index i = 0; i < t.skinning.weights.rows(); ++i)
     if (std::abs(t.skinning.weights.row(i).sum() - 1.0) > 1e-6 || t.skinning.weights.row(i).minCoeff() < 0)
