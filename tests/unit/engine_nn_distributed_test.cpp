@@ -78,7 +78,7 @@ int steps_worker(int rank, int port, const std::string& out) {
   nn::broadcast_module(communicator, *network);
   nn::AdamState adam(*network);
   nn::GradientAverager averager(communicator, *network, 4096);  // small buckets: several per step
-  std::ofstream hashes(out);
+  std::ofstream hashes(out + "." + std::to_string(rank));
   hashes << "buckets " << averager.buckets() << "\n";
   for (int step = 0; step < 6; ++step) {
     std::vector<at::Tensor> rows;
@@ -133,6 +133,26 @@ Worker start_worker(const std::vector<std::string>& arguments, const std::string
   return w;
 }
 
+// Both ranks of a two-process run of the worker `mode` with `arguments` after the rank and port;
+// true when both exit with 0 (otherwise their messages are reported as a failure).
+::testing::AssertionResult run_two_ranks(const TempDir& dir, const std::string& mode,
+                                         const std::vector<std::string>& arguments) {
+  const std::string port = std::to_string(free_port());
+  std::vector<Worker> workers;
+  for (const char* rank : {"0", "1"}) {
+    std::vector<std::string> all = {mode, rank, port};
+    all.insert(all.end(), arguments.begin(), arguments.end());
+    workers.push_back(start_worker(all, dir / ("r" + std::string(rank) + ".err")));
+  }
+  bool ok = true;
+  std::string messages;
+  for (const auto& w : workers) {
+    ok = w.wait_for_exit() == 0 && ok;
+    messages += w.err();
+  }
+  return ok ? ::testing::AssertionSuccess() : ::testing::AssertionFailure() << messages;
+}
+
 std::vector<std::string> lines(const std::string& path) {
   std::ifstream f(path);
   std::vector<std::string> out;
@@ -142,12 +162,8 @@ std::vector<std::string> lines(const std::string& path) {
 
 TEST(Distributed, TwoRanksHoldIdenticalParametersAfterEveryStep) {
   TempDir dir;
-  const std::string port = std::to_string(free_port());
-  const Worker r0 = start_worker({"steps", "0", port, dir / "r0.txt"}, dir / "r0.err");
-  const Worker r1 = start_worker({"steps", "1", port, dir / "r1.txt"}, dir / "r1.err");
-  ASSERT_EQ(r0.wait_for_exit(), 0) << r0.err();
-  ASSERT_EQ(r1.wait_for_exit(), 0) << r1.err();
-  const auto a = lines(dir / "r0.txt"), b = lines(dir / "r1.txt");
+  ASSERT_TRUE(run_two_ranks(dir, "steps", {dir / "hashes"}));
+  const auto a = lines(dir / "hashes.0"), b = lines(dir / "hashes.1");
   ASSERT_EQ(a.size(), 7u);
   ASSERT_EQ(b.size(), 7u);
   EXPECT_GT(std::stoi(a[0].substr(8)), 1) << "several buckets, so that sums start during backward";
@@ -168,11 +184,7 @@ TEST(Distributed, TwoRanksOfBatch4FollowTheLossCurveOfOneRankOfBatch8) {
   single.batch_size = 8;
   train_model(data, small_template(), dir / "one.demea", single);
 
-  const std::string port = std::to_string(free_port());
-  const Worker r0 = start_worker({"train", "0", port, data, dir / "two.demea", "4"}, dir / "r0.err");
-  const Worker r1 = start_worker({"train", "1", port, data, dir / "two.demea", "4"}, dir / "r1.err");
-  ASSERT_EQ(r0.wait_for_exit(), 0) << r0.err();
-  ASSERT_EQ(r1.wait_for_exit(), 0) << r1.err();
+  ASSERT_TRUE(run_two_ranks(dir, "train", {data, dir / "two.demea", "4"}));
   const auto one = Model::load(dir / "one.demea"), two = Model::load(dir / "two.demea");
   const auto& a = one->info().training_curve;
   const auto& b = two->info().training_curve;
@@ -208,11 +220,7 @@ TEST(Distributed, ResumeWorksOnAnotherNumberOfRanks) {
   options.epochs = 2;
   train_model(data, small_template(), dir / "part.demea", options);
   // Epochs 3 and 4 on two ranks of batch 4, resumed from the one-rank checkpoint.
-  const std::string port = std::to_string(free_port());
-  const Worker r0 = start_worker({"train", "0", port, data, dir / "part.demea", "4", "resume"}, dir / "r0.err");
-  const Worker r1 = start_worker({"train", "1", port, data, dir / "part.demea", "4", "resume"}, dir / "r1.err");
-  ASSERT_EQ(r0.wait_for_exit(), 0) << r0.err();
-  ASSERT_EQ(r1.wait_for_exit(), 0) << r1.err();
+  ASSERT_TRUE(run_two_ranks(dir, "train", {data, dir / "part.demea", "4", "resume"}));
   const auto full = Model::load(dir / "full.demea"), part = Model::load(dir / "part.demea");
   const auto& a = full->info().training_curve;
   const auto& b = part->info().training_curve;
