@@ -61,6 +61,7 @@ ExportOptions to_export_options(const ExportChoices& choices, const std::string&
   if (choices.units) options.scale = parse_export_scale("scale", *choices.units, data_units);
   options.frames_per_second = choices.frames_per_second;
   options.encoding = choices.encoding;
+  options.max_morph_targets = choices.max_morph_targets;
   options.representative = representative;
   options.name = name;
   return options;

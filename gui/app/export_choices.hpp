@@ -27,6 +27,7 @@ struct ExportChoices {
   std::optional<std::string> units;  // "m", "cm", "mm": convert the model's units to these
   double frames_per_second = 30;
   AnimationEncoding encoding = AnimationEncoding::Auto;
+  int max_morph_targets = kDefaultMaxMorphTargets;  // glTF: targets a client plays (demea export --max-targets)
 };
 
 // ExportOptions for a model in `data_units` with the template's seam map `representative`.

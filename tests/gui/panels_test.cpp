@@ -6,7 +6,9 @@
 #include <QStandardPaths>
 #include <QSurfaceFormat>
 #include <QTemporaryDir>
+#include <QtEndian>
 #include <QtTest>
+#include <nlohmann/json.hpp>
 
 #include "comparison_window.hpp"
 #include "decode_worker.hpp"
@@ -127,6 +129,30 @@ class PanelsTest : public QObject {
     QVERIFY(max_difference(cache.frames.back(), last) < 1e-4 * scale);
     QCOMPARE(load_mesh(paths[1].toStdString(), template_vertex_order()).num_vertices(),
              session->meshTemplate().mesh.num_vertices());
+  }
+
+  // The dialog's morph-target limit reaches the glTF writer: 20 frames with a limit of 8 become 8
+  // baked keyframe targets (Auto), read back from the .glb's JSON chunk.
+  void exportDialogsMorphTargetLimitBakesTheAnimation() {
+    ExportDialog dialog(ExportKind::Animation, "limited");
+    QVERIFY(dialog.selectFormat(".glb"));
+    dialog.setPath(dir_.filePath("limited"));
+    dialog.setMaxMorphTargets(8);
+    QCOMPARE(dialog.choices().max_morph_targets, 8);
+    InterpolationPanel* panel = window_->interpolationPanel();
+    QTRY_VERIFY_WITH_TIMEOUT(panel->ready() && !panel->busy(), 20000);
+    panel->setFrameCount(20);
+    ExportJob* job = window_->exportAnimationAs(dialog.path(), dialog.choices());
+    QVERIFY(job != nullptr);
+    QSignalSpy finished(job, &ExportJob::finished);
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 30000);
+    QFile glb(dir_.filePath("limited.glb"));
+    QVERIFY(glb.open(QIODevice::ReadOnly));
+    const QByteArray bytes = glb.readAll();
+    QVERIFY(bytes.size() > 20 && bytes.startsWith("glTF"));
+    const quint32 json_length = qFromLittleEndian<quint32>(bytes.constData() + 12);
+    const auto gltf = nlohmann::json::parse(bytes.mid(20, static_cast<int>(json_length)).toStdString());
+    QCOMPARE(gltf["meshes"][0]["primitives"][0]["targets"].size(), size_t(8));
   }
 
   // File > Export mesh as FBX keeps the asset's vertex count; a cancelled export writes nothing.

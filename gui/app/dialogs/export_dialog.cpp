@@ -10,6 +10,7 @@
 #include <QHBoxLayout>
 #include <QLineEdit>
 #include <QPushButton>
+#include <QSpinBox>
 
 namespace demea::studio {
 
@@ -43,10 +44,16 @@ ExportDialog::ExportDialog(ExportKind kind, const QString& suggested_stem, QWidg
     fps_->setValue(30);
     form->addRow(tr("Frames per second"), fps_);
     encoding_ = new QComboBox(this);
-    encoding_->addItem(tr("Morph targets up to %1, then baked keyframes").arg(kDefaultMaxMorphTargets));
+    encoding_->addItem(tr("Morph targets up to the limit, then baked keyframes"));
     encoding_->addItem(tr("One morph target per frame"));
-    encoding_->addItem(tr("Baked keyframes (%1 targets)").arg(kDefaultMaxMorphTargets));
+    encoding_->addItem(tr("Baked keyframes (the limit's number of targets)"));
     form->addRow(tr("glTF animation"), encoding_);
+    max_targets_ = new QSpinBox(this);
+    max_targets_->setObjectName("maxTargets");
+    max_targets_->setRange(1, 4096);
+    max_targets_->setValue(kDefaultMaxMorphTargets);
+    max_targets_->setToolTip(tr("The most morph targets the client plays (many mobile viewers: 8 to 64)"));
+    form->addRow(tr("Morph target limit"), max_targets_);
   }
   auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
   buttons->button(QDialogButtonBox::Ok)->setText(tr("Export"));
@@ -75,6 +82,7 @@ ExportChoices ExportDialog::choices() const {
     const AnimationEncoding encodings[] = {AnimationEncoding::Auto, AnimationEncoding::MorphTargets,
                                            AnimationEncoding::BakedKeyframes};
     c.encoding = encodings[encoding_->currentIndex()];
+    c.max_morph_targets = max_targets_->value();
   }
   return c;
 }
@@ -89,6 +97,10 @@ bool ExportDialog::selectFormat(const QString& extension) {
 void ExportDialog::setPath(const QString& path) { path_->setText(path); }
 
 void ExportDialog::setUpAxis(std::optional<UpAxis> up) { up_->setCurrentIndex(!up ? 0 : *up == UpAxis::Y ? 1 : 2); }
+
+void ExportDialog::setMaxMorphTargets(int targets) {
+  if (max_targets_ != nullptr) max_targets_->setValue(targets);
+}
 
 void ExportDialog::setUnits(std::optional<std::string> units) {
   units_->setCurrentIndex(units ? std::max(0, units_->findData(QString::fromStdString(*units))) : 0);
@@ -108,7 +120,10 @@ void ExportDialog::browse() {
 
 void ExportDialog::formatChanged() {
   const ExportFormat f = format();
-  if (encoding_ != nullptr) encoding_->setEnabled(f.extension == ".glb" || f.extension == ".gltf");
+  if (encoding_ != nullptr) {
+    encoding_->setEnabled(f.extension == ".glb" || f.extension == ".gltf");
+    max_targets_->setEnabled(encoding_->isEnabled());
+  }
   QFileInfo current(path_->text().trimmed());
   const QString base = path_->text().trimmed().isEmpty()
                            ? QDir(QDir::homePath()).filePath(stem_)

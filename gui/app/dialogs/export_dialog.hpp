@@ -1,7 +1,7 @@
 #pragma once
 // File ▸ Export mesh / Export animation: the format (every registered writer), the file or folder,
 // the up axis and units (each "as the format expects" by default), and for animations the frame
-// rate and the glTF encoding. The dialog only collects choices; MainWindow runs the export.
+// rate, the glTF encoding and its morph-target limit. The dialog only collects choices; MainWindow runs the export.
 #include <QDialog>
 
 #include "export_choices.hpp"
@@ -9,6 +9,7 @@
 class QComboBox;
 class QDoubleSpinBox;
 class QLineEdit;
+class QSpinBox;
 
 namespace demea::studio {
 
@@ -26,6 +27,7 @@ class ExportDialog : public QDialog {
   void setPath(const QString& path);
   void setUpAxis(std::optional<UpAxis> up);
   void setUnits(std::optional<std::string> units);
+  void setMaxMorphTargets(int targets);  // animations only
 
  private:
   void browse();
@@ -39,6 +41,7 @@ class ExportDialog : public QDialog {
   QComboBox* units_ = nullptr;
   QDoubleSpinBox* fps_ = nullptr;
   QComboBox* encoding_ = nullptr;
+  QSpinBox* max_targets_ = nullptr;
   QString stem_;
 };
 
