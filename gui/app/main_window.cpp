@@ -401,10 +401,17 @@ void MainWindow::updateFacts() {
     html += row(tr("Vertices"), QString::number(session_->meshTemplate().mesh.num_vertices()));
     html += row(tr("ED nodes"), session_->hasGraph() ? QString::number(session_->meshTemplate().graph.num_nodes()) : "—");
     if (info.dataset.is_object()) html += dataset_fact_rows(info.dataset, row);
-    if (!info.test_errors.is_null())
-      for (const auto& [key, value] : info.test_errors.items())
-        html += row(tr("Test %1").arg(QString::fromStdString(key)),
-                    QString::fromStdString(value.is_string() ? value.get<std::string>() : value.dump()));
+    if (info.test_errors.is_object())
+      for (const auto& [key, value] : info.test_errors.items()) {
+        const QString name = tr("Test %1").arg(QString::fromStdString(key).replace('_', ' '));
+        if (!value.is_object()) {
+          html += row(name, fact_text(value));
+          continue;
+        }
+        // A group such as the artifact figures: one row per field, never raw JSON.
+        for (const auto& [field, figure] : value.items())
+          html += row(name + " " + QString::fromStdString(field).replace('_', ' '), fact_text(figure));
+      }
     html += "</table>";
   }
 #endif

@@ -56,7 +56,8 @@ class DatasetRegenerationTest : public QObject {
     QVERIFY2(facts.contains("Provenance: seed") && facts.contains("Provenance: generator") &&
                  facts.contains("demea data hand") && facts.contains("(not on this machine)"),
              qPrintable(facts));
-    QVERIFY2(!facts.contains("{\""), "provenance shown as raw JSON");
+    QVERIFY2(!facts.contains("{\""), "provenance or test errors shown as raw JSON");
+    QVERIFY2(facts.contains("Test artifacts edge change p99"), qPrintable(facts));
   }
 
   void regeneratesTheTrainingSetIntoAChosenFolderBehindAProgressDialog() {
