@@ -3,6 +3,7 @@
 #include <QCryptographicHash>
 #include <QFile>
 #include <fstream>
+#include <limits>
 
 #include "demea/atomic_file.hpp"
 #include "demea/error.hpp"
@@ -49,7 +50,8 @@ std::map<int, Eigen::Vector3d> node_map_from_json(const json& j, const char* pos
   for (size_t k = 0; k < j.size(); ++k) {
     const std::string entry = where + " entry " + std::to_string(k);
     const json& node = field(j[k], "node", entry);
-    if (!node.is_number_integer() || node.get<int>() < 0) throw Error(entry, "\"node\" must be a non-negative integer");
+    if (!node.is_number_integer() || node.get<double>() < 0 || node.get<double>() > std::numeric_limits<int>::max())
+      throw Error(entry, "\"node\" must be a non-negative integer");
     nodes[node.get<int>()] = read_vector3(field(j[k], position_name, entry), entry, position_name);
   }
   return nodes;
@@ -133,9 +135,11 @@ json session_to_json(const EditingSession& session) {
 EditingSession session_from_json(const json& j, const std::string& where) {
   if (!j.is_object() || !j.contains("format") || j.at("format") != kSessionFormat)
     throw Error(where, std::string("is not a DEMEA Studio session (no \"format\": \"") + kSessionFormat + "\")");
-  const int version = optional_field(j, "version", 0, where);
-  if (version > kSessionVersion)
-    throw Error(where, "was written by a newer DEMEA Studio (session version " + std::to_string(version) + ")");
+  if (j.contains("version") && !j.at("version").is_number_integer())
+    throw Error(where, "\"version\" must be an integer");
+  // Compared as a double: converting an out-of-range number to int is undefined behaviour.
+  if (optional_field(j, "version", 0.0, where) > kSessionVersion)
+    throw Error(where, "was written by a newer DEMEA Studio (session version " + j.at("version").dump() + ")");
   EditingSession session;
   const json& bundle = field(j, "bundle", where);
   if (!field(bundle, "path", where + " bundle").is_string()) throw Error(where, "\"bundle\".\"path\" must be text");
