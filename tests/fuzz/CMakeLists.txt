@@ -34,7 +34,8 @@ add_test(NAME fuzz_seeds COMMAND demea_fuzz_seeds ${generated_root})
 set_tests_properties(fuzz_seeds PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_seeds TIMEOUT 300)
 
 # demea_add_fuzzer(name SOURCES ... LIBS ... [DEFINES ...] [DICT file] [MAX_LEN bytes] [ASSIMP globs...])
-# Target demea_fuzz_<name>; ctest fuzz_<name> runs it DEMEA_FUZZ_SECONDS over its seeds.
+# Target demea_fuzz_<name>; ctest fuzz_<name> runs it DEMEA_FUZZ_SECONDS over its seeds, with a fixed
+# random seed so that a CI run can be repeated (longer runs by hand take any seed).
 function(demea_add_fuzzer name)
   cmake_parse_arguments(F "" "DICT;MAX_LEN" "SOURCES;LIBS;DEFINES;ASSIMP;INCLUDES" ${ARGN})
   set(target demea_fuzz_${name})
@@ -72,7 +73,7 @@ function(demea_add_fuzzer name)
     set(dict_option -dict=${CMAKE_CURRENT_SOURCE_DIR}/dict/${F_DICT})
   endif()
   add_test(NAME fuzz_${name}
-           COMMAND $<TARGET_FILE:${target}> -max_total_time=${DEMEA_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2560
+           COMMAND $<TARGET_FILE:${target}> -seed=1 -max_total_time=${DEMEA_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2560
                    -max_len=${F_MAX_LEN} -print_final_stats=1 ${dict_option}
                    -artifact_prefix=${artifact_root}/${name}- ${corpus_root}/${name} ${seeds} ${generated_root}/${name})
   math(EXPR timeout "${DEMEA_FUZZ_SECONDS} + 120")

@@ -8,12 +8,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string source = "dataset/meta.json";
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(data, data + size);
-  } catch (const nlohmann::json::exception&) {
-    return 0;  // Dataset::open turns this into demea::Error(meta.json, "not valid JSON: ...")
-  }
+  const auto parsed = demea::fuzz::parse_json(data, size);
+  if (!parsed) return 0;
+  const nlohmann::json& j = *parsed;
   demea::fuzz::expect_refusal_naming(source, [&] {
     const demea::DatasetMeta meta = demea::DatasetMeta::from_json(j, source);
     const nlohmann::json written = nlohmann::json::parse(meta.to_json().dump(1));

@@ -9,12 +9,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string source = "edit.demea-session";
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(data, data + size);
-  } catch (const nlohmann::json::exception&) {
-    return 0;  // load_session turns this into demea::Error(path, "is not JSON: ...")
-  }
+  const auto parsed = demea::fuzz::parse_json(data, size);
+  if (!parsed) return 0;
+  const nlohmann::json& j = *parsed;
   demea::fuzz::expect_refusal_naming(source, [&] {
     const demea::studio::EditingSession session = demea::studio::session_from_json(j, source);
     const std::string saved = demea::studio::session_to_json(session).dump(2);

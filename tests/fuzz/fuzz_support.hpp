@@ -12,6 +12,9 @@
 #include <filesystem>
 #include <string>
 
+#include <nlohmann/json.hpp>
+#include <optional>
+
 #include "demea/error.hpp"
 
 namespace demea::fuzz {
@@ -64,6 +67,16 @@ void expect_refusal_naming(const std::string& name, Read read) {
       std::fprintf(stderr, "refusal does not name the input %s: %s\n", name.c_str(), e.what());
       std::abort();
     }
+  }
+}
+
+// The input as JSON, or nothing when it is not JSON (the programs refuse that with their own
+// demea::Error before the reader under test sees it).
+inline std::optional<nlohmann::json> parse_json(const uint8_t* data, size_t size) {
+  try {
+    return nlohmann::json::parse(data, data + size);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
   }
 }
 

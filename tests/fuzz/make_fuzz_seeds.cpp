@@ -21,6 +21,7 @@
 #include "demea/tensor_file.hpp"
 #include "demea/training.hpp"
 #include "test_meshes.hpp"
+#include "tiny_trained_bundle.hpp"
 
 namespace {
 
@@ -94,34 +95,11 @@ int main(int argc, char** argv) {
   try {
     const fs::path out = argv[1];
     const fs::path work = out / "work";
-    fs::create_directories(work / "data");
     for (const char* target : {"bundle", "tensor_file", "npy", "ply", "obj", "dataset_meta", "iqm"})
       fs::create_directories(out / target);
 
-    TemplateOptions template_options;
-    template_options.factors = {2, 2, 2, 2};
-    const MeshTemplate t = build_template(demea::testing::icosphere(2), template_options);
     const std::string data = (work / "data").string();
-    DatasetMeta meta;
-    meta.validation = {{"kind", "every_nth"}, {"n", 4}};
-    meta.provenance = {{"generator", "fuzz seeds"}};
-    NpyWriter train(data + "/train.npy", t.mesh.num_vertices()), test(data + "/test.npy", t.mesh.num_vertices());
-    for (int k = 0; k < 16; ++k) {
-      Vertices V = t.mesh.V;
-      V.col(0) *= 1.0 + 0.05 * k;
-      (k < 12 ? train : test).append(V);
-      (k < 12 ? meta.train_labels : meta.test_labels).push_back({"a", "s", k});
-    }
-    train.close();
-    test.close();
-    write_dataset_files(data, t.mesh, meta);
-
-    TrainOptions options;
-    options.network.latent = 4;
-    options.network.encoder_widths = {8, 8, 8, 8};
-    options.network.decoder_widths = {8, 8, 8, 8, 8};
-    options.epochs = 1;
-    train_model(data, t, (out / "bundle" / "icosphere.demea").string(), options);
+    const MeshTemplate t = demea::testing::train_tiny_bundle(data, (out / "bundle" / "icosphere.demea").string());
 
     TensorFile template_file;
     write_template(t, template_file);

@@ -22,6 +22,7 @@
 #include "demea/model.hpp"
 #include "demea/training.hpp"
 #include "test_meshes.hpp"
+#include "tiny_trained_bundle.hpp"
 
 namespace {
 
@@ -48,31 +49,7 @@ void write_bytes(const std::string& path, const Bytes& bytes) {
 
 // A DEMEA bundle with latent 4 on an icosphere, trained one epoch on 16 stretched spheres.
 Bytes make_bundle(const TempDir& dir) {
-  TemplateOptions template_options;
-  template_options.factors = {2, 2, 2, 2};
-  const MeshTemplate t = build_template(demea::testing::icosphere(2), template_options);
-  const std::string data = dir / "data";
-  fs::create_directories(data);
-  DatasetMeta meta;
-  meta.validation = {{"kind", "every_nth"}, {"n", 4}};
-  meta.provenance = {{"generator", "bundle fuzz test"}};
-  NpyWriter train(data + "/train.npy", t.mesh.num_vertices()), test(data + "/test.npy", t.mesh.num_vertices());
-  for (int k = 0; k < 16; ++k) {
-    Vertices V = t.mesh.V;
-    V.col(0) *= 1.0 + 0.05 * k;
-    (k < 12 ? train : test).append(V);
-    (k < 12 ? meta.train_labels : meta.test_labels).push_back({"a", "s", k});
-  }
-  train.close();
-  test.close();
-  write_dataset_files(data, t.mesh, meta);
-
-  TrainOptions options;
-  options.network.latent = 4;
-  options.network.encoder_widths = {8, 8, 8, 8};
-  options.network.decoder_widths = {8, 8, 8, 8, 8};
-  options.epochs = 1;
-  train_model(data, t, dir / "model.demea", options);
+  demea::testing::train_tiny_bundle(dir / "data", dir / "model.demea");
   return read_bytes(dir / "model.demea");
 }
 
