@@ -133,7 +133,8 @@ TEST_F(SessionFile, ReadOnlyFolderKeepsThePreviousSessionAndNamesTheFile) {
 // Found by fuzzing (tests/fuzz/fuzz_session_file.cpp): an unknown solver was refused without
 // naming the session file, a field of the wrong kind ("format" an object, "version" text) escaped
 // as nlohmann's type_error instead of an error naming the file, and a "version" of -9.2e19 was
-// converted to int (undefined behaviour, UBSan); node indices beyond int were truncated.
+// converted to int (undefined behaviour, UBSan); node indices beyond int were truncated; a latent of
+// 1e300 (infinite as a float) was accepted and saved as null, a session that did not open again.
 TEST(SessionFileFuzzFindings, MalformedFieldsAreRefusedNamingTheFile) {
   const std::string rest = R"("bundle":{"path":"a.demea"},"pose":{"latent":[]},"handles":[],"pins":[])";
   const std::pair<std::string, std::string> cases[] = {
@@ -143,6 +144,8 @@ TEST(SessionFileFuzzFindings, MalformedFieldsAreRefusedNamingTheFile) {
       {R"({"format":"demea-studio-session","version":-9.2e19,)" + rest + R"(,"solver":{"kind":"ed"}})", "\"version\""},
       {R"({"format":"demea-studio-session","version":1,"bundle":{"path":"a.demea"},"pose":{"latent":[]},)"
        R"("handles":[{"node":4294967296,"target":[0,0,0]}],"pins":[],"solver":{"kind":"ed"}})", "\"node\""},
+      {R"({"format":"demea-studio-session","version":1,"bundle":{"path":"a.demea"},"pose":{"latent":[1e300]},)"
+       R"("handles":[],"pins":[],"solver":{"kind":"ed"}})", "finite"},
       {R"({"format":"demea-studio-session","version":1,"bundle":{"path":"a.demea","sha256":7},"pose":{"latent":[]},)"
        R"("handles":[],"pins":[],"solver":{"kind":"ed"}})", "\"sha256\""},
       {R"({"format":"demea-studio-session","version":1,)" + rest +

@@ -2,6 +2,7 @@
 
 #include <QCryptographicHash>
 #include <QFile>
+#include <cmath>
 #include <fstream>
 #include <limits>
 
@@ -14,11 +15,14 @@ namespace {
 
 using nlohmann::json;
 
+// A number a session can hold: JSON has no infinity (a saved one would read back as null).
+bool finite_number(const json& j) { return j.is_number() && std::isfinite(j.get<double>()); }
+
 json vector3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 Eigen::Vector3d read_vector3(const json& j, const std::string& where, const std::string& what) {
-  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
-    throw Error(where, what + " must be a list of three numbers");
+  if (!j.is_array() || j.size() != 3 || !finite_number(j[0]) || !finite_number(j[1]) || !finite_number(j[2]))
+    throw Error(where, what + " must be a list of three finite numbers");
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
@@ -81,7 +85,8 @@ Pose pose_from_json(const json& j, const std::string& where) {
   const json& latent = field(j, "latent", where);
   if (!latent.is_array()) throw Error(where, "\"latent\" must be a list of numbers");
   for (const json& value : latent) {
-    if (!value.is_number()) throw Error(where, "\"latent\" must be a list of numbers");
+    if (!finite_number(value) || std::abs(value.get<double>()) > std::numeric_limits<float>::max())
+      throw Error(where, "\"latent\" must be a list of finite numbers");
     pose.latent.push_back(value.get<float>());
   }
   if (j.contains("free_ed") && !j.at("free_ed").is_null()) {
@@ -94,7 +99,8 @@ Pose pose_from_json(const json& j, const std::string& where) {
     for (size_t l = 0; l < linear.size(); ++l) {
       if (!linear[l].is_array() || linear[l].size() != 9) throw Error(ed_where, "each \"linear\" entry must hold 9 numbers");
       for (int k = 0; k < 9; ++k) {
-        if (!linear[l][static_cast<size_t>(k)].is_number()) throw Error(ed_where, "each \"linear\" entry must hold 9 numbers");
+        if (!finite_number(linear[l][static_cast<size_t>(k)]))
+          throw Error(ed_where, "each \"linear\" entry must hold 9 finite numbers");
         ed.linear(static_cast<Eigen::Index>(l), k) = linear[l][static_cast<size_t>(k)].get<double>();
       }
       ed.translation.row(static_cast<Eigen::Index>(l)) = read_vector3(translation[l], ed_where, "translation").transpose();
