@@ -76,6 +76,7 @@ function(demea_add_fuzzer name)
            COMMAND $<TARGET_FILE:${target}> -seed=1 -max_total_time=${DEMEA_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2560
                    -max_len=${F_MAX_LEN} -print_final_stats=1 ${dict_option}
                    -artifact_prefix=${artifact_root}/${name}- ${corpus_root}/${name} ${seeds} ${generated_root}/${name})
+  set(corpus_folders ${corpus_folders} ${corpus_root}/${name} ${generated_root}/${name} PARENT_SCOPE)
   math(EXPR timeout "${DEMEA_FUZZ_SECONDS} + 120")
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_seeds TIMEOUT ${timeout}
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1")
@@ -99,3 +100,7 @@ demea_add_fuzzer(dataset_meta SOURCES fuzz_dataset_meta.cpp LIBS demea_core DICT
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core)
 demea_add_fuzzer(session_file SOURCES fuzz_session_file.cpp ${PROJECT_SOURCE_DIR}/gui/app/editing/session_file.cpp
                  LIBS demea_core Qt6::Core INCLUDES ${PROJECT_SOURCE_DIR}/gui/app DICT json.dict MAX_LEN 16384)
+
+# libFuzzer needs every corpus folder it is given to exist (the first, written to, and the seeds).
+add_test(NAME fuzz_corpus_folders COMMAND ${CMAKE_COMMAND} -E make_directory ${corpus_folders} ${artifact_root})
+set_tests_properties(fuzz_corpus_folders PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_seeds)
