@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/model.hpp"
 #include "demea/training.hpp"
@@ -33,9 +34,12 @@ int run_compare(const Args& args) {
   std::ostringstream table;
   table << std::fixed << std::setprecision(4);
   std::string units;
+  // The extremities' columns appear when the dataset names that region (meta.json "regions").
+  const bool extremities = Dataset::open(data).meta().regions.count("extremities") > 0;
   table << "| method | latent | mean | std | median | max | edge distortion | edge change p99 | edge change max | "
-           "normal p95 (deg) | bundle |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+           "normal p95 (deg) |"
+        << (extremities ? " extremities mean | extremities edge change p99 | extremities normal p95 (deg) |" : "")
+        << " bundle |\n|---|---|---|---|---|---|---|---|---|---|" << (extremities ? "---|---|---|" : "") << "---|\n";
   for (const auto& path : bundles) {
     const auto model = Model::load(path);
     const nlohmann::json e = evaluate_model(path, data);
@@ -44,7 +48,13 @@ int run_compare(const Args& args) {
           << " | " << e["std"].get<double>() << " | " << e["median"].get<double>() << " | " << e["max"].get<double>()
           << " | " << e["edge_distortion_mean"].get<double>() << " | " << e["artifacts"]["edge_change_p99"].get<double>()
           << " | " << e["artifacts"]["edge_change_max"].get<double>() << " | "
-          << e["artifacts"]["normal_deviation_p95_deg"].get<double>() << " | " << path << " |\n";
+          << e["artifacts"]["normal_deviation_p95_deg"].get<double>() << " | ";
+    if (extremities) {
+      const auto& x = e["regions"]["extremities"];
+      table << x["mean"].get<double>() << " | " << x["edge_change_p99"].get<double>() << " | "
+            << x["normal_deviation_p95_deg"].get<double>() << " | ";
+    }
+    table << path << " |\n";
   }
   std::cout << "Average per-vertex errors on the test split of " << data << " (in " << units << ")\n\n"
             << table.str();

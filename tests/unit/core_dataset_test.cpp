@@ -162,6 +162,31 @@ TEST(Dataset, MetaRoundTripsAndDrivesValidation) {
   EXPECT_EQ(Dataset::open(dir.string()).validation_indices(), (std::vector<int64_t>{3}));
 }
 
+TEST(Dataset, RegionsRoundTripAndBadOnesAreRefusedNamingTheFile) {
+  const fs::path dir = neural3dmm_folder("regions", 4, 2);
+  const int vertices = demea::testing::icosphere(1).num_vertices();
+  DatasetMeta meta;
+  meta.regions["extremities"] = {0, 3, 7};
+  write_dataset_files(dir.string(), demea::testing::icosphere(1), meta);
+  EXPECT_EQ(Dataset::open(dir.string()).meta().regions, meta.regions);
+  const auto refuses = [&](const std::string& regions, const std::string& expected) {
+    std::ofstream(dir / "meta.json") << R"({"regions": )" << regions << "}";
+    try {
+      Dataset::open(dir.string());
+      ADD_FAILURE() << regions << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("meta.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  refuses(R"({"tips": [0, )" + std::to_string(vertices) + "]}", "names vertex " + std::to_string(vertices));
+  refuses(R"({"tips": [0, -2]})", "not a vertex index");
+  refuses(R"({"tips": [1.5]})", "not a vertex index");
+  refuses(R"({"tips": [4, 4]})", "twice");
+  refuses(R"({"tips": 3})", "list of vertex indices");
+  refuses(R"([1, 2])", "object of named vertex lists");
+}
+
 TEST(Dataset, OpenRejectsInconsistentFoldersNamingTheFile) {
   const fs::path dir = neural3dmm_folder("inconsistent", 4, 2);
   save_ply((dir / "template.ply").string(), demea::testing::icosphere(2));

@@ -128,6 +128,11 @@ TEST(HandGenerator, DatasetIsDeterministicInMillimetresAndChecksOut) {
   const double extent = (first.colwise().maxCoeff() - first.colwise().minCoeff()).maxCoeff();
   EXPECT_GT(extent, 100);  // a hand is ~ 150-200 mm long
   EXPECT_LT(extent, 300);
+  // The fingertips, for the extremity figures of `demea eval`: five tips, so more than 5 vertices,
+  // and far fewer than the whole hand.
+  const auto& tips = dataset.meta().regions.at("extremities");
+  EXPECT_GT(tips.size(), 5u);
+  EXPECT_LT(tips.size(), 1159u / 3);
   const auto report = check_dataset(dir_a.string());
   EXPECT_TRUE(report["ok"].get<bool>()) << report.dump();
   EXPECT_EQ(report["train"]["identities"].size(), 3u);

@@ -119,6 +119,35 @@ TEST(Artifacts, ASpikeShowsInTheHighPercentilesNotInTheMean) {
   EXPECT_EQ(demea::quantile({}, 0.5), 0.0);
 }
 
+TEST(FacesWithin, KeepsOnlyTrianglesWhoseCornersAllLieInTheRegion) {
+  Faces F(3, 3);
+  F << 0, 1, 2, 1, 2, 3, 2, 3, 4;
+  const Faces inside = demea::faces_within(F, {3, 1, 2});
+  ASSERT_EQ(inside.rows(), 1);
+  EXPECT_EQ(inside.row(0), F.row(1));
+  EXPECT_EQ(demea::faces_within(F, {}).rows(), 0);
+  EXPECT_THROW(demea::faces_within(F, {-1}), demea::Error);
+}
+
+TEST(ArtifactPool, PoolsEdgesOverSamplesAndReturnsEachSamplesOwnFigures) {
+  const Vertices reference = rows({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+  Faces F(1, 3);
+  F << 0, 1, 2;
+  demea::ArtifactPool pool(F);
+  // Sample 1: x doubled, so edge 0-1 changes by 1, edge 0-2 by 0, edge 1-2 (sqrt 2 -> sqrt 5)
+  // by sqrt(5/2) - 1. Sample 2: the identity. The face stays in its plane: 0 degrees.
+  const demea::ArtifactStats first = pool.add(rows({{0, 0, 0}, {2, 0, 0}, {0, 1, 0}}), reference);
+  pool.add(reference, reference);
+  EXPECT_DOUBLE_EQ(first.edge_change_max, 1.0);
+  const demea::ArtifactStats pooled = pool.pooled();
+  EXPECT_DOUBLE_EQ(pooled.edge_change_max, 1.0);
+  EXPECT_NEAR(pool.mean_edge_distortion(), (1.0 + (std::sqrt(2.5) - 1.0)) / 6.0, 1e-12);
+  EXPECT_NEAR(pooled.normal_deviation_p95_deg, 0.0, 1e-9);
+  // Six pooled values {0, 0, 0, 0, 0.58, 1}: the 99th percentile lies between the two largest.
+  EXPECT_NEAR(pooled.edge_change_p99, (std::sqrt(2.5) - 1.0) + 0.95 * (1.0 - (std::sqrt(2.5) - 1.0)), 1e-12);
+  EXPECT_EQ(pool.faces(), 1);
+}
+
 TEST(UniqueEdges, SortedAndShared) {
   Faces F(2, 3);
   F << 0, 1, 2, 2, 1, 3;

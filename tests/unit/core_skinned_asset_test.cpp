@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -34,6 +35,22 @@ TEST(SkinnedAsset, HandIsOneClosedManifoldWith25Joints) {
   for (const auto& [edge, count] : edge_faces) ASSERT_EQ(count, 2) << "edge " << edge.first << "-" << edge.second;
   // Euler characteristic of a sphere: one closed genus-0 component.
   EXPECT_EQ(hand.rest.num_vertices() - int(edge_faces.size()) + hand.rest.num_faces(), 2);
+}
+
+TEST(SkinnedAsset, VerticesDominatedByNamedJointsAreTheFingertips) {
+  const SkinnedAsset hand = load_skinned_asset(kHand);
+  const std::vector<int> tips = vertices_dominated_by(hand, {"DISTAL", "tip"});
+  ASSERT_FALSE(tips.empty());
+  EXPECT_TRUE(std::is_sorted(tips.begin(), tips.end()));
+  EXPECT_LT(tips.size(), hand.weights.size() / 2);
+  for (int v : tips) {  // each one's largest weight is on a distal phalanx or a tip, whatever the case
+    const auto& w = hand.weights[size_t(v)];
+    const auto dominant = std::max_element(w.begin(), w.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    const std::string& name = hand.joints[size_t(dominant->first)].name;
+    EXPECT_TRUE(name.find("distal") != std::string::npos || name.find("tip") != std::string::npos) << name;
+  }
+  EXPECT_TRUE(vertices_dominated_by(hand, {"no-such-joint"}).empty());
+  EXPECT_EQ(vertices_dominated_by(hand, {""}).size(), hand.weights.size()) << "every name contains the empty part";
 }
 
 TEST(SkinnedAsset, RestMeshIsWeldedLikeLoadMesh) {

@@ -10,6 +10,7 @@
 
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
+#include "demea/metrics.hpp"
 #include "demea/model.hpp"
 #include "demea/training.hpp"
 #include "nn/bundle.hpp"
@@ -292,6 +293,33 @@ TEST(Training, ResumeContinuesTheLossCurveExactly) {
   EXPECT_GT(artifacts["normal_deviation_p95_deg"].get<double>(), 0.0);
   EXPECT_FALSE(a->info().test_errors["artifacts"].contains("per_sample")) << "the bundle keeps the summary only";
   EXPECT_EQ(evaluated["units"].get<std::string>(), "m");
+}
+
+TEST(Evaluation, ARegionOfTheWholeMeshGivesTheWholeMeshFiguresAndASmallerOneItsOwn) {
+  TempDir dir;
+  const std::string data = write_dataset(dir);
+  TrainOptions options;
+  options.network = small_config("demea");
+  options.epochs = 1;
+  train_model(data, small_template(), dir / "m.demea", options);
+  Dataset dataset = Dataset::open(data);
+  DatasetMeta meta = dataset.meta();
+  const int vertices = small_template().mesh.num_vertices();
+  for (int v = 0; v < vertices; ++v) meta.regions["all"].push_back(v);
+  meta.regions["first"] = {0, 1, 2, 3, 4, 5, 6, 7};
+  write_dataset_files(data, small_template().mesh, meta);
+  const auto e = evaluate_model(dir / "m.demea", data);
+  const auto& all = e["regions"]["all"];
+  EXPECT_EQ(all["vertices"].get<int>(), vertices);
+  EXPECT_EQ(all["faces"].get<int>(), small_template().mesh.num_faces());
+  EXPECT_NEAR(all["mean"].get<double>(), e["mean"].get<double>(), 1e-9);
+  EXPECT_DOUBLE_EQ(all["edge_change_max"].get<double>(), e["artifacts"]["edge_change_max"].get<double>());
+  EXPECT_DOUBLE_EQ(all["normal_deviation_p95_deg"].get<double>(), e["artifacts"]["normal_deviation_p95_deg"].get<double>());
+  const auto& first = e["regions"]["first"];
+  EXPECT_EQ(first["vertices"].get<int>(), 8);
+  EXPECT_EQ(first["faces"].get<int>(), faces_within(small_template().mesh.F, meta.regions["first"]).rows());
+  EXPECT_LE(first["edge_change_max"].get<double>(), all["edge_change_max"].get<double>());
+  EXPECT_NE(first["mean"].get<double>(), all["mean"].get<double>());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // (float32, samples x vertices x 3) and meta.json (units, labels, validation rule, provenance).
 // NPY files are memory-mapped, so a dataset larger than RAM is read with flat memory.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -68,6 +69,9 @@ struct DatasetMeta {
   // {"kind": "identities", "values": [...]} or {"kind": "sequences", "values": [...]}.
   nlohmann::json validation = {{"kind", "every_nth"}, {"n", 10}};
   nlohmann::json provenance = nlohmann::json::object();  // source package/version, generator, seed
+  // Named vertex sets of the template (ascending indices), e.g. "extremities" (the hands and feet
+  // of a body, the fingertips of a hand): evaluation reports its artifact figures over each too.
+  std::map<std::string, std::vector<int>> regions;
 
   nlohmann::json to_json() const;
   static DatasetMeta from_json(const nlohmann::json& j, const std::string& source);

@@ -42,4 +42,24 @@ struct ArtifactStats {
 };
 ArtifactStats artifact_stats(const Eigen::VectorXd& edge_distortion, const Eigen::VectorXd& normal_deviation);
 
+// The faces of F whose three vertices all lie in `region` (vertex indices, any order): the
+// triangles over which a region's edges and normals are measured.
+Faces faces_within(const Faces& F, const std::vector<int>& region);
+
+// Artifact figures pooled over many reconstructions of one mesh: percentiles over every edge and
+// face of every sample added, so one bad sample among many still shows in the maximum.
+class ArtifactPool {
+ public:
+  explicit ArtifactPool(Faces F) : F_(std::move(F)) {}
+  // Adds one reconstruction and returns its own figures.
+  ArtifactStats add(const Vertices& predicted, const Vertices& reference);
+  ArtifactStats pooled() const;
+  double mean_edge_distortion() const;  // over every edge of every sample; 0 before add()
+  Eigen::Index faces() const { return F_.rows(); }
+
+ private:
+  Faces F_;
+  std::vector<double> edges_, normals_;
+};
+
 }  // namespace demea

@@ -71,6 +71,14 @@ Vertices blend_vertices(const SkinnedAsset& asset, const std::vector<Affine>& me
 // demea::Error on a cycle or an out-of-range parent.
 SkinnedAsset reparent_joints(const SkinnedAsset& asset, const std::vector<int>& parents);
 
+// The vertices (ascending) whose largest skin weight belongs to a joint whose name contains one of
+// `joint_name_parts`, ignoring case: a region of the rig such as its hands and feet.
+std::vector<int> vertices_dominated_by(const SkinnedAsset& asset, const std::vector<std::string>& joint_name_parts);
+
+// Name parts of the joints at a body rig's extremities (hands, fingers, feet, toes) in the naming
+// of Red Eclipse, Mixamo, Blender's Rigify and most game rigs.
+const std::vector<std::string>& extremity_joint_name_parts();
+
 class SkinnedAssetSource {
  public:
   virtual ~SkinnedAssetSource() = default;

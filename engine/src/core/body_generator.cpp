@@ -308,6 +308,7 @@ BodyReport generate_body_dataset(const std::string& out_dir, const BodyOptions& 
       {"height_m", options.height_m},
       {"split", "test = every sample of the test identities + every test clip on every identity"}};
   for (const auto& id : identities) meta.provenance["identities"].push_back(id.name);
+  meta.regions["extremities"] = vertices_dominated_by(male, extremity_joint_name_parts());
   train.close();
   test.close();
   write_dataset_files(out_dir, male.rest, meta);

@@ -1,9 +1,11 @@
 // Dataset folders: meta.json, opening with validation, and the full check behind `demea data check`.
 #include "demea/dataset.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -43,6 +45,26 @@ std::vector<SampleLabel> labels_from_json(const nlohmann::json& list, const std:
     labels.push_back({entry[0].get<std::string>(), entry[1].get<std::string>(), entry[2].get<int>()});
   }
   return labels;
+}
+
+// A region is a sorted list of distinct vertex indices; read_regions sorts and refuses the rest.
+std::map<std::string, std::vector<int>> read_regions(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw Error(source, "regions must be an object of named vertex lists");
+  std::map<std::string, std::vector<int>> regions;
+  for (const auto& [name, list] : j.items()) {
+    if (!list.is_array()) throw Error(source, "region '" + name + "' must be a list of vertex indices");
+    std::vector<int> vertices;
+    for (const auto& v : list) {
+      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > std::numeric_limits<int>::max())
+        throw Error(source, "region '" + name + "' holds " + v.dump() + ", not a vertex index");
+      vertices.push_back(static_cast<int>(v.get<int64_t>()));
+    }
+    std::sort(vertices.begin(), vertices.end());
+    if (std::adjacent_find(vertices.begin(), vertices.end()) != vertices.end())
+      throw Error(source, "region '" + name + "' names a vertex twice");
+    regions[name] = std::move(vertices);
+  }
+  return regions;
 }
 
 void check_validation_rule(const nlohmann::json& rule, const std::string& source) {
@@ -86,6 +108,7 @@ nlohmann::json DatasetMeta::to_json() const {
           {"units", units},
           {"validation", validation},
           {"provenance", provenance},
+          {"regions", regions},
           {"labels", {{"train", labels_to_json(train_labels)}, {"test", labels_to_json(test_labels)}}}};
 }
 
@@ -103,6 +126,7 @@ DatasetMeta DatasetMeta::from_json(const nlohmann::json& j, const std::string& s
     if (!j["provenance"].is_object()) throw Error(source, "provenance must be an object");
     meta.provenance = j["provenance"];
   }
+  if (j.contains("regions")) meta.regions = read_regions(j["regions"], source);
   if (j.contains("labels")) {
     const auto& labels = j["labels"];
     if (!labels.is_object()) throw Error(source, "labels must be an object with train and test lists");
@@ -151,6 +175,10 @@ Dataset Dataset::open(const std::string& dir, const std::string& default_units) 
   if (int64_t(meta.test_labels.size()) != dataset.test_.samples())
     throw Error(meta_path, std::to_string(meta.test_labels.size()) + " test labels for " +
                                std::to_string(dataset.test_.samples()) + " samples in test.npy");
+  for (const auto& [name, vertices] : meta.regions)
+    if (!vertices.empty() && vertices.back() >= dataset.template_.num_vertices())
+      throw Error(meta_path, "region '" + name + "' names vertex " + std::to_string(vertices.back()) + " but " +
+                                 template_path + " has " + std::to_string(dataset.template_.num_vertices()));
   return dataset;
 }
 

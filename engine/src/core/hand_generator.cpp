@@ -304,6 +304,8 @@ void generate_hand_dataset(const std::string& out_dir, const HandDatasetOptions&
       {"source_package", "@webxr-input-profiles/assets"},
       {"source_version", "1.0.20"},
       {"source_licence", "MIT"}};
+  // A hand's extremities are its fingertips: the vertices that follow the distal phalanges and tips.
+  meta.regions["extremities"] = vertices_dominated_by(model.asset(), {"distal", "tip"});
   const int64_t vertices = template_mesh.num_vertices();
   const auto make = [&](int64_t i, float* xyz) {
     const int identity = static_cast<int>(i % options.identities);

@@ -124,4 +124,39 @@ ArtifactStats artifact_stats(const Eigen::VectorXd& edge_distortion, const Eigen
   return s;
 }
 
+Faces faces_within(const Faces& F, const std::vector<int>& region) {
+  const int largest = region.empty() ? -1 : *std::max_element(region.begin(), region.end());
+  std::vector<bool> inside(static_cast<size_t>(largest + 1), false);
+  for (int v : region) {
+    if (v < 0) throw Error("faces_within: negative vertex index " + std::to_string(v));
+    inside[static_cast<size_t>(v)] = true;
+  }
+  const auto in_region = [&](int v) { return v >= 0 && v <= largest && inside[static_cast<size_t>(v)]; };
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    if (in_region(F(f, 0)) && in_region(F(f, 1)) && in_region(F(f, 2))) kept.push_back(f);
+  Faces out(static_cast<Eigen::Index>(kept.size()), 3);
+  for (size_t k = 0; k < kept.size(); ++k) out.row(static_cast<Eigen::Index>(k)) = F.row(kept[k]);
+  return out;
+}
+
+ArtifactStats ArtifactPool::add(const Vertices& predicted, const Vertices& reference) {
+  const Eigen::VectorXd d = edge_length_distortion(predicted, reference, F_);
+  const Eigen::VectorXd n = face_normal_deviation(predicted, reference, F_);
+  edges_.insert(edges_.end(), d.data(), d.data() + d.size());
+  normals_.insert(normals_.end(), n.data(), n.data() + n.size());
+  return artifact_stats(d, n);
+}
+
+ArtifactStats ArtifactPool::pooled() const {
+  return artifact_stats(Eigen::Map<const Eigen::VectorXd>(edges_.data(), static_cast<Eigen::Index>(edges_.size())),
+                        Eigen::Map<const Eigen::VectorXd>(normals_.data(), static_cast<Eigen::Index>(normals_.size())));
+}
+
+double ArtifactPool::mean_edge_distortion() const {
+  double sum = 0;
+  for (double d : edges_) sum += d;
+  return edges_.empty() ? 0.0 : sum / static_cast<double>(edges_.size());
+}
+
 }  // namespace demea

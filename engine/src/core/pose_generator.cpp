@@ -52,6 +52,7 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
   meta.provenance["use_clips"] = options.use_clips;
   meta.provenance["source_vertices"] = options.source_vertices;
   meta.provenance["clip_frames"] = clip_frames.size();
+  meta.regions["extremities"] = vertices_dominated_by(asset, extremity_joint_name_parts());
   const auto make = [&](int64_t i, float* xyz) {
     if (i < static_cast<int64_t>(clip_frames.size())) {
       const auto [clip, frame] = clip_frames[static_cast<size_t>(i)];

@@ -2,6 +2,7 @@
 #include "demea/skinned_asset.hpp"
 
 #include <algorithm>
+#include <cctype>
 
 #include "demea/error.hpp"
 #include "demea/plugin_registry.hpp"
@@ -136,6 +137,36 @@ SkinnedAsset load_skinned_asset(const std::string& path) {
   std::string names;
   for (const auto& source : sources) names += (names.empty() ? "" : ", ") + source->name();
   throw Error(path, "no skinned-asset source reads this format (tried " + names + ")");
+}
+
+namespace {
+std::string lowercase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+}  // namespace
+
+std::vector<int> vertices_dominated_by(const SkinnedAsset& asset, const std::vector<std::string>& joint_name_parts) {
+  std::vector<bool> in_region(asset.joints.size(), false);
+  for (size_t j = 0; j < asset.joints.size(); ++j) {
+    const std::string name = lowercase(asset.joints[j].name);
+    for (const auto& part : joint_name_parts)
+      if (name.find(lowercase(part)) != std::string::npos) in_region[j] = true;
+  }
+  std::vector<int> vertices;
+  for (size_t v = 0; v < asset.weights.size(); ++v) {
+    const auto& w = asset.weights[v];
+    const auto dominant = std::max_element(w.begin(), w.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (dominant != w.end() && dominant->first >= 0 && static_cast<size_t>(dominant->first) < in_region.size() &&
+        in_region[static_cast<size_t>(dominant->first)])
+      vertices.push_back(static_cast<int>(v));
+  }
+  return vertices;
+}
+
+const std::vector<std::string>& extremity_joint_name_parts() {
+  static const std::vector<std::string> parts = {"hand", "palm", "finger", "thumb", "foot", "toe"};
+  return parts;
 }
 
 }  // namespace demea

@@ -171,15 +171,48 @@ LatentStats latent_statistics(Autoencoder& network, const NpyArray& samples, con
   return accumulator.stats();
 }
 
+namespace {
+
+nlohmann::json artifacts_json(const ArtifactStats& a) {
+  return {{"edge_change_p99", a.edge_change_p99},
+          {"edge_change_max", a.edge_change_max},
+          {"normal_deviation_p95_deg", a.normal_deviation_p95_deg}};
+}
+
+// The figures of one named vertex set of the template (meta.json "regions").
+struct RegionMeasure {
+  std::string name;
+  const std::vector<int>* vertices;
+  ArtifactPool artifacts;
+  double error_sum = 0;
+  int64_t error_count = 0;
+
+  void add(const Vertices& predicted, const Vertices& reference, const Eigen::VectorXd& vertex_errors) {
+    artifacts.add(predicted, reference);
+    for (int v : *vertices) error_sum += vertex_errors[v];
+    error_count += static_cast<int64_t>(vertices->size());
+  }
+  nlohmann::json summary() const {
+    nlohmann::json j = artifacts_json(artifacts.pooled());
+    j["vertices"] = vertices->size();
+    j["faces"] = artifacts.faces();
+    j["mean"] = error_count ? error_sum / static_cast<double>(error_count) : 0.0;
+    return j;
+  }
+};
+
+}  // namespace
+
 nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Faces& faces, const Progress& progress) {
   network->eval();
   std::vector<int64_t> indices(static_cast<size_t>(data.test().samples()));
   for (size_t i = 0; i < indices.size(); ++i) indices[i] = static_cast<int64_t>(i);
   std::vector<double> errors;
   errors.reserve(indices.size() * static_cast<size_t>(data.test().vertices()));
-  double distortion_sum = 0;
-  int64_t distortion_count = 0;
-  std::vector<double> all_edges, all_normals;  // pooled over the split, for its percentiles
+  ArtifactPool whole(faces);
+  std::vector<RegionMeasure> regions;
+  for (const auto& [name, vertices] : data.meta().regions)
+    regions.push_back({name, &vertices, ArtifactPool(faces_within(faces, vertices))});
   nlohmann::json per_sample = {{"edge_change_p99", nlohmann::json::array()},
                                {"edge_change_max", nlohmann::json::array()},
                                {"normal_deviation_p95_deg", nlohmann::json::array()}};
@@ -190,35 +223,29 @@ nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Face
       const Vertices predicted = to_vertices(recon[b]), reference = to_vertices(x[b]);
       const auto e = per_vertex_error(predicted, reference);
       errors.insert(errors.end(), e.data(), e.data() + e.size());
-      const auto d = edge_length_distortion(predicted, reference, faces);
-      distortion_sum += d.sum();
-      distortion_count += d.size();
-      const auto n = face_normal_deviation(predicted, reference, faces);
-      const ArtifactStats a = artifact_stats(d, n);
+      const ArtifactStats a = whole.add(predicted, reference);
       per_sample["edge_change_p99"].push_back(a.edge_change_p99);
       per_sample["edge_change_max"].push_back(a.edge_change_max);
       per_sample["normal_deviation_p95_deg"].push_back(a.normal_deviation_p95_deg);
-      all_edges.insert(all_edges.end(), d.data(), d.data() + d.size());
-      all_normals.insert(all_normals.end(), n.data(), n.data() + n.size());
+      for (auto& region : regions) region.add(predicted, reference, e);
     }
     done += static_cast<long long>(batch.size());
     if (!progress.update(done, static_cast<long long>(indices.size()))) throw Cancelled();
   });
   const ErrorStats s = summarize(errors);
-  const double edge_max = all_edges.empty() ? 0.0 : *std::max_element(all_edges.begin(), all_edges.end());
-  const nlohmann::json artifacts = {{"edge_change_p99", quantile(std::move(all_edges), 0.99)},
-                                    {"edge_change_max", edge_max},
-                                    {"normal_deviation_p95_deg", quantile(std::move(all_normals), 0.95)},
-                                    {"per_sample", per_sample}};
-  return {{"mean", s.mean},
-          {"std", s.std},
-          {"median", s.median},
-          {"max", s.max},
-          {"rms", s.rms},
-          {"units", data.meta().units},
-          {"samples", indices.size()},
-          {"edge_distortion_mean", distortion_count ? distortion_sum / static_cast<double>(distortion_count) : 0.0},
-          {"artifacts", artifacts}};
+  nlohmann::json artifacts = artifacts_json(whole.pooled());
+  artifacts["per_sample"] = per_sample;
+  nlohmann::json result = {{"mean", s.mean},
+                           {"std", s.std},
+                           {"median", s.median},
+                           {"max", s.max},
+                           {"rms", s.rms},
+                           {"units", data.meta().units},
+                           {"samples", indices.size()},
+                           {"edge_distortion_mean", whole.mean_edge_distortion()},
+                           {"artifacts", artifacts}};
+  for (const auto& region : regions) result["regions"][region.name] = region.summary();
+  return result;
 }
 
 void save_checkpoint(const std::string& path, const TrainingState& state) {
