@@ -9,13 +9,14 @@ namespace demea::cli {
 namespace {
 
 const char* kUsage =
-    "data cloth --count N --out DIR [--seed S] [--test-fraction 0.18] [--seconds 3] "
+    "data cloth --count N --out DIR [--mode tumbling|held] [--seed S] [--test-fraction 0.18] [--seconds 3] "
     "[--frames-per-sequence 24] [--max-edge-stretch 0.1] [--threads T (0: all cores)]";
 
 int run_data_cloth(const Args& args) {
   ArgParser parser(args, kUsage);
   ClothOptions options;
   options.count = parser.int_option("--count", options.count);
+  options.mode = cloth_mode_from_string(parser.option("--mode", "tumbling"));
   options.seed = static_cast<uint64_t>(parser.int_option("--seed", 1));
   options.test_fraction = parser.double_option("--test-fraction", options.test_fraction);
   options.seconds = parser.double_option("--seconds", options.seconds);
@@ -37,7 +38,7 @@ int run_data_cloth(const Args& args) {
     return 130;
   }
   bar.finish();
-  std::cout << "cloth dataset " << out << "\n"
+  std::cout << "cloth dataset " << out << " (" << to_string(options.mode) << ")\n"
             << "  sequences  " << r.sequences << " (" << r.train_sequences << " train, "
             << r.test_sequences << " test)\n"
             << "  frames     " << r.simulated_frames << " simulated, " << r.rejected_frames
@@ -53,6 +54,7 @@ Registrar reg({"data cloth", kUsage, "simulate a cloth dataset with Bullet soft 
      {},
      {{"--count", "N", "3861", "Accepted meshes in total (train + test)"},
      {"--out", "DIR", "required", "Dataset folder to write"},
+     {"--mode", "tumbling|held", "tumbling", "Tumbling: falls onto obstacles, pinned or free, in wind; held: two grips push, pull and turn it in front of the camera"},
      {"--seed", "S", "1", "Random seed"},
      {"--test-fraction", "F", "0.18", "Share of whole sequences held out for testing"},
      {"--seconds", "S", "3", "Simulated time per sequence"},

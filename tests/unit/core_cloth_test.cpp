@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -43,6 +45,19 @@ double stretch(const TriMesh& flat, const Vertices& V) {
     worst = std::max(worst, std::abs(l - l0) / l0);
   }
   return worst;
+}
+
+// The rotation that best maps the centred flat template onto a centred frame (Kabsch).
+Eigen::Matrix3d best_rotation(const Vertices& flat, const Vertices& frame) {
+  const Vertices a = flat.rowwise() - flat.colwise().mean(), b = frame.rowwise() - frame.colwise().mean();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(a.transpose() * b, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+  return svd.matrixV() * d * svd.matrixU().transpose();
+}
+
+double angle_degrees(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180 / M_PI;
 }
 
 }  // namespace
@@ -103,6 +118,46 @@ TEST(ClothSimulation, PinnedNodesKeepTheirDistances) {
     ++checked;
   }
   EXPECT_EQ(checked, 1) << "no sequence among the first 12 pinned two nodes";
+}
+
+TEST(ClothSimulation, HeldSheetsFollowTwoGripsAndTurnFarLessThanTumblingOnes) {
+  ClothOptions o = quick_options();
+  o.seconds = 1.5;
+  o.frames_per_sequence = 6;
+  const TriMesh flat = cloth_template(o.resolution, o.side_m * 1000);
+  // The mean angle of every frame's orientation from the first frame of the first sequence.
+  const auto mean_turn = [&](ClothMode mode) -> double {
+    o.mode = mode;
+    Eigen::Matrix3d reference;
+    double sum = 0;
+    int frames = 0;
+    for (int k = 0; k < 4; ++k) {
+      const ClothSequence s = simulate_cloth_sequence(o, k);
+      if (k == 0) reference = best_rotation(flat.V, s.frames.front());
+      for (const Vertices& V : s.frames) sum += angle_degrees(reference, best_rotation(flat.V, V)), ++frames;
+      if (mode != ClothMode::held) continue;
+      EXPECT_EQ(s.setup.rfind("grips=", 0), 0u) << s.setup;
+      EXPECT_GE(s.pinned.size(), 4u) << "two grips of at least two nodes each";
+      if (s.pinned.size() < 4) continue;
+      // The first and the last gripped node belong to different grips, which push the sheet
+      // together (spread down to 0.45 of the rest distance) and never pull it beyond its rest size.
+      const int p = s.pinned.front(), q = s.pinned.back();
+      const double rest = (flat.V.row(p) - flat.V.row(q)).norm();
+      double smallest = 1e9;
+      for (const Vertices& V : s.frames) {
+        smallest = std::min(smallest, (V.row(p) - V.row(q)).norm() / rest);
+        EXPECT_LT((V.row(p) - V.row(q)).norm() / rest, 1.05);
+      }
+      EXPECT_LT(smallest, 0.97) << "sequence " << k << " never moved its grips together";
+    }
+    return sum / frames;
+  };
+  const double tumbling = mean_turn(ClothMode::tumbling), held = mean_turn(ClothMode::held);
+  EXPECT_LT(held, 0.5 * tumbling) << "held " << held << " deg, tumbling " << tumbling << " deg";
+  o.mode = ClothMode::held;
+  EXPECT_EQ(simulate_cloth_sequence(o, 1).frames, simulate_cloth_sequence(o, 1).frames);  // deterministic
+  EXPECT_THROW(cloth_mode_from_string("folded"), Error);
+  EXPECT_EQ(cloth_mode_from_string(to_string(ClothMode::held)), ClothMode::held);
 }
 
 TEST(ClothDataset, SplitsWholeSequencesFiltersStretchAndIsDeterministicForAnyThreadCount) {

@@ -121,7 +121,16 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
 // Cloth (like the textureless cloth set): a square sheet simulated with Bullet soft bodies.
 // ---------------------------------------------------------------------------------------------
 
+// Tumbling: the sheet falls onto obstacles, pinned or free, in wind; large global rotations.
+// Held: two kinematic grips hold two corners, the top edge's two ends or two opposite corners and
+// push, pull, lift and twist the sheet in front of a camera, with little global rotation (like
+// the paper's real cloth set, a sheet deformed by hand).
+enum class ClothMode { tumbling, held };
+const char* to_string(ClothMode mode);
+ClothMode cloth_mode_from_string(const std::string& name);  // throws demea::Error for other names
+
 struct ClothOptions {
+  ClothMode mode = ClothMode::tumbling;
   int count = 3861;                // accepted meshes in total (train + test)
   uint64_t seed = 1;
   double test_fraction = 0.18;     // share of whole sequences held out for testing

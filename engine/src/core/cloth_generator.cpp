@@ -1,5 +1,5 @@
 // Cloth sequences simulated with Bullet soft bodies: a square sheet, random pins, wind gusts and
-// rigid obstacles on a ground box. See demea/generators.hpp for the contract.
+// rigid obstacles on a ground box (tumbling), or a sheet moved by two kinematic grips (held). See demea/generators.hpp for the contract.
 #include <BulletSoftBody/btDefaultSoftBodySolver.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
@@ -7,8 +7,10 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -184,6 +186,122 @@ PinChoice random_pins(int resolution, Random& rng) {
   return edge;
 }
 
+// Held mode: the sheet hangs in front of the camera (+z), its iy = 0 row on top, turned by at most
+// 15 degrees, so global rotation stays small.
+SheetFrame hanging_sheet_frame(const ClothOptions& options, Random& rng) {
+  const double step = options.side_m / (options.resolution - 1);
+  const btQuaternion rotation = btQuaternion(btVector3(0, 1, 0), btScalar(rng.uniform(-0.26, 0.26))) *
+                                btQuaternion(btVector3(1, 0, 0), btScalar(rng.uniform(-0.15, 0.15)));
+  SheetFrame frame;
+  frame.u = quatRotate(rotation, btVector3(btScalar(step), 0, 0));
+  frame.v = quatRotate(rotation, btVector3(0, btScalar(-step), 0));
+  const double half = (options.resolution - 1) / 2.0;
+  frame.origin = btVector3(0, btScalar(1.2), 0) - frame.u * btScalar(half) - frame.v * btScalar(half);
+  return frame;
+}
+
+// Two grips, each a few template nodes held together like a pinch or a fist.
+struct Grips {
+  std::string name;
+  std::array<std::vector<int>, 2> nodes;  // template indices
+};
+
+Grips random_grips(int resolution, Random& rng) {
+  const int last = resolution - 1;
+  const auto id = [resolution](int ix, int iy) { return iy * resolution + ix; };
+  const auto pinch = [&](int ix, int iy, int dx, int dy) {  // a corner and its two grid neighbours
+    return std::vector<int>{id(ix, iy), id(ix + dx, iy), id(ix, iy + dy)};
+  };
+  const double pick = rng.uniform();
+  if (pick < 0.4) return {"top-corners", {pinch(0, 0, 1, 1), pinch(last, 0, -1, 1)}};
+  if (pick < 0.75) {
+    Grips g{"top-edge", {}};
+    const int width = std::max(2, resolution / 5);  // each hand holds a fifth of the top edge
+    for (int k = 0; k < width; ++k) {
+      g.nodes[0].push_back(id(k, 0));
+      g.nodes[1].push_back(id(last - k, 0));
+    }
+    return g;
+  }
+  return {"opposite-corners", {pinch(0, 0, 1, 1), pinch(last, last, -1, -1)}};
+}
+
+// Where the grips are over time: keyframes every 0.6 s blended with smoothstep. Each key holds a
+// shared offset, the grips' spread (a share of their rest distance: below 1 pushes the sheet into
+// folds, 1 pulls it taut) and a turn of the pair about the vertical (yaw) and the view axis (roll).
+// The first key is the rest state, so the motion starts where the sheet was made.
+struct GripPath {
+  struct Key {
+    btVector3 offset{0, 0, 0};
+    double spread = 1, yaw = 0, roll = 0;
+  };
+  std::vector<Key> keys;
+  double period = 0.6;
+
+  Key at(double t) const {
+    const double s = t / period;
+    const size_t k = std::min(keys.size() - 2, static_cast<size_t>(s));
+    const double a = std::clamp(s - static_cast<double>(k), 0.0, 1.0), w = a * a * (3 - 2 * a);
+    const Key &p = keys[k], &q = keys[k + 1];
+    return {p.offset * btScalar(1 - w) + q.offset * btScalar(w), p.spread + w * (q.spread - p.spread),
+            p.yaw + w * (q.yaw - p.yaw), p.roll + w * (q.roll - p.roll)};
+  }
+};
+
+GripPath random_grip_path(double seconds, Random& rng) {
+  GripPath path;
+  path.keys.emplace_back();
+  const size_t keys = static_cast<size_t>(seconds / path.period) + 2;
+  while (path.keys.size() < keys) {
+    GripPath::Key key;
+    key.offset = btVector3(btScalar(rng.uniform(-0.06, 0.06)), btScalar(rng.uniform(-0.05, 0.05)),
+                           btScalar(rng.uniform(-0.08, 0.08)));
+    key.spread = rng.uniform(0.45, 1.0);
+    key.yaw = rng.uniform(-0.3, 0.3);
+    key.roll = rng.uniform(-0.2, 0.2);
+    path.keys.push_back(key);
+  }
+  return path;
+}
+
+// Moves the grips' nodes rigidly with their grip to the path's state at time t. Their mass is 0,
+// so Bullet does not integrate them; the links pull the rest of the sheet after them.
+class GripDriver {
+ public:
+  GripDriver(const Grips& grips, const std::vector<int>& template_to_node, const btSoftBody& cloth) {
+    for (size_t g = 0; g < 2; ++g) {
+      btVector3 sum(0, 0, 0);
+      for (int t : grips.nodes[g]) {
+        const int node = template_to_node[static_cast<size_t>(t)];
+        nodes_[g].push_back(node);
+        rest_[g].push_back(cloth.m_nodes[node].m_x);
+        sum += cloth.m_nodes[node].m_x;
+      }
+      anchor_[g] = sum / btScalar(grips.nodes[g].size());
+    }
+    centre_ = (anchor_[0] + anchor_[1]) * btScalar(0.5);
+  }
+
+  void place(btSoftBody& cloth, const GripPath::Key& key) const {
+    const btQuaternion turn = btQuaternion(btVector3(0, 1, 0), btScalar(key.yaw)) *
+                              btQuaternion(btVector3(0, 0, 1), btScalar(key.roll));
+    for (size_t g = 0; g < 2; ++g) {
+      const btVector3 grip = centre_ + key.offset + quatRotate(turn, (anchor_[g] - centre_) * btScalar(key.spread));
+      for (size_t i = 0; i < nodes_[g].size(); ++i) {
+        btSoftBody::Node& node = cloth.m_nodes[nodes_[g][i]];
+        node.m_x = grip + quatRotate(turn, rest_[g][i] - anchor_[g]);
+        node.m_v = btVector3(0, 0, 0);
+      }
+    }
+  }
+
+ private:
+  std::array<std::vector<int>, 2> nodes_;
+  std::array<std::vector<btVector3>, 2> rest_;
+  std::array<btVector3, 2> anchor_;
+  btVector3 centre_;
+};
+
 std::unique_ptr<btSoftBody> make_cloth(ClothWorld& w, const ClothOptions& options,
                                        const SheetFrame& frame, Random& rng) {
   const int last = options.resolution - 1;
@@ -257,6 +375,14 @@ void check_options(const ClothOptions& o) {
 
 }  // namespace
 
+const char* to_string(ClothMode mode) { return mode == ClothMode::held ? "held" : "tumbling"; }
+
+ClothMode cloth_mode_from_string(const std::string& name) {
+  if (name == "tumbling") return ClothMode::tumbling;
+  if (name == "held") return ClothMode::held;
+  throw Error("cloth mode '" + name + "' is not one of tumbling, held");
+}
+
 TriMesh cloth_template(int resolution, double side_mm) {
   TriMesh mesh;
   const int r = resolution;
@@ -287,20 +413,38 @@ ClothSequence simulate_cloth_sequence(const ClothOptions& options, int sequence)
 
   ClothWorld w;
   ClothSequence result;
-  PinChoice pins = random_pins(options.resolution, rng);
-  const SheetFrame frame = random_sheet_frame(options, rng, !pins.pinned.empty());
-  const std::string obstacles = add_obstacles(w, rng);
+  const bool held = options.mode == ClothMode::held;
+  PinChoice pins;
+  Grips grips;
+  if (held) {
+    grips = random_grips(options.resolution, rng);
+    for (const auto& grip : grips.nodes) pins.pinned.insert(pins.pinned.end(), grip.begin(), grip.end());
+    std::sort(pins.pinned.begin(), pins.pinned.end());
+  } else {
+    pins = random_pins(options.resolution, rng);
+  }
+  const SheetFrame frame = held ? hanging_sheet_frame(options, rng) : random_sheet_frame(options, rng, !pins.pinned.empty());
+  const std::string obstacles = held ? std::string() : add_obstacles(w, rng);
   w.cloth = make_cloth(w, options, frame, rng);
   const std::vector<int> remap = node_to_template(*w.cloth, frame, options.resolution);
   std::vector<int> template_to_node(remap.size());
   for (size_t i = 0; i < remap.size(); ++i) template_to_node[static_cast<size_t>(remap[i])] = static_cast<int>(i);
   for (int t : pins.pinned) w.cloth->setMass(template_to_node[static_cast<size_t>(t)], 0);
   w.world.addSoftBody(w.cloth.get());
-  const Wind wind = random_wind(options.seconds, rng);
+  Wind wind = random_wind(options.seconds, rng);
+  if (held)  // a draught at most: the grips move the sheet
+    for (auto& gust : wind.gusts) gust *= btScalar(0.25);
+  std::optional<GripDriver> driver;
+  GripPath path;
+  if (held) {
+    driver.emplace(grips, template_to_node, *w.cloth);
+    path = random_grip_path(options.seconds, rng);
+  }
 
   std::ostringstream setup;
   setup.precision(3);
-  setup << "pins=" << pins.name << " wind=" << wind.gusts[0].length() << "m/s obstacles=" << obstacles;
+  if (held) setup << "grips=" << grips.name << " wind=" << wind.gusts[0].length() << "m/s";
+  else setup << "pins=" << pins.name << " wind=" << wind.gusts[0].length() << "m/s obstacles=" << obstacles;
   result.setup = setup.str();
   result.pinned = pins.pinned;
 
@@ -315,6 +459,7 @@ ClothSequence simulate_cloth_sequence(const ClothOptions& options, int sequence)
   size_t next = 0;
   for (long long s = 1; s <= steps && next < sample_steps.size(); ++s) {
     w.cloth->setWindVelocity(wind.at(static_cast<double>(s) * dt));
+    if (driver) driver->place(*w.cloth, path.at(static_cast<double>(s) * dt));
     // maxSubSteps 0: exactly one step of dt, no time accumulator.
     w.world.stepSimulation(btScalar(dt), 0, btScalar(dt));
     if (s != sample_steps[next]) continue;

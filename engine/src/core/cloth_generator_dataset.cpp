@@ -30,7 +30,8 @@ std::string sequence_name(int k) {
 }
 
 nlohmann::json options_json(const ClothOptions& o) {
-  return {{"count", o.count},
+  return {{"mode", to_string(o.mode)},
+          {"count", o.count},
           {"seed", o.seed},
           {"test_fraction", o.test_fraction},
           {"resolution", o.resolution},
