@@ -16,6 +16,18 @@ make_dataset() {
   case "$1" in
     hand10k) "$demea" data hand --count 10000 --seed 1 --out "$work/hand10k" ;;
     cloth) "$demea" data cloth --count 2000 --seed 1 --out "$work/cloth" ;;
+    # Downloads Debian's redeclipse-data (862 MB) into the work folder on first use.
+    body) "$demea" data body --seed 1 --download-dir "$work/redeclipse" --out "$work/body" ;;
+  esac
+}
+
+# The body is a multi-part mesh: its template (hierarchy, ED graph, spirals) is built once.
+template_for() {
+  case "$1" in
+    body)
+      [ -f "$work/body.demea-template" ] || "$demea" template "$work/body/template.ply" --out "$work/body.demea-template"
+      echo "$work/body.demea-template" ;;
+    *) echo "$work/$1/template.ply" ;;
   esac
 }
 
@@ -31,12 +43,14 @@ models=(
   "cloth-ca-8:cloth:ca:8:100"
   "cloth-demea-32:cloth:demea:32:100"
   "cloth-ca-32:cloth:ca:32:100"
+  "body-demea-32:body:demea:32:50"
+  "body-ca-32:body:ca:32:50"
 )
 for spec in "${models[@]}"; do
   IFS=: read -r name data model latent epochs <<<"$spec"
   if [ $# -gt 0 ] && [[ ! " $* " =~ " $name " ]]; then continue; fi
   make_dataset "$data"
-  "$demea" train --data "$work/$data" --template "$work/$data/template.ply" --model "$model" \
+  "$demea" train --data "$work/$data" --template "$(template_for "$data")" --model "$model" \
     --latent "$latent" --epochs "$epochs" --seed 1 --threads 1 --out "$out/$name.demea"
   rm -f "$out/$name.demea.ckpt"
 done
