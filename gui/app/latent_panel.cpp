@@ -50,7 +50,10 @@ LatentPanel::LatentPanel(QWidget* parent) : QWidget(parent) {
 void LatentPanel::setStats(const LatentStats& stats) {
   stats_ = stats;
   const size_t n = stats.mean.size();
-  for (QSlider* s : sliders_) delete s->parentWidget();
+  while (QLayoutItem* item = rows_layout_->takeAt(0)) {  // the rows and the stretch below them
+    delete item->widget();
+    delete item;
+  }
   sliders_.clear();
   fields_.clear();
   values_ = stats.mean;
@@ -94,6 +97,10 @@ void LatentPanel::setStats(const LatentStats& stats) {
     showValue(dim);
   }
   rows_layout_->addStretch();
+  // Lay the rows out now: otherwise the first frame after opening a model squeezes 32 rows into
+  // the height of the old ones until the scroll area's next layout pass.
+  rows_layout_->activate();
+  rows_->adjustSize();
 }
 
 int LatentPanel::sliderPosition(int dim, double value) const {

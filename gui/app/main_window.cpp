@@ -425,20 +425,40 @@ void MainWindow::updateFacts() {
 }
 
 namespace {
-const char* kDemoModel = "hand-demea-8.demea";
-}  // namespace
+// The shipped bundles Studio offers first, in this order: the body character to pose, then the
+// hand, the smallest demo. Any other shipped bundle follows by name.
+const char* const kOfferedModels[] = {"body-demea-32.demea", "hand-demea-8.demea"};
 
-QString MainWindow::demoModelPath() {
-  // The hand DEMEA model at latent 8 is the demo; any other shipped bundle stands in for it.
-  QString dir;
+QString shipped_models_dir() {
   try {
-    dir = QString::fromStdString(resource_dir()) + "/models";
+    return QString::fromStdString(resource_dir()) + "/models";
   } catch (const Error&) {
     return {};  // no share/demea beside this program: nothing is installed
   }
-  if (QFileInfo::exists(QDir(dir).filePath(kDemoModel))) return QDir(dir).filePath(kDemoModel);
-  const QStringList found = QDir(dir).entryList({"*.demea"}, QDir::Files, QDir::Name);
-  return found.isEmpty() ? QString() : QDir(dir).filePath(found.first());
+}
+}  // namespace
+
+QStringList MainWindow::demoModelPaths() {
+  const QString dir = shipped_models_dir();
+  if (dir.isEmpty()) return {};
+  QStringList names;
+  for (const char* name : kOfferedModels)
+    if (QFileInfo::exists(QDir(dir).filePath(name))) names << name;
+  for (const QString& name : QDir(dir).entryList({"*.demea"}, QDir::Files, QDir::Name))
+    if (!names.contains(name)) names << name;
+  QStringList paths;
+  for (const QString& name : names) paths << QDir(dir).filePath(name);
+  return paths;
+}
+
+QString MainWindow::demoModelPath() {
+  const QStringList paths = demoModelPaths();
+  return paths.isEmpty() ? QString() : paths.first();
+}
+
+QString MainWindow::shippedModelPath(const QString& file_name) {
+  const QString dir = shipped_models_dir();
+  return !dir.isEmpty() && QFileInfo::exists(QDir(dir).filePath(file_name)) ? QDir(dir).filePath(file_name) : QString();
 }
 
 void MainWindow::openDefaultDocument() {

@@ -121,7 +121,12 @@ class MainWindow : public QMainWindow {
   void setHeadless(bool headless) { headless_ = headless; }
   // The last error shown (for tests and the self-test).
   const QString& lastError() const { return last_error_; }
+  // The shipped bundles in the order Studio offers them (the body character first, then the hand);
+  // demoModelPath is the first, the one a new user sees; shippedModelPath one by file name ("" when
+  // not shipped).
+  static QStringList demoModelPaths();
   static QString demoModelPath();
+  static QString shippedModelPath(const QString& file_name);
 
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;

@@ -210,6 +210,16 @@ void MainWindow::buildActions() {
   })->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_G));
   recent_menu_ = file->addMenu(tr("Open &recent"));
   updateRecentMenu();
+  QMenu* demos = file->addMenu(tr("Demo &models"));
+  demos->setObjectName("demoModelsMenu");
+  for (const QString& path : demoModelPaths()) {
+    const QString name = QFileInfo(path).completeBaseName();
+    const QString label = name.startsWith("body-demea") ? tr("%1: a character to pose (drag its ED nodes)").arg(name)
+                          : name == "hand-demea-8"      ? tr("%1: the smallest demo").arg(name)
+                                                        : name;
+    demos->addAction(label, this, [this, path] { openFile(path); })->setToolTip(path);
+  }
+  demos->setEnabled(!demos->isEmpty());
   file->addSeparator();
   auto* export_action = file->addAction(QIcon(":/icons/export.svg"), tr("&Export mesh…"), this,
                                         &MainWindow::exportMeshDialog);

@@ -7,6 +7,7 @@
 #include <QDockWidget>
 #include <QFile>
 #include <QLabel>
+#include <QMenu>
 #include <QMessageBox>
 #include <QProcess>
 #include <QPushButton>
@@ -115,7 +116,7 @@ std::unique_ptr<MainWindow> open_demo_window() {
   window->resize(1100, 800);
   window->show();
   if (!QTest::qWaitForWindowExposed(window.get())) return nullptr;
-  if (!window->openBundle(MainWindow::demoModelPath())) return nullptr;
+  if (!window->openBundle(MainWindow::shippedModelPath("hand-demea-8.demea"))) return nullptr;
   return window;
 }
 
@@ -153,7 +154,7 @@ class EditingTest : public QObject {
   void initTestCase() {
     QStandardPaths::setTestModeEnabled(true);
     QVERIFY(dir_.isValid());
-    if (MainWindow::demoModelPath().isEmpty()) QSKIP("no shipped demo bundle");
+    if (MainWindow::shippedModelPath("hand-demea-8.demea").isEmpty()) QSKIP("no shipped demo bundle");
     window_ = open_demo_window();
     QVERIFY(window_);
     edit_ = window_->editController();
@@ -163,6 +164,20 @@ class EditingTest : public QObject {
     QVERIFY(view_->graphVisible());
     QVERIFY(settle(edit_));
     QTest::qWait(100);
+  }
+
+  // A new user who wants to pose a character is offered the body first; the hand stays shipped as
+  // the smallest demo.
+  void demoModelsOfferTheBodyCharacterFirst() {
+    const QStringList offered = MainWindow::demoModelPaths();
+    QVERIFY2(!offered.isEmpty() && offered.first().endsWith("/body-demea-32.demea"), qPrintable(offered.join(", ")));
+    QCOMPARE(MainWindow::demoModelPath(), offered.first());
+    QVERIFY(offered.contains(MainWindow::shippedModelPath("hand-demea-8.demea")));
+    QVERIFY(MainWindow::shippedModelPath("no-such-model.demea").isEmpty());
+    auto* menu = window_->findChild<QMenu*>("demoModelsMenu");
+    QVERIFY(menu);
+    QCOMPARE(menu->actions().size(), offered.size());
+    QVERIFY2(menu->actions().first()->text().contains("character to pose"), qPrintable(menu->actions().first()->text()));
   }
 
   void clickShiftClickAndBoxSelectNodes() {
@@ -197,7 +212,7 @@ class EditingTest : public QObject {
   }
 
   void pinDragUndoRedo() {
-    auto session = ModelSession::open(MainWindow::demoModelPath().toStdString());
+    auto session = ModelSession::open(MainWindow::shippedModelPath("hand-demea-8.demea").toStdString());
     const double diagonal = edit::bounding_box_diagonal(session->meshTemplate().mesh.V);
     const Vertices start_nodes = edit_->shownNodes();
     const std::vector<float> start_latent = edit_->state().pose().latent;
@@ -277,7 +292,7 @@ class EditingTest : public QObject {
     edit_->undoStack()->redo();
     QVERIFY(settle(edit_));
     // The drawn graph is the decoded latent's, also after slider frames drawn with the graph hidden.
-    auto session = ModelSession::open(MainWindow::demoModelPath().toStdString());
+    auto session = ModelSession::open(MainWindow::shippedModelPath("hand-demea-8.demea").toStdString());
     QAction* graph = nullptr;
     for (QAction* action : window_->findChildren<QAction*>())
       if (action->text() == QObject::tr("ED &graph")) graph = action;
@@ -405,7 +420,7 @@ class EditingTest : public QObject {
   }
 
   void solveWorkerSupersedesCancelsAndTagsResultsWithTheirPose() {
-    auto session = ModelSession::open(MainWindow::demoModelPath().toStdString());
+    auto session = ModelSession::open(MainWindow::shippedModelPath("hand-demea-8.demea").toStdString());
     SolveWorker worker(session);
     std::vector<PoseUpdate> updates;
     connect(&worker, &SolveWorker::updated, this, [&](const PoseUpdate& u) { updates.push_back(u); });
@@ -528,7 +543,7 @@ class EditingTest : public QObject {
     edit_->setSolver(settings);
     QCOMPARE(edit_->undoStack()->count(), before + 1);
     QVERIFY2(status->text().contains("mirror error"), qPrintable(status->text()));
-    const auto symmetry = edit::model_symmetry(ModelSession::open(MainWindow::demoModelPath().toStdString())->model(),
+    const auto symmetry = edit::model_symmetry(ModelSession::open(MainWindow::shippedModelPath("hand-demea-8.demea").toStdString())->model(),
                                                edit::MirrorChoice::X);
     QVERIFY(symmetry.has_value());
     int node = -1;
