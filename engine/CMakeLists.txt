@@ -6,6 +6,7 @@ file(GLOB DEMEA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/c
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin/*.cpp)
 add_library(demea_core STATIC ${DEMEA_CORE_SOURCES})
 target_include_directories(demea_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -16,9 +17,10 @@ find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 find_package(HDF5 REQUIRED COMPONENTS C)  # DFaust registrations (data import-dfaust)
+find_package(PNG REQUIRED)  # rendered depth and RGB images (render/, Debian libpng-dev)
 target_link_libraries(demea_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                                  PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX cholmod
-                                         PkgConfig::BULLET hdf5::hdf5 ${CMAKE_DL_LIBS})
+                                         PkgConfig::BULLET hdf5::hdf5 PNG::PNG ${CMAKE_DL_LIBS})
 target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
                                              _USE_MATH_DEFINES)
 # CHOLMOD (Debian libsuitesparse-dev) factorises free ED's Schur complement (edit/sparse_cholesky).

@@ -14,6 +14,8 @@ PACKAGES=(
   libgloo-dev
   # data
   nlohmann-json3-dev libhdf5-dev libbullet-dev
+  # rendered depth and RGB images (engine/src/render)
+  libpng-dev
   # GUI: Qt 6 and VTK 9.1 (VTK's own Qt modules are Qt5-only in Debian and are never used)
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-charts-dev qt6-svg-dev
   libvtk9-dev libgl-dev
