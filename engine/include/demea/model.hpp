@@ -24,6 +24,9 @@ struct BundleInfo {
   std::string units;    // dataset units: "m", "cm", "mm"
   nlohmann::json architecture, hyper_parameters, normalisation, dataset, test_errors;
   nlohmann::json training_curve;  // [{"epoch":1,"train_loss":..,"val_error":..}, ...]
+  // Image-to-mesh bundles (demea/reconstruct/image_to_mesh.hpp): the image encoder's backbone,
+  // modality, input size, its training curve and test errors; null for an autoencoder.
+  nlohmann::json image_encoder;
 };
 
 struct NodeHandle {

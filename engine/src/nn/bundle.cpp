@@ -93,6 +93,7 @@ TensorFile make_bundle_file(const BundleContent& content, const MeshTemplate& t,
   m["dataset"] = info.dataset;
   m["test_errors"] = info.test_errors;
   m["training_curve"] = info.training_curve;
+  if (!info.image_encoder.is_null()) m["image_encoder"] = info.image_encoder;
   return file;
 }
 
@@ -124,6 +125,7 @@ LoadedBundle read_bundle_file(const TensorFile& file) {
     c.info.dataset = m.value("dataset", nlohmann::json::object());
     c.info.test_errors = m.value("test_errors", nlohmann::json::object());
     c.info.training_curve = m.value("training_curve", nlohmann::json::array());
+    c.info.image_encoder = m.value("image_encoder", nlohmann::json());
     c.normalisation.scale = json_field<double>(c.info.normalisation, "scale", source);
     if (!(c.normalisation.scale > 0) || !std::isfinite(c.normalisation.scale))
       throw Error(source, "normalisation scale must be a positive number");

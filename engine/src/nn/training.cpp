@@ -219,24 +219,6 @@ nn::Normalisation compute_normalisation(const NpyArray& samples, const std::vect
   return out;
 }
 
-// Fisher-Yates with our own integer draws, so the order is the same on every platform.
-std::vector<int64_t> epoch_order(std::vector<int64_t> indices, unsigned long long seed, int epoch) {
-  std::mt19937_64 rng(seed * 1000003ULL + static_cast<unsigned long long>(epoch));
-  for (size_t i = indices.size(); i > 1; --i) {
-    const size_t j = static_cast<size_t>(rng() % i);
-    std::swap(indices[i - 1], indices[j]);
-  }
-  return indices;
-}
-
-void write_loss_curve(const std::string& path, const nlohmann::json& curve) {
-  write_file_atomically(path, [&](std::ostream& out) {
-    out << "epoch,train_loss,val_error\n" << std::setprecision(9);
-    for (const auto& row : curve)
-      out << row["epoch"].get<int>() << ',' << row["train_loss"].get<double>() << ','
-          << row["val_error"].get<double>() << '\n';
-  });
-}
 
 }  // namespace
 
@@ -377,7 +359,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   long long done = static_cast<long long>(first_epoch - 1) * static_cast<long long>(train_indices.size());
   for (int epoch = first_epoch; epoch <= epochs; ++epoch) {
     network->train();
-    const auto order = epoch_order(train_indices, options.seed, epoch);
+    const auto order = nn::epoch_order(train_indices, options.seed, epoch);
     nn::LatentAccumulator latent_stats(content.network.latent);
     double loss_sum = 0;
     int64_t batches = 0;
@@ -427,7 +409,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     // The checkpoint alone suffices to resume, so it goes first; the bundle follows.
     nn::save_checkpoint(checkpoint_path(out), state);
     make_bundle_file(content, t, network).save(out);
-    write_loss_curve(loss_curve_path(out), content.info.training_curve);
+    nn::write_loss_curve(loss_curve_path(out), content.info.training_curve);
   }
   report.last_epoch = epochs;
   if (!root) return report;

@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <random>
 
+#include "demea/atomic_file.hpp"
 #include "demea/error.hpp"
 #include "demea/metrics.hpp"
 #include "demea/training.hpp"
@@ -248,16 +251,61 @@ nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Face
   return result;
 }
 
-void save_checkpoint(const std::string& path, const TrainingState& state) {
-  TensorFile file = make_bundle_file(state.bundle.content, state.bundle.mesh_template, state.bundle.network);
-  for (size_t i = 0; i < state.adam.names.size(); ++i) {
-    for (const auto& [suffix, tensor] : {std::pair{".m", &state.adam.first_moment[i]}, std::pair{".v", &state.adam.second_moment[i]}}) {
+void put_adam_state(const AdamState& adam, int epoch, TensorFile& file) {
+  for (size_t i = 0; i < adam.names.size(); ++i) {
+    for (const auto& [suffix, tensor] : {std::pair{".m", &adam.first_moment[i]}, std::pair{".v", &adam.second_moment[i]}}) {
       auto t = tensor->detach().cpu().to(at::kFloat).contiguous();
-      file.put_floats("adam." + state.adam.names[i] + suffix, std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel()),
+      file.put_floats("adam." + adam.names[i] + suffix, std::vector<float>(t.data_ptr<float>(), t.data_ptr<float>() + t.numel()),
                       t.sizes().vec());
     }
   }
-  file.metadata["checkpoint"] = {{"epoch", state.epoch}, {"adam_steps", state.adam.steps}};
+  file.metadata["checkpoint"] = {{"epoch", epoch}, {"adam_steps", adam.steps}};
+}
+
+int read_adam_state(const TensorFile& file, AdamState& adam) {
+  const std::string& path = file.source;
+  const auto& meta = file.metadata;
+  if (!meta.contains("checkpoint")) throw Error(path, "not a training checkpoint");
+  int epoch = 0;
+  try {
+    epoch = meta["checkpoint"].at("epoch").get<int>();
+    adam.steps = meta["checkpoint"].at("adam_steps").get<int64_t>();
+  } catch (const nlohmann::json::exception&) {
+    throw Error(path, "invalid checkpoint metadata");
+  }
+  at::NoGradGuard no_grad;
+  for (size_t i = 0; i < adam.names.size(); ++i) {
+    for (const auto& [suffix, tensor] : {std::pair{".m", &adam.first_moment[i]}, std::pair{".v", &adam.second_moment[i]}}) {
+      const std::string name = "adam." + adam.names[i] + suffix;
+      auto values = file.get_floats(name);
+      if (static_cast<int64_t>(values.size()) != tensor->numel()) throw Error(path, "tensor " + name + " has the wrong size");
+      tensor->copy_(at::from_blob(values.data(), tensor->sizes(), at::kFloat));
+    }
+  }
+  return epoch;
+}
+
+std::vector<int64_t> epoch_order(std::vector<int64_t> indices, unsigned long long seed, int epoch) {
+  std::mt19937_64 rng(seed * 1000003ULL + static_cast<unsigned long long>(epoch));
+  for (size_t i = indices.size(); i > 1; --i) {
+    const size_t j = static_cast<size_t>(rng() % i);
+    std::swap(indices[i - 1], indices[j]);
+  }
+  return indices;
+}
+
+void write_loss_curve(const std::string& path, const nlohmann::json& curve) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "epoch,train_loss,val_error\n" << std::setprecision(9);
+    for (const auto& row : curve)
+      out << row["epoch"].get<int>() << ',' << row["train_loss"].get<double>() << ','
+          << row["val_error"].get<double>() << '\n';
+  });
+}
+
+void save_checkpoint(const std::string& path, const TrainingState& state) {
+  TensorFile file = make_bundle_file(state.bundle.content, state.bundle.mesh_template, state.bundle.network);
+  put_adam_state(state.adam, state.epoch, file);
   file.save(path);
 }
 
@@ -265,24 +313,8 @@ TrainingState load_checkpoint(const std::string& path) {
   const TensorFile file = TensorFile::load(path);
   TrainingState state;
   state.bundle = read_bundle_file(file);
-  const auto& meta = file.metadata;
-  if (!meta.contains("checkpoint")) throw Error(path, "not a training checkpoint");
-  try {
-    state.epoch = meta["checkpoint"].at("epoch").get<int>();
-    state.adam.steps = meta["checkpoint"].at("adam_steps").get<int64_t>();
-  } catch (const nlohmann::json::exception&) {
-    throw Error(path, "invalid checkpoint metadata");
-  }
   state.adam = AdamState(*state.bundle.network);
-  state.adam.steps = meta["checkpoint"]["adam_steps"].get<int64_t>();
-  for (size_t i = 0; i < state.adam.names.size(); ++i) {
-    for (const auto& [suffix, tensor] : {std::pair{".m", &state.adam.first_moment[i]}, std::pair{".v", &state.adam.second_moment[i]}}) {
-      const std::string name = "adam." + state.adam.names[i] + suffix;
-      auto values = file.get_floats(name);
-      if (static_cast<int64_t>(values.size()) != tensor->numel()) throw Error(path, "tensor " + name + " has the wrong size");
-      tensor->copy_(at::from_blob(values.data(), tensor->sizes(), at::kFloat));
-    }
-  }
+  state.epoch = read_adam_state(file, state.adam);
   state.bundle.network->train();
   return state;
 }

@@ -74,6 +74,18 @@ LatentStats latent_statistics(Autoencoder& network, const NpyArray& samples, con
 nlohmann::json test_errors(Autoencoder& network, const Dataset& data, const Faces& faces,
                            const Progress& progress = {});
 
+// The Adam moments as "adam.<parameter>.m" and ".v" tensors and metadata["checkpoint"] (epoch,
+// steps), and back; read_adam_state throws demea::Error(file.source, ...) for a file without them.
+void put_adam_state(const AdamState& adam, int epoch, TensorFile& file);
+int read_adam_state(const TensorFile& file, AdamState& adam);  // returns the epoch
+
+// The epoch's order of `indices`: a Fisher-Yates shuffle from our own integer draws, so it is the
+// same on every platform and every rank.
+std::vector<int64_t> epoch_order(std::vector<int64_t> indices, unsigned long long seed, int epoch);
+
+// The curve [{"epoch","train_loss","val_error"}, ...] as CSV, written atomically.
+void write_loss_curve(const std::string& path, const nlohmann::json& curve);
+
 struct TrainingState {
   LoadedBundle bundle;
   AdamState adam;

@@ -1,0 +1,178 @@
+// Image encoders (ResNet-50 v2 and ResNet-18 v2 with the paper's extra layers), their weight files
+// and bundles, and depth-to-mesh training end to end on a tiny dataset.
+#include <gtest/gtest.h>
+#include <torch/utils.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "demea/error.hpp"
+#include "demea/reconstruct/image_to_mesh.hpp"
+#include "demea/training.hpp"
+#include "nn/image_bundle.hpp"
+#include "nn/training_steps.hpp"
+#include "small_training.hpp"
+#include "tiny_trained_bundle.hpp"
+
+namespace {
+
+using namespace demea;
+using demea::testing::TempDir;
+
+nn::ImageToMesh small_image_model(Backbone backbone, int channels) {
+  torch::manual_seed(3);
+  const auto& t = demea::testing::small_template();
+  const NetworkConfig config = demea::testing::small_config("demea");
+  nn::Autoencoder autoencoder(t, config, t.mesh.V, 1.0);
+  nn::ImageEncoder encoder(nn::ImageEncoderConfig{backbone, channels, config.latent});
+  return nn::ImageToMesh(encoder, autoencoder);
+}
+
+// A batch of 2 images of 64 x 64 and two target shapes; three Adam steps on it.
+void expect_training_step_lowers_loss(Backbone backbone, int channels) {
+  auto model = small_image_model(backbone, channels);
+  model->train();
+  torch::manual_seed(4);
+  const auto images = at::randn({2, channels, 64, 64});
+  const auto targets = at::stack({nn::to_tensor(demea::testing::shape(1)), nn::to_tensor(demea::testing::shape(4))});
+  nn::AdamState adam(*model);
+  nn::AdamSettings settings;
+  settings.learning_rate = 1e-3;
+  std::vector<double> losses;
+  for (int step = 0; step < 3; ++step) {
+    auto loss = model->autoencoder->loss(model->forward(images, true), targets);
+    model->zero_grad();
+    loss.backward();
+    if (step == 0) {
+      for (const auto& name : {"stem.weight", "block0.conv0.weight", "extra2.weight", "fc.weight"}) {
+        const auto& grad = model->encoder->named_parameters()[name].grad();
+        ASSERT_TRUE(grad.defined()) << name;
+        EXPECT_TRUE(at::isfinite(grad).all().item<bool>()) << name;
+        EXPECT_GT(grad.abs().sum().item<double>(), 0.0) << name;
+      }
+    }
+    adam.step(*model, settings);
+    losses.push_back(loss.item<double>());
+  }
+  EXPECT_LT(losses.back(), losses.front()) << losses[0] << " " << losses[1] << " " << losses[2];
+}
+
+TEST(ImageEncoder, ResNet50TrainingStepHasFiniteGradientsAndLowersTheLoss) {
+  expect_training_step_lowers_loss(Backbone::ResNet50, 1);
+}
+
+TEST(ImageEncoder, ResNet18TrainingStepOnRgbHasFiniteGradientsAndLowersTheLoss) {
+  expect_training_step_lowers_loss(Backbone::ResNet18, 3);
+}
+
+TEST(ImageEncoder, ResNet50HasTheBottleneckLayoutAndMapsToTheLatent) {
+  nn::ImageEncoder encoder(nn::ImageEncoderConfig{Backbone::ResNet50, 1, 8});
+  encoder->eval();
+  // 3 + 4 + 6 + 3 bottleneck blocks; the last ends with 2048 channels.
+  const auto params = encoder->named_parameters();
+  EXPECT_TRUE(params.contains("block15.conv2.weight"));
+  EXPECT_FALSE(params.contains("block16.conv0.weight"));
+  EXPECT_EQ(params["block15.conv2.weight"].size(0), 2048);
+  EXPECT_EQ(params["extra1.weight"].size(0), 512);
+  EXPECT_EQ(params["extra2.weight"].size(0), 256);
+  at::NoGradGuard no_grad;
+  const auto z = encoder->forward(at::randn({3, 1, 64, 64}));
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{3, 8}));
+  EXPECT_GE(z.min().item<float>(), -1.0f);  // ELU
+}
+
+TEST(ImageEncoder, WeightFilesLoadByNameAndAColourStemLoadsIntoADepthEncoder) {
+  TempDir dir;
+  nn::ImageEncoder colour(nn::ImageEncoderConfig{Backbone::ResNet18, 3, 4});
+  TensorFile file;
+  nn::put_encoder_state(*colour, "image_encoder.", file);
+  file.save(dir / "weights.safetensors");
+  nn::ImageEncoder depth(nn::ImageEncoderConfig{Backbone::ResNet18, 1, 4});
+  const int loaded = nn::load_encoder_weights(dir / "weights.safetensors", *depth);
+  EXPECT_EQ(loaded, static_cast<int>(file.tensors().size()));
+  at::NoGradGuard no_grad;
+  const auto summed = colour->named_parameters()["stem.weight"].sum(1, true);
+  EXPECT_TRUE(at::allclose(depth->named_parameters()["stem.weight"], summed));
+  EXPECT_TRUE(at::equal(depth->named_parameters()["fc.weight"], colour->named_parameters()["fc.weight"]));
+  // A name the encoder lacks is refused, naming the file and the tensor.
+  TensorFile wrong;
+  wrong.put_floats("head.weight", {1.0f}, {1});
+  wrong.save(dir / "wrong.safetensors");
+  try {
+    nn::load_encoder_weights(dir / "wrong.safetensors", *depth);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("wrong.safetensors: tensor head.weight is not part of the resnet18 encoder"),
+              std::string::npos) << e.what();
+  }
+  // ResNet-18 weights do not fit ResNet-50.
+  nn::ImageEncoder deep(nn::ImageEncoderConfig{Backbone::ResNet50, 3, 4});
+  EXPECT_THROW(nn::load_encoder_weights(dir / "weights.safetensors", *deep), Error);
+}
+
+TEST(ImageEncoder, BundleRoundTripGivesTheSameNetwork) {
+  TempDir dir;
+  nn::ImageBundle b;
+  auto model = small_image_model(Backbone::ResNet18, 1);
+  b.bundle.network = model->autoencoder;
+  b.bundle.mesh_template = demea::testing::small_template();
+  b.bundle.content.network = demea::testing::small_config("demea");
+  b.bundle.content.normalisation.mean = b.bundle.mesh_template.mesh.V;
+  b.bundle.content.info.units = "m";
+  b.encoder_config = {Backbone::ResNet18, 1, 4};
+  b.size = 64;
+  b.network = model;
+  model->eval();
+  nn::make_image_bundle_file(b).save(dir / "d2m.demea");
+  auto back = nn::read_image_bundle_file(TensorFile::load(dir / "d2m.demea"));
+  EXPECT_EQ(back.size, 64);
+  EXPECT_EQ(back.encoder_config.backbone, Backbone::ResNet18);
+  at::NoGradGuard no_grad;
+  const auto images = at::randn({2, 1, 64, 64});
+  EXPECT_TRUE(at::allclose(back.network->forward(images).vertices, model->forward(images).vertices));
+  // The autoencoder alone is no image-to-mesh bundle.
+  nn::make_bundle_file(b.bundle.content, b.bundle.mesh_template, b.bundle.network).save(dir / "ae.demea");
+  EXPECT_THROW(ImageModel::load(dir / "ae.demea"), Error);
+}
+
+TEST(ImageTraining, DepthToMeshTrainsResumesAndReconstructsOnATinyDataset) {
+  TempDir dir;
+  const std::string data = dir / "data", ae = dir / "ae.demea";
+  demea::testing::train_tiny_bundle(data, ae);
+  render::RenderOptions render_options;
+  render_options.sampling.size = 32;
+  render::render_dataset(data, dir / "images", render_options);
+
+  ImageTrainOptions options;
+  options.autoencoder = ae;
+  options.images = dir / "images";
+  options.backbone = Backbone::ResNet18;
+  options.size = 32;
+  options.epochs = 1;
+  const std::string out = dir / "d2m.demea";
+  const ImageTrainReport first = train_image_model(out, options);
+  EXPECT_EQ(first.epochs_run, 1);
+  EXPECT_TRUE(std::isfinite(first.final_val_error));
+  EXPECT_EQ(first.test_errors["images"].get<int>(), 4);
+  EXPECT_GT(first.samples_per_second, 0);
+  options.epochs = 2;
+  options.resume = true;
+  const ImageTrainReport second = train_image_model(out, options);
+  EXPECT_EQ(second.epochs_run, 1);  // only epoch 2
+
+  const auto model = ImageModel::load(out);
+  EXPECT_EQ(model->info().image_encoder["training_curve"].size(), 2u);
+  EXPECT_EQ(model->input_size(), 32);
+  const auto latent = model->encode_image(dir / "images/test/000000_00.png");
+  EXPECT_EQ(latent.size(), 4u);
+  const Vertices mesh = model->decode(latent);
+  EXPECT_EQ(mesh.rows(), model->mesh_template().mesh.num_vertices());
+  EXPECT_TRUE(mesh.allFinite());
+
+  // A checkpoint of another backbone is not continued.
+  options.backbone = Backbone::ResNet50;
+  options.epochs = 3;
+  EXPECT_THROW(train_image_model(out, options), Error);
+}
+
+}  // namespace
