@@ -24,6 +24,7 @@ int run_inspect(const Args& args) {
                       {"normalisation", info.normalisation},   {"dataset", info.dataset},
                       {"test_errors", info.test_errors},       {"epochs_trained", info.training_curve.size()},
                       {"template", template_summary(model->mesh_template())}};
+  if (!info.image_encoder.is_null()) j["image_encoder"] = info.image_encoder;
   // Each graph node's template vertex and canonical position, so handle files can be written.
   const EDGraph& graph = model->mesh_template().graph;
   nlohmann::json positions = nlohmann::json::array();
@@ -43,6 +44,12 @@ int run_inspect(const Args& args) {
             << "  trained    " << info.training_curve.size() << " epochs, " << info.hyper_parameters.dump() << "\n"
             << "  test error " << info.test_errors.dump() << "\n"
             << "  dataset    " << info.dataset.dump() << "\n";
+  if (!info.image_encoder.is_null()) {
+    const auto& e = info.image_encoder;
+    std::cout << "  image encoder " << e.value("backbone", "?") << ", " << e.value("modality", "?") << " "
+              << e.value("size", 0) << "x" << e.value("size", 0) << ", " << e.value("training_curve", nlohmann::json::array()).size()
+              << " epochs, test error " << e.value("test_errors", nlohmann::json::object()).dump() << "\n";
+  }
   return 0;
 }
 

@@ -1,0 +1,147 @@
+// demea train-image / reconstruct / track: meshes from depth maps or RGB images (paper Sec. 5.1,
+// 5.2) and tracked, temporally smoothed depth sequences (supplement S.1).
+#include <iomanip>
+#include <iostream>
+
+#include "command.hpp"
+#include "demea/error.hpp"
+#include "demea/gltf.hpp"
+#include "demea/latent_ops.hpp"
+#include "demea/reconstruct/image_to_mesh.hpp"
+#include "demea/sequence_io.hpp"
+#include "demea/training.hpp"
+
+namespace demea::cli {
+namespace {
+
+const char* kTrainUsage =
+    "train-image --bundle AE.demea --images IMGDIR --modality depth|rgb --out D2M.demea [--backbone resnet50|resnet18] "
+    "[--size 128|256] [--data DIR] [--depth-normalisation range|body-crop] [--epochs E] [--batch-size B] "
+    "[--learning-rate LR] [--seed S] [--max-samples M] [--encoder-weights FILE.safetensors] [--resume] [--threads T] "
+    "[--device cpu|cuda[:N]]";
+const char* kReconstructUsage = "reconstruct D2M.demea IMAGE.png --out MESH";
+const char* kTrackUsage = "track D2M.demea FRAME.png... --out ANIM [--alpha A] [--fps F]";
+
+int run_train_image(const Args& args) {
+  ArgParser parser(args, kTrainUsage);
+  ImageTrainOptions options;
+  options.autoencoder = parser.option("--bundle");
+  options.images = parser.option("--images");
+  const std::string out = parser.option("--out");
+  options.modality = render::parse_modality(parser.option("--modality", "depth"));
+  options.device = parser.option("--device", "cpu");
+  // ResNet-50 is the paper's encoder; on a CPU it trains about 3x slower than ResNet-18.
+  options.backbone = parse_backbone(parser.option("--backbone", "resnet50"));
+  options.size = parser.int_option("--size", 256);
+  options.data_dir = parser.option("--data");
+  options.depth_normalisation = render::parse_depth_normalisation(parser.option("--depth-normalisation", "range"));
+  options.epochs = parser.int_option("--epochs", 0);
+  options.batch_size = parser.int_option("--batch-size", 0);
+  options.learning_rate = parser.double_option("--learning-rate", 0);
+  options.seed = static_cast<unsigned long long>(parser.int_option("--seed", 1));
+  options.max_samples = parser.int_option("--max-samples", 0);
+  options.encoder_weights = parser.option("--encoder-weights");
+  options.resume = parser.flag("--resume");
+  const int threads = parser.int_option("--threads", 0);
+  if (!parser.positionals().empty()) throw Error("unexpected argument; usage: demea " + std::string(kTrainUsage));
+  if (options.autoencoder.empty() || options.images.empty() || out.empty())
+    throw Error("--bundle, --images and --out are required; usage: demea " + std::string(kTrainUsage));
+  if (options.epochs < 0 || options.batch_size < 0 || options.learning_rate < 0 || options.max_samples < 0)
+    throw Error("--epochs, --batch-size, --learning-rate and --max-samples must not be negative");
+  set_compute_threads(threads);
+
+  TerminalProgress bar(std::string("train-image ") + backbone_name(options.backbone));
+  const ImageTrainReport report = train_image_model(out, options, bar.progress());
+  bar.finish();
+  const auto& e = report.test_errors;
+  std::cout << std::setprecision(6) << "wrote " << out << " (" << report.epochs_run << " epochs run, " << compute_threads()
+            << " threads)\n"
+            << "  final train loss " << report.final_train_loss << ", validation error " << report.final_val_error << "\n"
+            << "  " << report.samples_per_second << " images/s, " << report.parameters << " parameters\n"
+            << "  test error mean " << e.value("mean", 0.0) << " " << e.value("units", "") << ", median "
+            << e.value("median", 0.0) << ", max " << e.value("max", 0.0) << " over " << e.value("images", 0) << " images\n"
+            << "  loss curve " << loss_curve_path(out) << ", checkpoint " << checkpoint_path(out) << "\n";
+  return 0;
+}
+
+int run_reconstruct(const Args& args) {
+  ArgParser parser(args, kReconstructUsage);
+  const std::string out = parser.option("--out");
+  const auto positional = parser.positionals();
+  if (positional.size() != 2 || out.empty()) throw Error("usage: demea " + std::string(kReconstructUsage));
+  const auto model = ImageModel::load(positional[0]);
+  TriMesh mesh{model->decode(model->encode_image(positional[1])), model->mesh_template().mesh.F};
+  save_mesh_in_units(out, mesh, model->info().units);
+  std::cout << "wrote " << out << " (" << mesh.num_vertices() << " vertices)\n";
+  return 0;
+}
+
+int run_track(const Args& args) {
+  ArgParser parser(args, kTrackUsage);
+  const std::string out = parser.option("--out");
+  const double alpha = parser.double_option("--alpha", 0.5);
+  const double fps = parser.double_option("--fps", 30);
+  const auto positional = parser.positionals();
+  if (positional.size() < 2 || out.empty()) throw Error("a bundle, at least one frame and --out are required; usage: demea " + std::string(kTrackUsage));
+  if (!(alpha >= 0 && alpha <= 1)) throw Error("--alpha must be between 0 and 1 (1: no smoothing)");
+  if (!(fps > 0)) throw Error("--fps must be positive");
+  const auto model = ImageModel::load(positional[0]);
+  const std::vector<std::string> frames(positional.begin() + 1, positional.end());
+  std::vector<std::vector<float>> latents;
+  {
+    TerminalProgress bar("track");
+    constexpr size_t kBatch = 16;
+    for (size_t start = 0; start < frames.size(); start += kBatch) {
+      const std::vector<std::string> batch(frames.begin() + static_cast<long>(start),
+                                           frames.begin() + static_cast<long>(std::min(frames.size(), start + kBatch)));
+      for (auto& z : model->encode_images(batch)) latents.push_back(std::move(z));
+      if (!bar.progress().update(static_cast<long long>(latents.size()), static_cast<long long>(frames.size()), "encoding"))
+        throw Cancelled();
+    }
+    bar.finish();
+  }
+  std::vector<Vertices> meshes;
+  for (const auto& z : smooth_latents(latents, alpha)) meshes.push_back(model->decode(z));
+  const auto written = save_sequence(out, "track", meshes, model->mesh_template().mesh.F, model->info().units, fps);
+  std::cout << "wrote " << out << " (" << meshes.size() << " frames, alpha " << alpha << ", " << written.size() << " files)\n";
+  return 0;
+}
+
+static Registrar train_reg({"train-image", kTrainUsage,
+     "train a depth- or RGB-to-mesh network: an image encoder in front of a trained autoencoder's decoder", run_train_image,
+     {},
+     {{"--bundle", "AE.demea", "required", "Trained autoencoder whose decoder starts the training"},
+     {"--images", "IMGDIR", "required", "Images from demea data render"},
+     {"--modality", "depth|rgb", "depth", "What the images are; must match IMGDIR"},
+     {"--out", "D2M.demea", "required", "Bundle to write (with D2M.demea.ckpt and D2M.loss.csv beside it)"},
+     {"--backbone", "resnet50|resnet18", "resnet50 (the paper's)", "Image encoder; resnet18 is the lighter CPU choice"},
+     {"--size", "PIXELS", "256", "Network input size; the images are resampled bilinearly"},
+     {"--data", "DIR", "the dataset images.json names", "Dataset the images show"},
+     {"--depth-normalisation", "range|body-crop", "range", "[0.3 m, 7 m] to [-1, 1], or S.6's foreground crop for bodies"},
+     {"--epochs", "E", "the autoencoder's", "Training epochs"},
+     {"--batch-size", "B", "the autoencoder's", "Images per step"},
+     {"--learning-rate", "LR", "the autoencoder's", "Adam learning rate"},
+     {"--seed", "S", "1", "Random seed (initial weights, image order)"},
+     {"--max-samples", "M", "0 (all)", "Train and validate on the first M images only"},
+     {"--encoder-weights", "FILE.safetensors", "", "Initial encoder weights (names in docs/reconstruction.md)"},
+     {"--resume", "", "", "Continue from D2M.demea.ckpt"},
+     {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch"},
+     {"--device", "cpu|cuda[:N]", "cpu", "Where tensors live (CUDA needs a CUDA build of LibTorch)"}},
+     "demea train-image --bundle hand-demea-32.demea --images hand-depth --modality depth --backbone resnet18 --size 128 --out hand-d2m.demea"});
+static Registrar reconstruct_reg({"reconstruct", kReconstructUsage, "reconstruct a mesh from one depth or RGB image",
+     run_reconstruct,
+     {{"D2M.demea", "", "", "A bundle from demea train-image"},
+     {"IMAGE.png", "", "", "16-bit depth PNG in millimetres, or 8-bit RGB PNG, as the bundle expects"}},
+     {{"--out", "MESH", "required", "Mesh to write: .obj, .ply, or .glb (in metres)"}},
+     "demea reconstruct hand-d2m.demea hand-depth/test/000000_00.png --out hand.obj"});
+static Registrar track_reg({"track", kTrackUsage,
+     "reconstruct a sequence of frames with causal exponential smoothing of the latents", run_track,
+     {{"D2M.demea", "", "", "A bundle from demea train-image"},
+     {"FRAME.png...", "", "", "The frames in order"}},
+     {{"--out", "ANIM", "required", "Animation: .glb, .gltf, .pc2, .mdd, or a folder of OBJ frames"},
+     {"--alpha", "A", "0.5", "z_t = A enc(t) + (1 - A) z_(t-1); 1 means no smoothing"},
+     {"--fps", "F", "30", "Frames per second of the animation"}},
+     "demea track hand-d2m.demea frames/*.png --alpha 0.5 --out track.glb"});
+
+}  // namespace
+}  // namespace demea::cli
