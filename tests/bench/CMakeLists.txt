@@ -8,9 +8,9 @@ foreach(src ${bench_sources})
   target_link_libraries(${stem} PRIVATE demea_engine benchmark::benchmark)
   target_compile_definitions(${stem} PRIVATE DEMEA_RESOURCE_DIR="${DEMEA_RESOURCE_DIR}")
   demea_strict_warnings(${stem})
-  # The network and editing benchmarks build networks from demea_nn's private layers directly, so
+  # The network, editing and image benchmarks build networks from demea_nn's private layers directly, so
   # they see torch and engine/src.
-  if(stem MATCHES "^bench_(nn|edit)$" AND TARGET demea_nn)
+  if(stem MATCHES "^bench_(nn|edit|image)$" AND TARGET demea_nn)
     find_package(Torch REQUIRED)
     target_include_directories(${stem} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
     target_link_libraries(${stem} PRIVATE ${TORCH_LIBRARIES})
