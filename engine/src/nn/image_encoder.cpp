@@ -44,7 +44,7 @@ std::vector<std::pair<std::string, at::Tensor>> encoder_state(const torch::nn::M
 
 
 PreActBlockImpl::PreActBlockImpl(int in, int planes, int stride, bool bottleneck)
-    : bottleneck_(bottleneck), out_(bottleneck ? 4 * planes : planes) {
+    : out_(bottleneck ? 4 * planes : planes) {
   const std::vector<std::pair<int, int>> shapes =
       bottleneck ? std::vector<std::pair<int, int>>{{in, planes}, {planes, planes}, {planes, out_}}
                  : std::vector<std::pair<int, int>>{{in, planes}, {planes, planes}};

@@ -35,7 +35,6 @@ class PreActBlockImpl : public torch::nn::Module {
   int out_channels() const { return out_; }
 
  private:
-  bool bottleneck_;
   int out_;
   std::vector<torch::nn::BatchNorm2d> norms_;
   std::vector<torch::nn::Conv2d> convs_;

@@ -205,7 +205,7 @@ ImageSet ImageSet::open(const std::string& dir) {
     if (set.description.at("version").get<int>() > kVersion)
       throw Error(description_path, "the image set's version is newer than this DEMEA reads; update DEMEA");
     if (!set.description.value("complete", false))
-      throw Error(description_path, "the image set is incomplete (rendering stopped part-way; run demea data render again)");
+      throw Error(description_path, "the image set is incomplete (demea data render is still running or stopped part-way; running it again completes the set)");
     set.modality = parse_modality(set.description.at("modality").get<std::string>());
     set.size = set.description.at("size").get<int>();
     for (const char* split : {"train", "test"}) {
