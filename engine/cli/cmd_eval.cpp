@@ -37,7 +37,8 @@ int run_eval(const Args& args) {
             << "  artifacts: edge-length change p99 " << result["artifacts"]["edge_change_p99"].get<double>()
             << ", max " << result["artifacts"]["edge_change_max"].get<double>() << "; face-normal angle p95 "
             << result["artifacts"]["normal_deviation_p95_deg"].get<double>() << " deg\n";
-  for (const auto& [name, r] : result.value("regions", nlohmann::json::object()).items())
+  const nlohmann::json regions = result.value("regions", nlohmann::json::object());
+  for (const auto& [name, r] : regions.items())
     std::cout << "  " << name << " (" << r["vertices"] << " vertices): error mean " << r["mean"].get<double>() << " "
               << units << "; edge-length change p99 " << r["edge_change_p99"].get<double>() << ", max "
               << r["edge_change_max"].get<double>() << "; face-normal angle p95 "
