@@ -102,3 +102,9 @@ target_include_directories(gui_session_file_test PRIVATE ${CMAKE_SOURCE_DIR}/tes
 target_link_libraries(gui_session_file_test PRIVATE demea_studio_app GTest::gtest GTest::gtest_main)
 demea_strict_warnings(gui_session_file_test)
 gtest_discover_tests(gui_session_file_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Studio on a full disk (issue 17): an export and a session save past RLIMIT_FSIZE show a dialog,
+# keep the previous files, and the window goes on working.
+if(STUDIO_WITH_MODEL)
+  demea_add_gui_test(gui_full_disk_test SOURCES full_disk_test.cpp)
+endif()
