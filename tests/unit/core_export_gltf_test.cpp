@@ -139,3 +139,18 @@ TEST_F(ExportGltf, BakedKeyframesUseTheTargetLimitAndReproduceEveryFrame) {
 }
 
 }  // namespace
+
+// Found by the asan preset (clang): `{primitive}` as a JSON value copied the object under clang
+// where GCC makes a one-element array, so clang-built exporters wrote "primitives" as an object
+// and no glTF reader opened the file (Studio's --selftest failed on its own animated .glb).
+TEST_F(ExportGltf, PrimitivesAreAnArrayWithOrWithoutMorphTargets) {
+  const TriMesh mesh = demea::testing::icosphere(1);
+  export_mesh((dir_ / "mesh.gltf").string(), mesh, "m");
+  export_animation((dir_ / "still.gltf").string(), {mesh.V}, mesh.F, "m");
+  export_animation((dir_ / "moving.gltf").string(), waving(mesh, 3), mesh.F, "m");
+  for (const char* name : {"mesh.gltf", "still.gltf", "moving.gltf"}) {
+    const Gltf gltf(dir_ / name);
+    const auto& primitives = gltf.json["meshes"][0]["primitives"];
+    EXPECT_TRUE(primitives.is_array() && primitives.size() == 1) << name << ": " << primitives.dump().substr(0, 80);
+  }
+}

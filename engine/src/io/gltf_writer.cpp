@@ -64,7 +64,7 @@ void write_gltf_mesh(std::ostream& out, const ExportMesh& mesh, GltfContainer co
   GlbBuilder builder;
   nlohmann::json attributes = {{"POSITION", builder.add_vec3(mesh.V, true)}, {"NORMAL", builder.add_vec3(mesh.N, false)}};
   nlohmann::json primitive = {{"attributes", attributes}, {"indices", builder.add_indices(mesh.F)}, {"mode", 4}};
-  builder.write(out, scene_document(mesh.name, {{"primitives", {primitive}}}), container);
+  builder.write(out, scene_document(mesh.name, {{"primitives", nlohmann::json::array({primitive})}}), container);
 }
 
 std::vector<size_t> gltf_target_frames(size_t frame_count, const ExportOptions& options) {
@@ -102,13 +102,13 @@ void write_gltf_animation(std::ostream& out, const ExportAnimation& animation, G
                        {"NORMAL", builder.add_vec3(normal_offsets, false)}});
     names.push_back("frame_" + std::to_string(key));
   }
-  nlohmann::json mesh = {{"primitives", {primitive}}};
+  nlohmann::json mesh = {{"primitives", nlohmann::json::array({primitive})}};
   nlohmann::json document;
   if (keys.empty()) {
     document = scene_document(options.name, mesh);
   } else {
     primitive["targets"] = targets;
-    mesh["primitives"] = {primitive};
+    mesh["primitives"] = nlohmann::json::array({primitive});
     mesh["weights"] = std::vector<float>(keys.size(), 0.f);
     mesh["extras"] = {{"targetNames", names}};
     const size_t n = keys.size();
