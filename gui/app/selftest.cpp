@@ -3,14 +3,12 @@
 #include <QAction>
 #include <QDir>
 #include <QDockWidget>
-#include <QElapsedTimer>
 #include <QFileInfo>
 #include <QMouseEvent>
 #include <QSlider>
 #include <QTimer>
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <iostream>
 #include <numeric>
 #include <optional>
@@ -33,6 +31,7 @@
 #include "demea/generators.hpp"
 #include "demea/install_paths.hpp"
 #include "demea/mesh_io.hpp"
+#include "event_wait.hpp"
 #include "heatmap_panel.hpp"
 #include "latent_panel.hpp"
 #include "main_window.hpp"
@@ -47,16 +46,6 @@ namespace {
 QString default_mesh_path() {
   return QString::fromStdString(default_hand_asset_path());
 }
-
-// Processes events until `done` holds or `ms` pass; returns done().
-bool wait_until(const std::function<bool()>& done, int ms) {
-  QElapsedTimer timer;
-  timer.start();
-  while (!done() && timer.elapsed() < ms) QApplication::processEvents(QEventLoop::AllEvents, 5);
-  return done();
-}
-
-void settle(int ms) { wait_until([] { return false; }, ms); }
 
 // The shown mesh scaled by 1.02 about its centroid: a ground truth with a known, non-zero error.
 TriMesh scaled_copy(const Vertices& V, const Faces& F) {

@@ -18,13 +18,15 @@ void init_studio_resources() { register_studio_resources(); }
 const HelpPage& studio_help_page() {
   static const HelpPage page{
       "demea-studio",
-      "[FILE] [--selftest DIR [--dataset DIR]] [--bench BUNDLE [--moves N]] [--help] [--man] [--version]",
+      "[FILE] [--selftest DIR [--dataset DIR]] [--bench BUNDLE [--moves N]] [--soak N [--soak-limit KIB]] [--help] [--man] [--version]",
       "explore, compare and edit DEMEA mesh autoencoder models",
       {{"FILE", "", "the shipped demo model", "A model bundle (.demea) or a mesh file (.obj, .ply, .glb, ...) to open"}},
       {{"--selftest", "DIR", "", "Open FILE or the demo model, exercise every panel, write one screenshot per panel to DIR, exit"},
        {"--dataset", "DIR", "", "With --selftest: a dataset folder for the test-split evaluation"},
        {"--bench", "BUNDLE", "", "Measure slider-to-screen latency and event-loop blocking for BUNDLE, print, exit"},
        {"--moves", "N", "100", "Slider moves for --bench"},
+       {"--soak", "N", "", "After a warm-up, make N slider moves, N/10 ED-node handle drags and N/100 (at least 10) open/close cycles of FILE or the demo model, print the resident memory's slope per phase, exit"},
+       {"--soak-limit", "KIB", "256", "With --soak: the steepest slope that passes, in KiB per 1000 operations"},
        {"--help", "", "", "Print this help and exit"},
        {"--man", "", "", "Print the man page (roff) and exit"},
        {"--version", "", "", "Print the version and exit"}},
@@ -81,6 +83,7 @@ int run_studio(QApplication& app) {
   const QString file = parser.positionalArguments().value(0);
   if (!selftest.isEmpty()) return run_selftest(selftest, file, parser.value("dataset"));
   if (!bench.isEmpty()) return run_bench(bench, std::max(1, parser.value("moves").toInt()));
+  if (parser.isSet("soak")) return run_soak(file, std::max(1, parser.value("soak").toInt()), parser.value("soak-limit").toDouble());
 
   MainWindow window;
   window.show();

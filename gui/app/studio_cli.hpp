@@ -1,5 +1,5 @@
 #pragma once
-// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`, `--help`, `--man`.
+// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`, `--soak N`, `--help`, `--man`.
 #include <QApplication>
 
 #include "demea/help_page.hpp"
@@ -27,5 +27,11 @@ int run_selftest(const QString& dir, const QString& file, const QString& dataset
 // slider-to-screen latency (median, p95) and the longest event-loop block; 0 unless a move
 // produced no frame.
 int run_bench(const QString& bundle, int moves);
+
+// Makes `moves` slider moves, moves / 10 handle drags (each undone) and moves / 100 (at least
+// 10) open/close cycles of `file` (empty: the demo model), sampling the resident memory after
+// each phase's warm-up (200 moves, 50 drags, 3 cycles); prints each phase's slope and returns 0
+// only if none exceeds `limit_kib` KiB per 1000 operations and every operation finished.
+int run_soak(const QString& file, int moves, double limit_kib);
 
 }  // namespace demea::studio

@@ -1,0 +1,201 @@
+// --soak mode of demea-studio: many slider moves, ED-node handle drags and bundle open/close
+// cycles on the real main window, with the resident memory sampled after a warm-up; prints the
+// slope of each phase in KiB per 1000 operations and fails when one exceeds the limit.
+#include <QElapsedTimer>
+#include <QMouseEvent>
+#include <QSlider>
+#include <QStandardPaths>
+#include <QUndoStack>
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <random>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "decode_worker.hpp"
+#include "demea/generators.hpp"
+#include "event_wait.hpp"
+#include "latent_panel.hpp"
+#include "main_window.hpp"
+#include "mesh_view.hpp"
+#include "studio_cli.hpp"
+#if DEMEA_STUDIO_WITH_MODEL
+#include "editing/edit_controller.hpp"
+#endif
+
+namespace demea::studio {
+
+namespace {
+
+constexpr int kTimeoutMs = 60000;
+
+// Resident set size from /proc/self/statm, in KiB; -1 if it cannot be read.
+double resident_kib() {
+  std::FILE* file = std::fopen("/proc/self/statm", "r");
+  if (!file) return -1;
+  long size = 0, resident = 0;
+  const bool read = std::fscanf(file, "%ld %ld", &size, &resident) == 2;
+  std::fclose(file);
+  return read ? static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1024.0 : -1;
+}
+
+// One phase: `warmup` operations (caches, allocator pools, LibTorch's per-thread set-up fill up),
+// then `count` more with the resident memory sampled every `count / 40` of them.
+struct Phase {
+  std::string name;
+  int warmup = 0, count = 0;
+  std::vector<double> at, kib;
+  double seconds = 0;
+
+  // Least-squares slope of the samples, in KiB per 1000 operations.
+  double slope() const {
+    const auto n = static_cast<double>(at.size());
+    if (at.size() < 2) return 0;
+    double mx = 0, my = 0;
+    for (size_t i = 0; i < at.size(); ++i) mx += at[i] / n, my += kib[i] / n;
+    double sxy = 0, sxx = 0;
+    for (size_t i = 0; i < at.size(); ++i) sxy += (at[i] - mx) * (kib[i] - my), sxx += (at[i] - mx) * (at[i] - mx);
+    return sxx > 0 ? 1000 * sxy / sxx : 0;
+  }
+  // Runs operation(i) for i = 1 .. warmup + count; false as soon as one fails.
+  bool run(const std::function<bool(int)>& operation) {
+    QElapsedTimer timer;
+    timer.start();
+    for (int i = 1; i <= warmup + count; ++i) {
+      if (!operation(i)) return false;
+      const int measured = i - warmup;
+      if (measured < 0 || measured % std::max(1, count / 40) != 0) continue;
+      at.push_back(measured);
+      kib.push_back(resident_kib());
+    }
+    seconds = static_cast<double>(timer.elapsed()) / 1000;
+    return true;
+  }
+};
+
+void send_mouse(QWidget* widget, QEvent::Type type, const QPoint& at, Qt::MouseButtons buttons) {
+  QMouseEvent event(type, QPointF(at), widget->mapToGlobal(QPointF(at)),
+                    type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton, buttons, Qt::NoModifier);
+  QApplication::sendEvent(widget, &event);
+}
+
+bool decode_idle(MainWindow& window) {
+  return wait_until([&] { return !window.decodeWorker() || !window.decodeWorker()->busy(); }, kTimeoutMs);
+}
+
+// A slider move, waited for until its mesh is decoded and shown. The undo history is cleared
+// every 100 moves: a growing history is kept on purpose, not leaked.
+bool move_slider(MainWindow& window, int i, std::mt19937& rng) {
+  LatentPanel* latent = window.latentPanel();
+  if (latent->size() == 0) return false;
+  QSlider* slider = latent->slider(i % latent->size());
+  std::uniform_int_distribution<int> position(slider->minimum(), slider->maximum());
+  slider->setValue(position(rng));
+  if (!decode_idle(window)) return false;
+  QApplication::processEvents();
+#if DEMEA_STUDIO_WITH_MODEL
+  if (i % 100 == 0) window.editController()->undoStack()->clear();
+#endif
+  return true;
+}
+
+#if DEMEA_STUDIO_WITH_MODEL
+bool edit_settled(EditController* edit) {
+  const bool idle = wait_until([edit] { return !edit->busy(); }, kTimeoutMs);
+  QApplication::processEvents();
+  return idle;
+}
+
+// A handle drag on the highest node on screen (a fingertip of the demo hand), 30 pixels up or
+// down in 6 moves like a hand's drag, solved, committed and undone again.
+bool drag_handle(MainWindow& window, int i) {
+  EditController* edit = window.editController();
+  MeshView* view = window.view();
+  if (!view->handleMode()) {
+    view->setHandleMode(true);
+    view->setGraphVisible(true);
+    if (!edit_settled(edit)) return false;
+  }
+  const Vertices& nodes = view->graphNodes();
+  int node = -1;
+  for (int l = 0; l < nodes.rows(); ++l)
+    if (view->rect().adjusted(40, 40, -40, -40).contains(view->nodeScreenPosition(l)) && (node < 0 || nodes(l, 1) > nodes(node, 1)))
+      node = l;
+  if (node < 0) return false;
+  const QPoint from = view->nodeScreenPosition(node), to = from + QPoint(0, i % 2 ? -30 : 30);
+  send_mouse(view, QEvent::MouseButtonPress, from, Qt::LeftButton);
+  send_mouse(view, QEvent::MouseButtonRelease, from, Qt::NoButton);
+  send_mouse(view, QEvent::MouseButtonPress, from, Qt::LeftButton);
+  for (int k = 1; k <= 6; ++k) {
+    send_mouse(view, QEvent::MouseMove, from + (to - from) * k / 6, Qt::LeftButton);
+    QApplication::processEvents();
+  }
+  send_mouse(view, QEvent::MouseButtonRelease, to, Qt::NoButton);
+  if (!edit_settled(edit) || edit->state().handles().size() != 1) return false;
+  edit->undoStack()->undo();
+  if (!edit_settled(edit)) return false;
+  if (i % 100 == 0) edit->undoStack()->clear();
+  return edit->state().handles().empty();
+}
+#endif
+
+// Opens the bundle, waits for its first decode, and closes it by opening a plain mesh file.
+bool cycle_bundle(MainWindow& window, const QString& bundle) {
+  if (!window.openBundle(bundle) || !decode_idle(window)) return false;
+  if (!window.openMesh(QString::fromStdString(default_hand_asset_path())) || window.hasModel()) return false;
+  QApplication::processEvents();
+  return true;
+}
+
+}  // namespace
+
+int run_soak(const QString& file, int moves, double limit_kib) {
+  QStandardPaths::setTestModeEnabled(true);  // the cycles' recent-file entries stay out of the user's settings
+  const QString bundle = file.isEmpty() ? MainWindow::demoModelPath() : file;
+  if (bundle.isEmpty() || !bundle.endsWith(".demea")) {
+    std::cerr << "--soak needs a model bundle (.demea): none given and no demo model installed\n";
+    return 1;
+  }
+  MainWindow window;
+  window.setHeadless(true);
+  window.resize(1100, 800);
+  window.show();
+  settle(300);
+  if (!window.openBundle(bundle) || !decode_idle(window)) {
+    std::cerr << bundle.toStdString() << ": cannot open the bundle\n";
+    return 1;
+  }
+  std::mt19937 rng(17);
+  Phase sliders{"slider moves", 200, moves, {}, {}, 0}, drags{"handle drags", 50, std::max(1, moves / 10), {}, {}, 0},
+      cycles{"bundle open/close cycles", 3, std::max(10, moves / 100), {}, {}, 0};
+  bool ran = sliders.run([&](int i) { return move_slider(window, i, rng); });
+  std::vector<const Phase*> phases{&sliders};
+#if DEMEA_STUDIO_WITH_MODEL
+  ran = ran && drags.run([&](int i) { return drag_handle(window, i); });
+  phases.push_back(&drags);
+#endif
+  ran = ran && cycles.run([&](int) { return cycle_bundle(window, bundle); });
+  phases.push_back(&cycles);
+  if (!ran) {
+    std::cout << "soak FAILED: an operation did not finish"
+              << (window.lastError().isEmpty() ? "" : " (" + window.lastError().toStdString() + ")") << "\n";
+    return 1;
+  }
+  bool flat = true;
+  std::cout << "soak of " << bundle.toStdString() << " (limit " << limit_kib << " KiB per 1000 operations)\n";
+  for (const Phase* phase : phases) {
+    const double slope = phase->slope();
+    flat = flat && slope <= limit_kib;
+    std::cout << phase->name << ": " << phase->count << " after " << phase->warmup << " to warm up (" << phase->seconds
+              << " s), resident " << phase->kib.front() / 1024 << " MiB after warm-up, " << phase->kib.back() / 1024
+              << " MiB at the end, slope " << slope << " KiB per 1000 operations (" << phase->at.size() << " samples) "
+              << (slope <= limit_kib ? "ok" : "TOO STEEP") << "\n";
+  }
+  std::cout << (flat ? "soak passed\n" : "soak FAILED\n");
+  return flat ? 0 : 1;
+}
+
+}  // namespace demea::studio
