@@ -13,6 +13,7 @@ endif()
 
 option(DEMEA_WERROR "Treat warnings in DEMEA's own code as errors" OFF)
 option(DEMEA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DEMEA_SANITIZE_THREAD "Build Studio and its tests with ThreadSanitizer (preset tsan)" OFF)
 option(DEMEA_BUILD_TESTS "Build the GoogleTest suites and benchmarks" ON)
 option(DEMEA_BUILD_GUI "Build DEMEA Studio (Qt 6 + VTK)" ON)
 # libFuzzer targets of every file reader (tests/fuzz); clang only, preset "fuzz". The whole engine
@@ -31,16 +32,24 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(DemeaWarnings)
 include(DemeaPlugin)
 
-if(DEMEA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+if(DEMEA_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DEMEA_FUZZ needs clang (cmake --preset fuzz)")
 endif()
-if(DEMEA_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "DEMEA_FUZZ needs clang (cmake --preset fuzz)")
-  endif()
+if((DEMEA_SANITIZE OR DEMEA_FUZZ) AND DEMEA_SANITIZE_THREAD)
+  message(FATAL_ERROR "ThreadSanitizer excludes AddressSanitizer (presets tsan and asan, fuzz)")
+endif()
+# Undefined behaviour aborts, so a test that meets it fails. The asan preset's flags are the fuzz
+# preset's, so the engine objects of one are ccache hits for the other.
+if(DEMEA_SANITIZE OR DEMEA_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+# ThreadSanitizer instruments Studio's code (gui/, tests/gui: its worker threads and everything
+# they share); the engine keeps the release preset's flags, so ccache shares its objects with
+# build/release, and every program links the TSan runtime.
+if(DEMEA_SANITIZE_THREAD)
+  set(DEMEA_TSAN_OPTIONS -fsanitize=thread -g -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

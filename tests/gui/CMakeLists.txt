@@ -3,6 +3,8 @@
 # in baselines/; DEMEA_UPDATE_BASELINES=1 rewrites them.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
 find_program(XVFB_RUN xvfb-run REQUIRED)
+add_compile_options(${DEMEA_TSAN_OPTIONS})  # preset tsan
+add_link_options(${DEMEA_STUDIO_LINK_OPTIONS})  # see gui/CMakeLists.txt
 
 # demea_add_gui_test(name SOURCES ... [FIXTURE f] [ENVIRONMENT VAR=value ...]): one QtTest program
 # over demea_studio_app, run under xvfb-run with software OpenGL.
@@ -36,6 +38,12 @@ add_test(NAME gui_studio_selftest
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio>
                  --selftest ${CMAKE_CURRENT_BINARY_DIR}/selftest)
 set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+# The soak (issue 17) scaled down: after the warm-up 300 slider moves, 30 handle drags and 10 bundle
+# open/close cycles (about 3 min); a leak of 64 KiB or more per operation (a decoded mesh with its
+# VTK arrays, a model) fails it. The full --soak 10000 is run by hand (docs/reliability.md).
+add_test(NAME gui_studio_soak
+         COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio> --soak 300 --soak-limit 65536)
+set_tests_properties(gui_studio_soak PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 
 # The model panels need a real bundle: a fixture generates a small hand dataset and trains one
 # epoch on 40 samples (about 15 s), and the panel test uses it.
