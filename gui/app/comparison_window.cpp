@@ -63,7 +63,10 @@ QChartView* make_chart_view(QWidget* parent, const QString& title) {
 
 void reset_chart(QChart* chart) {
   chart->removeAllSeries();
-  for (QAbstractAxis* axis : chart->axes()) chart->removeAxis(axis);
+  for (QAbstractAxis* axis : chart->axes()) {
+    chart->removeAxis(axis);  // hands the axis back to the caller (LeakSanitizer)
+    delete axis;
+  }
 }
 
 QValueAxis* value_axis(const QString& title, double low, double high, const char* format = "%.3g") {

@@ -190,6 +190,7 @@ void HeatmapPanel::updateHistogram() {
     highest = std::max(highest, counts[static_cast<size_t>(b)]);
   }
   auto* area = new QAreaSeries(upper);
+  upper->setParent(area);  // the area series does not own its boundary line (LeakSanitizer)
   QLinearGradient gradient(0.0, 0.5, 1.0, 0.5);
   gradient.setCoordinateMode(QGradient::ObjectBoundingMode);
   for (int k = 0; k <= 10; ++k) gradient.setColorAt(k / 10.0, color_map_sample(colorMap(), k / 10.0));
