@@ -81,7 +81,7 @@ demea --version
 demea bundle inspect "$root/usr/share/demea/models/hand-demea-8.demea" | head -1
 demea data hand --count 10 --seed 1 --out "$work/hand10" 2>/dev/null
 demea data check "$work/hand10" | tail -1
-demea --help | grep -q "data hand"
+demea --help | grep "data hand" >/dev/null  # not -q: an early exit would kill demea with SIGPIPE under pipefail
 man -l "$root/usr/share/man/man1/demea.1" >/dev/null
 LIBGL_ALWAYS_SOFTWARE=1 QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1920x1080x24" demea-studio --selftest "$work/shots" > "$work/selftest.log" 2>&1 \
   || { tail -20 "$work/selftest.log"; exit 1; }
