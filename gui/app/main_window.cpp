@@ -1,5 +1,7 @@
 #include "main_window.hpp"
 
+#include <functional>
+
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
@@ -401,17 +403,20 @@ void MainWindow::updateFacts() {
     html += row(tr("Vertices"), QString::number(session_->meshTemplate().mesh.num_vertices()));
     html += row(tr("ED nodes"), session_->hasGraph() ? QString::number(session_->meshTemplate().graph.num_nodes()) : "—");
     if (info.dataset.is_object()) html += dataset_fact_rows(info.dataset, row);
-    if (info.test_errors.is_object())
-      for (const auto& [key, value] : info.test_errors.items()) {
-        const QString name = tr("Test %1").arg(QString::fromStdString(key).replace('_', ' '));
-        if (!value.is_object()) {
-          html += row(name, fact_text(value));
-          continue;
-        }
-        // A group such as the artifact figures: one row per field, never raw JSON.
-        for (const auto& [field, figure] : value.items())
-          html += row(name + " " + QString::fromStdString(field).replace('_', ' '), fact_text(figure));
+    // Groups such as the artifact figures, or a region's figures inside "regions", become one row
+    // per field, never raw JSON.
+    const std::function<void(const QString&, const nlohmann::json&)> add_figures = [&](const QString& name,
+                                                                                       const nlohmann::json& value) {
+      if (!value.is_object()) {
+        html += row(name, fact_text(value));
+        return;
       }
+      for (const auto& [field, figure] : value.items())
+        add_figures(name + " " + QString::fromStdString(field).replace('_', ' '), figure);
+    };
+    if (info.test_errors.is_object())
+      for (const auto& [key, value] : info.test_errors.items())
+        add_figures(tr("Test %1").arg(QString::fromStdString(key).replace('_', ' ')), value);
     html += "</table>";
   }
 #endif
