@@ -114,14 +114,19 @@ Eigen::VectorXd vertex_normal_deviation(const Vertices& predicted, const Vertice
   return out;
 }
 
-ArtifactStats artifact_stats(const Eigen::VectorXd& edge_distortion, const Eigen::VectorXd& normal_deviation) {
-  const std::vector<double> edges(edge_distortion.data(), edge_distortion.data() + edge_distortion.size());
-  const std::vector<double> normals(normal_deviation.data(), normal_deviation.data() + normal_deviation.size());
+namespace {
+ArtifactStats artifact_stats_of(const std::vector<double>& edges, const std::vector<double>& normals) {
   ArtifactStats s;
   s.edge_change_p99 = quantile(edges, 0.99);
   s.edge_change_max = edges.empty() ? 0 : *std::max_element(edges.begin(), edges.end());
   s.normal_deviation_p95_deg = quantile(normals, 0.95);
   return s;
+}
+}  // namespace
+
+ArtifactStats artifact_stats(const Eigen::VectorXd& edge_distortion, const Eigen::VectorXd& normal_deviation) {
+  return artifact_stats_of({edge_distortion.data(), edge_distortion.data() + edge_distortion.size()},
+                           {normal_deviation.data(), normal_deviation.data() + normal_deviation.size()});
 }
 
 Faces faces_within(const Faces& F, const std::vector<int>& region) {
@@ -148,10 +153,7 @@ ArtifactStats ArtifactPool::add(const Vertices& predicted, const Vertices& refer
   return artifact_stats(d, n);
 }
 
-ArtifactStats ArtifactPool::pooled() const {
-  return artifact_stats(Eigen::Map<const Eigen::VectorXd>(edges_.data(), static_cast<Eigen::Index>(edges_.size())),
-                        Eigen::Map<const Eigen::VectorXd>(normals_.data(), static_cast<Eigen::Index>(normals_.size())));
-}
+ArtifactStats ArtifactPool::pooled() const { return artifact_stats_of(edges_, normals_); }
 
 double ArtifactPool::mean_edge_distortion() const {
   double sum = 0;
