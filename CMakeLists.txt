@@ -69,17 +69,21 @@ file(CREATE_LINK ${DEMEA_RESOURCE_DIR} ${CMAKE_BINARY_DIR}/${DEMEA_INSTALL_RESOU
 add_subdirectory(engine)
 add_subdirectory(plugins)
 
-# demea_engine: the whole engine library, as every consumer (CLI, Studio, tests) links it.
-add_library(demea_engine INTERFACE)
+# demea_formats: the geometry core with every built-in plugin (formats and data sources), for what
+# reads and writes files but needs no networks. demea_engine: the whole engine library, as the
+# CLI, Studio and the engine tests link it.
+add_library(demea_formats INTERFACE)
 get_property(DEMEA_PLUGIN_TARGETS GLOBAL PROPERTY DEMEA_PLUGIN_TARGETS)
 foreach(plugin ${DEMEA_PLUGIN_TARGETS})
-  target_sources(demea_engine INTERFACE $<TARGET_OBJECTS:${plugin}>)
-  target_link_libraries(demea_engine INTERFACE ${plugin})
+  target_sources(demea_formats INTERFACE $<TARGET_OBJECTS:${plugin}>)
+  target_link_libraries(demea_formats INTERFACE ${plugin})
 endforeach()
+target_link_libraries(demea_formats INTERFACE demea_core)
+add_library(demea_engine INTERFACE)
 if(TARGET demea_nn)
   target_link_libraries(demea_engine INTERFACE demea_nn)
 endif()
-target_link_libraries(demea_engine INTERFACE demea_core)
+target_link_libraries(demea_engine INTERFACE demea_formats)
 add_subdirectory(engine/cli)
 if(DEMEA_BUILD_GUI)
   add_subdirectory(gui)

@@ -63,6 +63,8 @@ if(TARGET demea_nn)
   foreach(plugin ${plugin_targets})
     target_sources(demea_shared PRIVATE $<TARGET_OBJECTS:${plugin}>)
   endforeach()
+  get_property(plugin_libraries GLOBAL PROPERTY DEMEA_PLUGIN_LIBRARIES)
+  target_link_libraries(demea_shared PRIVATE ${plugin_libraries})
   # Every object of the static parts goes in, so plugins' self-registration survives the link.
   # (Raw flags: demea_nn links demea_core again, which CMake's WHOLE_ARCHIVE feature rejects.)
   target_link_libraries(demea_shared PRIVATE -Wl,--whole-archive $<TARGET_FILE:demea_core> $<TARGET_FILE:demea_nn>

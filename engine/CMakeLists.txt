@@ -19,7 +19,7 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 find_package(HDF5 REQUIRED COMPONENTS C)  # DFaust registrations (data import-dfaust)
 find_package(PNG REQUIRED)  # rendered depth and RGB images (render/, Debian libpng-dev)
 target_link_libraries(demea_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                                 PRIVATE assimp::assimp OpenMeshCore OpenMP::OpenMP_CXX cholmod
+                                 PRIVATE OpenMeshCore OpenMP::OpenMP_CXX cholmod
                                          PkgConfig::BULLET hdf5::hdf5 PNG::PNG ${CMAKE_DL_LIBS})
 target_compile_definitions(demea_core PUBLIC DEMEA_VERSION="${PROJECT_VERSION}"
                                              _USE_MATH_DEFINES)

@@ -62,7 +62,7 @@ target_include_directories(demea_studio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/a
 if(STUDIO_WITH_MODEL)
   set(STUDIO_ENGINE demea_engine)
 else()
-  set(STUDIO_ENGINE demea_core)
+  set(STUDIO_ENGINE demea_formats)
 endif()
 target_link_libraries(demea_studio_app PUBLIC demea_vtkbridge ${STUDIO_ENGINE} Qt6::Charts Qt6::Svg)
 target_compile_definitions(demea_studio_app PUBLIC

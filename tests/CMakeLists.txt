@@ -16,11 +16,11 @@ function(demea_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# Geometry and data suites link only demea_core, so they never wait on LibTorch.
+# Geometry and data suites link the core and its format plugins only, so they never wait on LibTorch.
 file(GLOB core_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/core_*_test.cpp)
 foreach(src ${core_tests})
   get_filename_component(stem ${src} NAME_WE)
-  demea_add_test(${stem} SOURCES ${src} support/test_meshes.cpp LIBS demea_core)
+  demea_add_test(${stem} SOURCES ${src} support/test_meshes.cpp LIBS demea_formats)
 endforeach()
 
 # Suites that need the whole engine (networks, bundles, plugins, CLI).

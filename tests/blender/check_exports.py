@@ -5,7 +5,9 @@
 #   cache FORMAT BASE.obj CACHE FRAME REFERENCE.obj
 #                                    base mesh + Mesh Cache modifier (PC2 or MDD): the evaluated
 #                                    vertices at FRAME equal REFERENCE's within 1e-5 of its bbox diagonal
-#   count FORMAT FILE VERTICES       FBX or Collada import has VERTICES vertices
+#   place FORMAT FILE REFERENCE.obj  FBX or Collada import: every vertex, in the file's order, lands
+#                                    where REFERENCE (Blender's frame: Z up, metres) has it, within
+#                                    1e-5 of its bbox diagonal (the file's axis and unit are honoured)
 import math
 import sys
 
@@ -92,14 +94,27 @@ def check_cache(cache_format, base, cache, frame, reference):
            f"the base mesh is {moved:.3g} away")
 
 
-def check_count(file_format, path, vertices):
+def check_place(file_format, path, reference):
     clear_scene()
     if file_format == 'fbx':
         bpy.ops.import_scene.fbx(filepath=path)
     else:
         bpy.ops.wm.collada_import(filepath=path)
-    count = sum(len(o.data.vertices) for o in imported_meshes())
-    report(count == vertices, f"{file_format} {path}: {count} vertices, expected {vertices}")
+    meshes = imported_meshes()
+    got = [tuple(o.matrix_world @ v.co) for o in meshes for v in o.data.vertices]
+    want = read_obj_vertices(reference)
+    if len(meshes) != 1 or len(got) != len(want):
+        report(False, f"{file_format} {path}: {len(meshes)} mesh object(s), {len(got)} vertices, "
+               f"expected 1 and {len(want)} ({reference})")
+        return
+    lo = [min(v[k] for v in want) for k in range(3)]
+    hi = [max(v[k] for v in want) for k in range(3)]
+    diagonal = math.dist(lo, hi)
+    deviation = max(math.dist(a, b) for a, b in zip(got, want))
+    height = max(v[2] for v in got) - min(v[2] for v in got)
+    report(deviation <= 1e-5 * diagonal,
+           f"{file_format} {path}: {len(got)} vertices, {height:.4g} m tall in Blender, max deviation "
+           f"{deviation:.3g} = {deviation / diagonal:.3g} of the bbox diagonal {diagonal:.4g} (limit 1e-5)")
 
 
 def main(argv):
@@ -112,8 +127,8 @@ def main(argv):
         elif check == 'cache':
             check_cache(argv[i + 1], argv[i + 2], argv[i + 3], int(argv[i + 4]), argv[i + 5])
             i += 6
-        elif check == 'count':
-            check_count(argv[i + 1], argv[i + 2], int(argv[i + 3]))
+        elif check == 'place':
+            check_place(argv[i + 1], argv[i + 2], argv[i + 3])
             i += 4
         else:
             report(False, f"unknown check {check}")

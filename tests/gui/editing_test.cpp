@@ -27,7 +27,7 @@
 #include "decode_worker.hpp"
 #include "demea/edit/editor.hpp"
 #include "demea/edit/node_transforms.hpp"
-#include "demea/io/point_cache.hpp"
+#include "point_cache.hpp"
 #include "editing/edit_controller.hpp"
 #include "export_choices.hpp"
 #include "export_job.hpp"

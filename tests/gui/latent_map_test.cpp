@@ -21,7 +21,7 @@
 #include "decode_worker.hpp"
 #include "demea/dataset.hpp"
 #include "demea/io/export.hpp"
-#include "demea/io/point_cache.hpp"
+#include "point_cache.hpp"
 #include "editing/edit_controller.hpp"
 #include "export_job.hpp"
 #include "latent_panel.hpp"

@@ -13,7 +13,7 @@
 #include "comparison_window.hpp"
 #include "decode_worker.hpp"
 #include "demea/io/export.hpp"
-#include "demea/io/point_cache.hpp"
+#include "point_cache.hpp"
 #include "demea/latent_ops.hpp"
 #include "dialogs/export_dialog.hpp"
 #include "export_job.hpp"

@@ -3,7 +3,7 @@ find_package(VTK 9.1 QUIET COMPONENTS CommonCore CommonDataModel FiltersCore IOI
                                       RenderingOpenGL2 RenderingFreeType InteractionStyle)
 if(VTK_FOUND)
   add_executable(render_dataset_png render_dataset_png.cpp)
-  target_link_libraries(render_dataset_png PRIVATE demea_core ${VTK_LIBRARIES})
+  target_link_libraries(render_dataset_png PRIVATE demea_formats ${VTK_LIBRARIES})
   demea_strict_warnings(render_dataset_png)
   vtk_module_autoinit(TARGETS render_dataset_png MODULES ${VTK_LIBRARIES})
 endif()

@@ -1,5 +1,5 @@
-// Exports in artists' formats: point caches byte by byte and read back, axis and scale, Assimp's
-// FBX/Collada/STL read back, glTF target names, bounds and baked keyframes, and atomic writes
+// Exports in artists' formats: point caches byte by byte and read back, axis and scale, FBX (our
+// writer) and Assimp's Collada/STL read back, FBX seams, axis and unit, glTF target names, bounds and baked keyframes, and atomic writes
 // surviving a killed writer.
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@
 
 #include "demea/error.hpp"
 #include "demea/io/export.hpp"
-#include "demea/io/point_cache.hpp"
+#include "point_cache.hpp"
 #include "demea/mesh_io.hpp"
 #include "test_meshes.hpp"
 
@@ -157,6 +157,80 @@ TEST_F(Export, FbxColladaAndStlReadBackWithTheirVertices) {
   export_mesh(path("m.stl"), mesh, "m");
   EXPECT_EQ(load_mesh(path("m.stl")).num_faces(), mesh.num_faces());
   EXPECT_EQ(load_mesh(path("m.stl")).num_vertices(), mesh.num_vertices());
+}
+
+// The first property of the record named `name` in a binary FBX: an 'I' integer, or the length
+// of a 'd' or 'i' array. -1 when the record is absent.
+double fbx_first_property(const std::string& bytes, const std::string& name) {
+  const std::string key = std::string(1, static_cast<char>(name.size())) + name;
+  const size_t at = bytes.find(key);
+  if (at == std::string::npos || at + key.size() >= bytes.size()) return -1;
+  const char type = bytes[at + key.size()];
+  const char* value = bytes.data() + at + key.size() + 1;
+  if (type == 'd' || type == 'i') {
+    uint32_t length = 0;
+    std::memcpy(&length, value, 4);
+    return length;
+  }
+  if (type == 'I') {
+    int32_t v = 0;
+    std::memcpy(&v, value, 4);
+    return v;
+  }
+  return -1;
+}
+
+// Properties70 entry "P" name: its value after the four strings (name, type, label, flags).
+double fbx_setting(const std::string& bytes, const std::string& name) {
+  size_t at = bytes.find(name);
+  if (at == std::string::npos) return -1;
+  at += name.size();
+  for (int k = 0; k < 3; ++k) {  // type, label and flags strings
+    uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + at + 1, 4);
+    at += 5 + length;
+  }
+  if (bytes[at] == 'D') {
+    double v = 0;
+    std::memcpy(&v, bytes.data() + at + 1, 8);
+    return v;
+  }
+  int32_t v = 0;
+  std::memcpy(&v, bytes.data() + at + 1, 4);
+  return v;
+}
+
+TEST_F(Export, FbxKeepsSeamDuplicatesAndDeclaresItsAxisAndUnit) {
+  TriMesh mesh = demea::testing::lumpy_sphere(2);
+  // Split the first face off the rest: three seam duplicates exactly where the originals are.
+  const Eigen::Index n = mesh.V.rows();
+  mesh.V.conservativeResize(n + 3, 3);
+  for (int k = 0; k < 3; ++k) {
+    mesh.V.row(n + k) = mesh.V.row(mesh.F(0, k));
+    mesh.F(0, k) = static_cast<int>(n + k);
+  }
+  export_mesh(path("m.fbx"), mesh, "m");
+  std::string bytes = read_bytes(path("m.fbx"));
+  ASSERT_EQ(bytes.rfind("Kaydara FBX Binary  ", 0), 0u);
+  EXPECT_EQ(fbx_first_property(bytes, "Vertices"), 3.0 * mesh.V.rows());
+  EXPECT_EQ(fbx_first_property(bytes, "PolygonVertexIndex"), 3.0 * mesh.F.rows());
+  EXPECT_EQ(fbx_first_property(bytes, "FBXVersion"), 7400);
+  EXPECT_EQ(fbx_setting(bytes, "UpAxis"), 1);
+  EXPECT_EQ(fbx_setting(bytes, "UnitScaleFactor"), 100.0);  // metres: 100 cm per unit
+
+  ExportOptions z_cm;
+  z_cm.up = UpAxis::Z;
+  z_cm.scale = parse_export_scale("--scale", "cm", "m");
+  export_mesh(path("z.fbx"), mesh, "m", z_cm);
+  bytes = read_bytes(path("z.fbx"));
+  EXPECT_EQ(fbx_setting(bytes, "UpAxis"), 2);
+  EXPECT_EQ(fbx_setting(bytes, "FrontAxisSign"), -1);
+  EXPECT_EQ(fbx_setting(bytes, "UnitScaleFactor"), 1.0);
+
+  export_mesh(path("z.dae"), mesh, "m", z_cm);
+  const std::string xml = read_bytes(path("z.dae"));
+  EXPECT_NE(xml.find("<up_axis>Z_UP</up_axis>"), std::string::npos);
+  EXPECT_NE(xml.find("meter=\"0.01\""), std::string::npos);
 }
 
 TEST_F(Export, UnknownExtensionNamesTheFileAndTheFormats) {

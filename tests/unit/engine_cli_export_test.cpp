@@ -7,7 +7,7 @@
 
 #include "cli_run.hpp"
 #include "demea/io/export_options.hpp"
-#include "demea/io/point_cache.hpp"
+#include "point_cache.hpp"
 #include "demea/mesh_io.hpp"
 
 namespace {

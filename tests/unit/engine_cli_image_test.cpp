@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "point_cache.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/render/image.hpp"
 #include "tiny_trained_bundle.hpp"
@@ -60,6 +61,17 @@ TEST(CliImage, RenderTrainInspectReconstructAndTrackATinyDepthModel) {
   run = run_cli("track " + dir / "d2m.demea" + " " + frames + " --alpha 0.5 --out " + dir / "track");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_TRUE(fs::exists(dir / "track/track_0002.obj"));
+  // A tracked sequence is an export source like any other: point caches and animated glTF.
+  for (const char* target : {"track.pc2", "track.mdd", "track.glb"}) {
+    run = run_cli("track " + dir / "d2m.demea" + " " + frames + " --alpha 0.5 --out " + dir / target);
+    ASSERT_EQ(run.exit_code, 0) << target << ": " << run.err;
+    EXPECT_TRUE(fs::exists(dir / target)) << target;
+  }
+  const PointCache cache = read_pc2(dir / "track.pc2");
+  ASSERT_EQ(cache.frames.size(), 3u);
+  EXPECT_EQ(cache.frames[0].rows(), 162);
+  EXPECT_EQ(read_mdd(dir / "track.mdd").frames.size(), 3u);
+  EXPECT_TRUE(fs::exists(dir / "track.obj"));  // the caches' base mesh
   // alpha 1 decodes each frame on its own: its first and last frames equal reconstruct's.
   run = run_cli("track " + dir / "d2m.demea" + " " + frames + " --alpha 1 --out " + dir / "raw");
   ASSERT_EQ(run.exit_code, 0) << run.err;

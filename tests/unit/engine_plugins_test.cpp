@@ -1,4 +1,4 @@
-// The plugin registry: built-in formats behind the interfaces, a shared module built by this suite
+// The plugin registry: every built-in format its own declared plugin, Assimp the fallback, a shared module built by this suite
 // (tests/plugins: a VTK writer) loaded and used, a module for another interface version and a
 // file that is no module at all reported once and skipped, and `demea plugins --json`.
 #include <gtest/gtest.h>
@@ -8,11 +8,14 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "cli_run.hpp"
 #include "demea/error.hpp"
 #include "demea/io/export.hpp"
+#include "demea/mesh_io.hpp"
 #include "demea/plugin_registry.hpp"
+#include "demea/skinned_asset.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -30,25 +33,54 @@ const PluginInfo* find_plugin(const std::vector<PluginInfo>& plugins, const std:
   return nullptr;
 }
 
-TEST(Plugins, BuiltInFormatsAndIqmAreRegisteredPlugins) {
+std::vector<std::string> provided(const PluginInfo* plugin, const std::string& kind) {
+  if (plugin == nullptr || plugin->find(kind) == nullptr) return {};
+  return plugin->find(kind)->extensions;
+}
+
+TEST(Plugins, EveryBuiltInFormatIsItsOwnDeclaredPlugin) {
   const auto plugins = loaded_plugins();
-  const PluginInfo* formats = find_plugin(plugins, "demea-formats");
-  ASSERT_NE(formats, nullptr);
-  EXPECT_EQ(formats->interface_version, kPluginInterfaceVersion);
-  EXPECT_EQ(formats->origin, "built-in");
-  for (const char* e : {".obj", ".ply", ".off", ".glb", ".gltf", ".fbx", ".dae", ".stl", ".pc2", ".mdd", "(folder)"})
-    EXPECT_NE(std::find(formats->extensions.begin(), formats->extensions.end(), e), formats->extensions.end()) << e;
+  for (const char* name : {"native", "gltf", "pointcache", "fbx", "assimp", "iqm"}) {
+    const PluginInfo* plugin = find_plugin(plugins, name);
+    ASSERT_NE(plugin, nullptr) << name;
+    EXPECT_EQ(plugin->interface_version, kPluginInterfaceVersion) << name;
+    EXPECT_EQ(plugin->origin, "built-in") << name;
+    EXPECT_EQ(plugin->version, "1.0") << name;
+  }
+  EXPECT_EQ(find_plugin(plugins, "demea-formats"), nullptr);  // no catch-all declaration is left
+  EXPECT_EQ(provided(find_plugin(plugins, "native"), "mesh reader"), (std::vector<std::string>{".obj", ".off", ".ply"}));
+  EXPECT_EQ(provided(find_plugin(plugins, "native"), "mesh writer"), (std::vector<std::string>{".obj", ".ply"}));
+  EXPECT_EQ(provided(find_plugin(plugins, "native"), "animation writer"), (std::vector<std::string>{"(folder)"}));
+  EXPECT_EQ(provided(find_plugin(plugins, "gltf"), "mesh writer"), (std::vector<std::string>{".glb", ".gltf"}));
+  EXPECT_EQ(provided(find_plugin(plugins, "gltf"), "animation writer"), (std::vector<std::string>{".glb", ".gltf"}));
+  EXPECT_EQ(provided(find_plugin(plugins, "pointcache"), "animation writer"), (std::vector<std::string>{".mdd", ".pc2"}));
+  EXPECT_EQ(provided(find_plugin(plugins, "fbx"), "mesh writer"), (std::vector<std::string>{".fbx"}));
+  EXPECT_EQ(provided(find_plugin(plugins, "assimp"), "mesh writer"), (std::vector<std::string>{".dae", ".stl"}));
+  const auto assimp_reads = provided(find_plugin(plugins, "assimp"), "mesh reader");
+  for (const char* e : {"*", ".fbx", ".glb", ".x", ".obj"})
+    EXPECT_NE(std::find(assimp_reads.begin(), assimp_reads.end(), e), assimp_reads.end()) << e;
   const PluginInfo* iqm = find_plugin(plugins, "iqm");
-  ASSERT_NE(iqm, nullptr);
-  EXPECT_EQ(iqm->version, "1.0");
   ASSERT_EQ(iqm->provides.size(), 1u);
   EXPECT_EQ(iqm->provides[0].kind, "skinned-asset source");
-  ASSERT_NE(formats->find("animation writer"), nullptr);
-  EXPECT_EQ(formats->find("animation writer")->extensions,
-            (std::vector<std::string>{"(folder)", ".glb", ".gltf", ".mdd", ".pc2"}));
-  ASSERT_NE(formats->find("mesh writer"), nullptr);
-  EXPECT_EQ(formats->find("mesh writer")->extensions,
-            (std::vector<std::string>{".dae", ".fbx", ".glb", ".gltf", ".obj", ".ply", ".stl"}));
+}
+
+// Assimp also claims .obj, .ply and .iqm; as the fallback plugin it loses to the specific ones
+// whatever order the linker ran the plugins' static initialisers in.
+TEST(Plugins, SpecificPluginsWinOverTheAssimpFallback) {
+  const auto sources = skinned_asset_sources();
+  ASSERT_GE(sources.size(), 2u);
+  EXPECT_EQ(sources.front()->name(), "iqm");
+  EXPECT_EQ(sources.back()->name(), "assimp");
+  const fs::path dir = fs::temp_directory_path() / ("demea_plugins_order_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // The native OBJ reader keeps doubles exactly; Assimp reads floats.
+  const std::string obj = (dir / "exact.obj").string();
+  {
+    std::ofstream out(obj);
+    out << "v 0.1000000000000000055511151231257827 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  }
+  EXPECT_EQ(load_mesh(obj).V(0, 0), 0.1);
+  fs::remove_all(dir);
 }
 
 TEST(Plugins, SharedModuleWriterIsLoadedAndWrites) {

@@ -1,7 +1,7 @@
 #pragma once
 // glTF 2.0 binary (.glb) export of meshes and of vertex animations, for Blender, game engines and
 // web viewers; these are the .glb cases of demea/io/export.hpp with Y up (the writers, .gltf and
-// the baked-keyframes encoding live in engine/src/io/gltf_writer.hpp). Animations are morph targets: the first frame is the base mesh, every later frame
+// the baked-keyframes encoding live in plugins/gltf/gltf_writer.hpp). Animations are morph targets: the first frame is the base mesh, every later frame
 // one target holding position and normal offsets, and one animation keys the weights so that at
 // time i / fps exactly target i is on; LINEAR interpolation blends neighbouring frames.
 #include <string>

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "demea/gltf.hpp"  // units_to_metres
 #include "demea/io/export_options.hpp"
 #include "demea/mesh.hpp"
 #include "demea/skinned_asset.hpp"
@@ -16,7 +17,7 @@
 namespace demea {
 
 // Raised whenever an interface below changes in a way that breaks compiled plugins.
-constexpr int kPluginInterfaceVersion = 1;
+constexpr int kPluginInterfaceVersion = 2;  // 2: ExportMesh declares its axis and unit
 
 // A mesh in the file's frame, ready to serialise: positions rotated and scaled, unit normals in
 // the same frame, faces CCW into V, in the asset's own vertex order.
@@ -25,6 +26,8 @@ struct ExportMesh {
   Vertices N;
   Faces F;
   std::string name;
+  UpAxis up = UpAxis::Y;        // the axis V points up along, for formats that declare it
+  double metres_per_unit = 0;   // the size of one file unit; 0 where the data's units are unknown
 };
 
 class MeshReader {
@@ -47,6 +50,29 @@ class MeshWriter {
   // Serialises the whole file to `out`; the engine writes it to a temporary file renamed on
   // success. Throws demea::Error naming `where` (the destination path).
   virtual void write(std::ostream& out, const ExportMesh& mesh, const std::string& where) const = 0;
+};
+
+// A MeshWriter made of a serialise function, for formats whose axis and unit conventions are
+// fixed: `metres` says the format is in metres (glTF), otherwise it keeps the data's own units.
+class FunctionMeshWriter : public MeshWriter {
+ public:
+  using Serialise = void (*)(std::ostream& out, const ExportMesh& mesh, const std::string& where);
+  FunctionMeshWriter(std::vector<std::string> extensions, UpAxis up, bool metres, Serialise serialise)
+      : extensions_(std::move(extensions)), up_(up), metres_(metres), serialise_(serialise) {}
+  std::vector<std::string> extensions() const override { return extensions_; }
+  UpAxis default_up() const override { return up_; }
+  double default_scale(const std::string& data_units) const override {
+    return metres_ ? units_to_metres(data_units) : 1.0;
+  }
+  void write(std::ostream& out, const ExportMesh& mesh, const std::string& where) const override {
+    serialise_(out, mesh, where);
+  }
+
+ private:
+  std::vector<std::string> extensions_;
+  UpAxis up_;
+  bool metres_;
+  Serialise serialise_;
 };
 
 // Frames of one topology in the file's frame (positions rotated and scaled).
@@ -86,6 +112,9 @@ struct PluginDeclaration {
   const char* name;
   const char* version;
   void (*register_plugin)(PluginRegistrar& registrar);
+  // A fallback (Assimp: every format, also recognised by content) registers before every other
+  // plugin, so that any other reader, writer or skinned-asset source for the same files wins.
+  bool fallback = false;
 };
 
 namespace detail {
@@ -99,21 +128,26 @@ bool add_builtin_plugin(const PluginDeclaration* declaration);
 // DEMEA_PLUGIN(function) in exactly one source of a plugin declares it with the name and version
 // given to demea_add_plugin(); `function` is void(demea::PluginRegistrar&). A module exports the
 // C symbol demea_plugin_declaration; a built-in plugin registers at static initialisation.
-#define DEMEA_PLUGIN(function) DEMEA_PLUGIN_AT_INTERFACE(function, ::demea::kPluginInterfaceVersion)
+// DEMEA_FALLBACK_PLUGIN declares a fallback (PluginDeclaration::fallback).
+#define DEMEA_PLUGIN(function) DEMEA_PLUGIN_DECLARATION(function, ::demea::kPluginInterfaceVersion, false)
+#define DEMEA_FALLBACK_PLUGIN(function) DEMEA_PLUGIN_DECLARATION(function, ::demea::kPluginInterfaceVersion, true)
+#define DEMEA_PLUGIN_AT_INTERFACE(function, interface) DEMEA_PLUGIN_DECLARATION(function, interface, false)
 
 #if defined(DEMEA_PLUGIN_MODULE)
-#define DEMEA_PLUGIN_AT_INTERFACE(function, interface)                                          \
+#define DEMEA_PLUGIN_DECLARATION(function, interface, is_fallback)                              \
   extern "C" __attribute__((visibility("default"))) const ::demea::PluginDeclaration*           \
   demea_plugin_declaration() {                                                                  \
     static const ::demea::PluginDeclaration declaration{interface, DEMEA_PLUGIN_NAME,           \
-                                                        DEMEA_PLUGIN_VERSION, &function};       \
+                                                        DEMEA_PLUGIN_VERSION, &function,        \
+                                                        is_fallback};                           \
     return &declaration;                                                                        \
   }
 #else
-#define DEMEA_PLUGIN_AT_INTERFACE(function, interface)                                          \
+#define DEMEA_PLUGIN_DECLARATION(function, interface, is_fallback)                              \
   namespace {                                                                                   \
   const ::demea::PluginDeclaration demea_builtin_declaration{interface, DEMEA_PLUGIN_NAME,      \
-                                                             DEMEA_PLUGIN_VERSION, &function};  \
+                                                             DEMEA_PLUGIN_VERSION, &function,   \
+                                                             is_fallback};                      \
   [[maybe_unused]] const bool demea_builtin_registered =                                        \
       ::demea::detail::add_builtin_plugin(&demea_builtin_declaration);                          \
   }

@@ -1,5 +1,5 @@
 // The glTF entry points of demea/gltf.hpp, as calls of the registered .glb writers
-// (engine/src/io/gltf_writer.cpp holds the serialisation).
+// (plugins/gltf/gltf_writer.cpp holds the serialisation).
 #include "demea/gltf.hpp"
 
 #include <cmath>

@@ -7,7 +7,7 @@
 
 #include "demea/error.hpp"
 #include "mesh_io_formats.hpp"
-#include "io/byte_order.hpp"
+#include "demea/io/byte_order.hpp"
 
 namespace demea::detail {
 namespace {

@@ -1,6 +1,8 @@
-// Native OBJ and OFF readers (see mesh_io_formats.hpp for why they are not left to Assimp).
+// Native OBJ and OFF readers (demea/io/mesh_codecs.hpp says why they are not left to Assimp).
 #include <charconv>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -179,6 +181,16 @@ TriMesh read_off(const std::string& path, std::string_view content) {
   if (vertex_count < 0 || static_cast<long long>(coordinates.size() / 3) < vertex_count || faces_read < face_count)
     throw Error(path, "file ends before all vertices and faces promised by the header");
   return assemble(coordinates, triangles);
+}
+
+std::string read_mesh_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open file for reading");
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (content.rfind("\xFE\xFF", 0) == 0 || content.rfind("\xFF\xFE", 0) == 0)
+    throw Error(path, "UTF-16 text is not supported (save the file as UTF-8)");
+  if (content.rfind("\xEF\xBB\xBF", 0) == 0) content.erase(0, 3);
+  return content;
 }
 
 }  // namespace demea::detail

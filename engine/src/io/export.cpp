@@ -4,6 +4,7 @@
 
 #include "demea/atomic_file.hpp"
 #include "demea/error.hpp"
+#include "demea/gltf.hpp"
 #include "demea/plugin_registry.hpp"
 
 namespace demea {
@@ -28,6 +29,9 @@ void export_mesh(const std::string& path, const TriMesh& mesh, const std::string
   out.N = export_normals(out.V, mesh.F, options.representative);
   out.F = mesh.F;
   out.name = options.name;
+  out.up = up;
+  const bool known_units = data_units == "m" || data_units == "cm" || data_units == "mm";
+  out.metres_per_unit = known_units ? units_to_metres(data_units) / scale : 0.0;
   write_file_atomically(path, [&](std::ostream& stream) { writer->write(stream, out, path); });
 }
 

@@ -6,7 +6,6 @@
 #include <mutex>
 
 #include "demea/error.hpp"
-#include "io/builtin_formats.hpp"
 #include "plugin/module_loader.hpp"
 
 namespace demea {
@@ -126,10 +125,14 @@ bool load_module_into(State& state, const std::string& path) {
 State& state() {
   static const bool initialised = [] {
     State& s = raw_state();
-    static const PluginDeclaration formats{kPluginInterfaceVersion, "demea-formats", DEMEA_VERSION,
-                                           &detail::register_builtin_formats};
-    register_declaration(s, formats, "built-in");
-    for (const PluginDeclaration* declaration : pending_builtins()) {
+    // Fallback plugins first, then the others by name: later registrations win, so the order is
+    // the same in every program whatever order the linker gave their static initialisers.
+    std::vector<const PluginDeclaration*> builtins = pending_builtins();
+    std::sort(builtins.begin(), builtins.end(), [](const PluginDeclaration* a, const PluginDeclaration* b) {
+      if (a->fallback != b->fallback) return a->fallback;
+      return std::string(a->name) < std::string(b->name);
+    });
+    for (const PluginDeclaration* declaration : builtins) {
       if (declaration->interface_version != kPluginInterfaceVersion)
         record_failure(s, std::string("built-in ") + declaration->name,
                        detail::interface_mismatch(declaration->interface_version));

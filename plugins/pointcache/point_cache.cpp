@@ -1,4 +1,4 @@
-#include "demea/io/point_cache.hpp"
+#include "point_cache.hpp"
 
 #include <cstdint>
 #include <cstring>
@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "demea/error.hpp"
-#include "io/byte_order.hpp"
+#include "demea/io/byte_order.hpp"
 
 namespace demea {
 namespace {

@@ -1,4 +1,4 @@
-#include "io/gltf_writer.hpp"
+#include "gltf_writer.hpp"
 
 #include <Eigen/Dense>
 

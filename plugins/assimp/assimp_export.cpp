@@ -1,15 +1,15 @@
-#include "io/assimp_export.hpp"
+#include "assimp_export.hpp"
 
 #include <assimp/material.h>
 #include <assimp/scene.h>
 
 #include <assimp/Exporter.hpp>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "demea/error.hpp"
-#include "io/fbx_sentinels.hpp"
 
 namespace demea::detail {
 namespace {
@@ -50,6 +50,25 @@ std::unique_ptr<aiScene> make_scene(const ExportMesh& mesh) {
   return scene;
 }
 
+// Assimp's Collada exporter declares every file Y-up in metres; state the frame the export chose.
+std::string declare_collada_frame(std::string xml, const ExportMesh& mesh, const std::string& where) {
+  const auto replace_once = [&](const std::string& from, const std::string& to) {
+    const size_t at = xml.find(from);
+    if (at == std::string::npos) throw Error(where, "Assimp's Collada exporter wrote no '" + from + "'");
+    xml.replace(at, from.size(), to);
+  };
+  if (mesh.metres_per_unit > 0) {
+    const double m = mesh.metres_per_unit;
+    const char* name = m == 1.0 ? "meter" : m == 0.01 ? "centimeter" : m == 0.001 ? "millimeter" : "unit";
+    std::ostringstream unit;
+    unit.precision(17);
+    unit << "<unit name=\"" << name << "\" meter=\"" << m << "\" />";
+    replace_once("<unit name=\"meter\" meter=\"1\" />", unit.str());
+  }
+  if (mesh.up == UpAxis::Z) replace_once("<up_axis>Y_UP</up_axis>", "<up_axis>Z_UP</up_axis>");
+  return xml;
+}
+
 }  // namespace
 
 void write_with_assimp(std::ostream& out, const ExportMesh& mesh, const char* format_id, const std::string& where) {
@@ -59,9 +78,9 @@ void write_with_assimp(std::ostream& out, const ExportMesh& mesh, const char* fo
   if (blob == nullptr) throw Error(where, std::string("Assimp cannot export it: ") + exporter.GetErrorString());
   if (blob->next != nullptr) throw Error(where, "Assimp's exporter wrote more than one file");
   const char* data = static_cast<const char*>(blob->data);
-  if (std::string(format_id) == "fbx") {
-    const std::vector<char> fixed = terminate_fbx_child_lists(std::vector<char>(data, data + blob->size), where);
-    out.write(fixed.data(), static_cast<std::streamsize>(fixed.size()));
+  if (std::string(format_id) == "collada") {
+    const std::string xml = declare_collada_frame(std::string(data, blob->size), mesh, where);
+    out.write(xml.data(), static_cast<std::streamsize>(xml.size()));
     return;
   }
   out.write(data, static_cast<std::streamsize>(blob->size));

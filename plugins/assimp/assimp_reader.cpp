@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "demea/error.hpp"
-#include "mesh_io_formats.hpp"
+#include "assimp_reader.hpp"
 
 namespace demea::detail {
 namespace {

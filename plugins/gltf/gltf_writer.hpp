@@ -4,7 +4,7 @@
 #include <string>
 
 #include "demea/plugin.hpp"
-#include "io/gltf_builder.hpp"
+#include "gltf_builder.hpp"
 
 namespace demea::detail {
 
