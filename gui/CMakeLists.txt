@@ -10,10 +10,13 @@ add_compile_options(${DEMEA_TSAN_OPTIONS})  # preset tsan
 # Debian's OpenCV (a LibTorch dependency) loads Qt 5 beside Qt 6. An unoptimised build (preset asan)
 # emits Qt 6's inline functions out of line; exported from a program, they were bound to Qt 5's
 # calls of the same name (QByteArray::append crashed in Qt 5's start-up). Studio's static
-# libraries keep their symbols out of the program's dynamic table.
+# libraries keep their symbols out of the program's dynamic table, and the GUI tests' own objects
+# (clang's UBSan links programs with --export-dynamic) mark inline functions hidden.
 set(DEMEA_STUDIO_LINK_OPTIONS LINKER:--exclude-libs,libdemea_studio_app.a:libdemea_vtkbridge.a)
 set(DEMEA_STUDIO_LINK_OPTIONS ${DEMEA_STUDIO_LINK_OPTIONS} PARENT_SCOPE)  # tests/gui
+set(DEMEA_STUDIO_COMPILE_OPTIONS -fvisibility-inlines-hidden PARENT_SCOPE)  # tests/gui
 add_link_options(${DEMEA_STUDIO_LINK_OPTIONS})
+add_compile_options(-fvisibility-inlines-hidden)
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)
 

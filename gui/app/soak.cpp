@@ -7,6 +7,7 @@
 #include <QStandardPaths>
 #include <QUndoStack>
 #include <algorithm>
+#include <malloc.h>
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -42,24 +43,35 @@ double resident_kib() {
   return read ? static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1024.0 : -1;
 }
 
+// Bytes the program holds from malloc (every arena, and mmapped blocks), in KiB: what a leak or an
+// unbounded cache grows, where the resident set also grows with the allocator's fragmentation.
+double heap_in_use_kib() {
+  const struct mallinfo2 info = mallinfo2();
+  return static_cast<double>(info.uordblks + info.hblkhd) / 1024.0;
+}
+
+// Least-squares slope of y over x, per 1000 of x.
+double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y) {
+  const auto n = static_cast<double>(x.size());
+  if (x.size() < 2) return 0;
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < x.size(); ++i) mx += x[i] / n, my += y[i] / n;
+  double sxy = 0, sxx = 0;
+  for (size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
+  return sxx > 0 ? 1000 * sxy / sxx : 0;
+}
+
 // One phase: `warmup` operations (caches, allocator pools, LibTorch's per-thread set-up fill up),
 // then `count` more with the resident memory sampled every `count / 40` of them.
 struct Phase {
   std::string name;
   int warmup = 0, count = 0;
-  std::vector<double> at, kib;
+  std::vector<double> at, kib, heap_kib;
   double seconds = 0;
 
-  // Least-squares slope of the samples, in KiB per 1000 operations.
-  double slope() const {
-    const auto n = static_cast<double>(at.size());
-    if (at.size() < 2) return 0;
-    double mx = 0, my = 0;
-    for (size_t i = 0; i < at.size(); ++i) mx += at[i] / n, my += kib[i] / n;
-    double sxy = 0, sxx = 0;
-    for (size_t i = 0; i < at.size(); ++i) sxy += (at[i] - mx) * (kib[i] - my), sxx += (at[i] - mx) * (at[i] - mx);
-    return sxx > 0 ? 1000 * sxy / sxx : 0;
-  }
+  // KiB per 1000 operations: of the resident set, and of the heap in use.
+  double slope() const { return slope_per_1000(at, kib); }
+  double heap_slope() const { return slope_per_1000(at, heap_kib); }
   // Runs operation(i) for i = 1 .. warmup + count; false as soon as one fails.
   bool run(const std::function<bool(int)>& operation) {
     QElapsedTimer timer;
@@ -70,6 +82,7 @@ struct Phase {
       if (measured < 0 || measured % std::max(1, count / 40) != 0) continue;
       at.push_back(measured);
       kib.push_back(resident_kib());
+      heap_kib.push_back(heap_in_use_kib());
     }
     seconds = static_cast<double>(timer.elapsed()) / 1000;
     return true;
@@ -169,8 +182,8 @@ int run_soak(const QString& file, int moves, double limit_kib) {
     return 1;
   }
   std::mt19937 rng(17);
-  Phase sliders{"slider moves", 200, moves, {}, {}, 0}, drags{"handle drags", 50, std::max(1, moves / 10), {}, {}, 0},
-      cycles{"bundle open/close cycles", 3, std::max(10, moves / 100), {}, {}, 0};
+  Phase sliders{"slider moves", 200, moves, {}, {}, {}, 0}, drags{"handle drags", 50, std::max(1, moves / 10), {}, {}, {}, 0},
+      cycles{"bundle open/close cycles", 3, std::max(10, moves / 100), {}, {}, {}, 0};
   bool ran = sliders.run([&](int i) { return move_slider(window, i, rng); });
   std::vector<const Phase*> phases{&sliders};
 #if DEMEA_STUDIO_WITH_MODEL
@@ -192,7 +205,8 @@ int run_soak(const QString& file, int moves, double limit_kib) {
     std::cout << phase->name << ": " << phase->count << " after " << phase->warmup << " to warm up (" << phase->seconds
               << " s), resident " << phase->kib.front() / 1024 << " MiB after warm-up, " << phase->kib.back() / 1024
               << " MiB at the end, slope " << slope << " KiB per 1000 operations (" << phase->at.size() << " samples) "
-              << (slope <= limit_kib ? "ok" : "TOO STEEP") << "\n";
+              << (slope <= limit_kib ? "ok" : "TOO STEEP") << "; heap in use " << phase->heap_kib.front() / 1024 << " to "
+              << phase->heap_kib.back() / 1024 << " MiB, slope " << phase->heap_slope() << " KiB per 1000\n";
   }
   std::cout << (flat ? "soak passed\n" : "soak FAILED\n");
   return flat ? 0 : 1;

@@ -5,6 +5,7 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_compile_options(${DEMEA_TSAN_OPTIONS})  # preset tsan
 add_link_options(${DEMEA_STUDIO_LINK_OPTIONS})  # see gui/CMakeLists.txt
+add_compile_options(${DEMEA_STUDIO_COMPILE_OPTIONS})
 
 # demea_add_gui_test(name SOURCES ... [FIXTURE f] [ENVIRONMENT VAR=value ...]): one QtTest program
 # over demea_studio_app, run under xvfb-run with software OpenGL.
