@@ -1,9 +1,9 @@
 #pragma once
 // GuiThreadMailbox: hands values from a worker thread to the GUI thread, in order, one delivery
-// per value. A queued signal with arguments does the same, but the arguments are copied in the
-// worker and handed over inside Qt (uninstrumented), so ThreadSanitizer cannot see that the GUI
-// thread reads them only afterwards; here the hand-over is a std::mutex it does see.
-#include <QMetaObject>
+// per value. A queued signal with arguments (or a queued functor) does the same, but what it
+// carries is written in the worker and handed over inside Qt (uninstrumented), so
+// ThreadSanitizer cannot see that the GUI thread reads it only afterwards. Here the values go
+// through a std::mutex it does see, and Qt carries only an argument-less wake-up signal.
 #include <QObject>
 #include <deque>
 #include <functional>
@@ -12,13 +12,21 @@
 
 namespace demea::studio {
 
+// Lives in the GUI thread; emitted from the worker, delivered queued.
+class MailboxWakeup : public QObject {
+  Q_OBJECT
+ signals:
+  void posted();
+};
+
 template <class Value>
 class GuiThreadMailbox {
  public:
   // `deliver` runs on the thread of `receiver`, which must own this mailbox (a member of it), so
   // that a delivery Qt still holds for a deleted receiver is dropped with it.
-  GuiThreadMailbox(QObject* receiver, std::function<void(Value)> deliver)
-      : receiver_(receiver), deliver_(std::move(deliver)) {}
+  GuiThreadMailbox(QObject* receiver, std::function<void(Value)> deliver) : deliver_(std::move(deliver)) {
+    QObject::connect(&wakeup_, &MailboxWakeup::posted, receiver, [this] { deliverOne(); }, Qt::QueuedConnection);
+  }
 
   // Any thread.
   void post(Value value) {
@@ -26,7 +34,7 @@ class GuiThreadMailbox {
       const std::lock_guard lock(mutex_);
       queue_.push_back(std::move(value));
     }
-    QMetaObject::invokeMethod(receiver_, [this] { deliverOne(); }, Qt::QueuedConnection);
+    emit wakeup_.posted();
   }
 
  private:
@@ -39,8 +47,8 @@ class GuiThreadMailbox {
     deliver_(std::move(value));
   }
 
-  QObject* receiver_;
   std::function<void(Value)> deliver_;
+  MailboxWakeup wakeup_;
   std::mutex mutex_;
   std::deque<Value> queue_;
 };
