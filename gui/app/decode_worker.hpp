@@ -4,12 +4,10 @@
 // slider only the newest latent is decoded. Results arrive on the GUI thread via `decoded`.
 // The thread and the coalescing are LatestJobRunner's (workers/), shared with the solve worker.
 #include <QObject>
-#include <QString>
 #include <functional>
 #include <vector>
 
 #include "demea/mesh.hpp"
-#include "workers/gui_thread_mailbox.hpp"
 #include "workers/latest_job_runner.hpp"
 
 namespace demea::studio {
@@ -36,19 +34,8 @@ class DecodeWorker : public QObject {
   void failed(const QString& message);
 
  private:
-  struct Outcome {  // a decoded mesh, or the error message when `failed`
-    Vertices vertices;
-    std::vector<float> latent;
-    long long tag = 0;
-    double milliseconds = 0;
-    bool failed = false;
-    QString error;
-  };
-  void deliver(Outcome outcome);
-
   DecodeFunction decode_;
-  GuiThreadMailbox<Outcome> outcomes_;
-  LatestJobRunner runner_;  // last member: its thread stops before decode_ and outcomes_ go
+  LatestJobRunner runner_;  // last member: its thread stops before decode_ goes
 };
 
 }  // namespace demea::studio

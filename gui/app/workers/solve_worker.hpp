@@ -5,13 +5,11 @@
 // the pose (latent and free-ED transforms) its mesh and graph belong to. Solves of one drag (one
 // gesture) warm-start from the previous result. Needs the engine's model library.
 #include <QObject>
-#include <QString>
 #include <memory>
 #include <optional>
 
 #include "demea/edit/editor.hpp"
 #include "editing/edit_state.hpp"
-#include "workers/gui_thread_mailbox.hpp"
 #include "workers/latest_job_runner.hpp"
 
 namespace demea::studio {
@@ -65,20 +63,12 @@ class SolveWorker : public QObject {
   void runSolve(long long id, const SolveRequest& request, const std::atomic<bool>& cancelled);
   void runEvaluate(long long id, const Pose& pose);
   void publish(long long id, long long gesture, bool final, bool interrupted, const edit::SolveResult& result);
-  struct Outcome {  // an update, or the error message of request `failed_request`
-    PoseUpdate update;
-    long long failed_request = 0;
-    QString error;
-  };
-  void postFailure(long long id, const std::exception& e);
-  void deliver(Outcome outcome);
 
   std::shared_ptr<const ModelSession> session_;
   std::unique_ptr<edit::Editor> editor_;  // worker thread only
   long long next_request_ = 1;
   long long warm_gesture_ = -1;  // worker thread only: the gesture warm_ belongs to
   Pose warm_;
-  GuiThreadMailbox<Outcome> outcomes_;
   LatestJobRunner runner_;  // last: its thread stops before the members above go
 };
 
