@@ -4,10 +4,12 @@
 // slider only the newest latent is decoded. Results arrive on the GUI thread via `decoded`.
 // The thread and the coalescing are LatestJobRunner's (workers/), shared with the solve worker.
 #include <QObject>
+#include <QString>
 #include <functional>
 #include <vector>
 
 #include "demea/mesh.hpp"
+#include "workers/gui_thread_mailbox.hpp"
 #include "workers/latest_job_runner.hpp"
 
 namespace demea::studio {
@@ -21,10 +23,13 @@ class DecodeWorker : public QObject {
 
   // Queues a latent; a pending (not yet started) request is replaced. `tag` comes back with it.
   void request(std::vector<float> latent, long long tag = 0);
+  // A request is queued, running, or its result not yet delivered on the GUI thread.
   bool busy() const;
-  // Blocks up to `milliseconds` until nothing is pending or running; true if the worker went idle
-  // (its `decoded` signal is then posted, not yet delivered).
+  // Blocks up to `milliseconds` until nothing is queued or running; true if the worker went idle
+  // (its result then waits for the event loop, or for deliverPending()).
   bool waitForIdle(int milliseconds) const;
+  // GUI thread: emits `decoded` (or `failed`) now for every finished request not yet delivered.
+  void deliverPending();
   long long decodesRun() const;       // decodes that actually ran
   long long requestsDropped() const;  // requests replaced before they started
 
@@ -34,8 +39,19 @@ class DecodeWorker : public QObject {
   void failed(const QString& message);
 
  private:
+  struct Outcome {  // a decoded mesh, or the error message when `failed`
+    Vertices vertices;
+    std::vector<float> latent;
+    long long tag = 0;
+    double milliseconds = 0;
+    bool failed = false;
+    QString error;
+  };
+  void deliver(Outcome outcome);
+
   DecodeFunction decode_;
-  LatestJobRunner runner_;  // last member: its thread stops before decode_ goes
+  GuiThreadMailbox<Outcome> outcomes_;
+  LatestJobRunner runner_;  // last member: its thread stops before decode_ and outcomes_ go
 };
 
 }  // namespace demea::studio

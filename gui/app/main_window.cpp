@@ -206,7 +206,7 @@ void MainWindow::requestDecode(const std::vector<float>& z) {
   // kDecodeWaitMs) lets the slider's repaint and the new mesh share one composition of the window
   // instead of two (measured on llvmpipe at 1400 x 900: about 25 ms each). A slower decode, or one
   // still busy with an older request, simply arrives later through the event loop.
-  if (worker_->waitForIdle(kDecodeWaitMs)) QCoreApplication::sendPostedEvents(this, QEvent::MetaCall);
+  if (worker_->waitForIdle(kDecodeWaitMs)) worker_->deliverPending();
 }
 
 void MainWindow::showDecoded(const Vertices& V, const std::vector<float>& latent) {

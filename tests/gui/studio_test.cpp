@@ -238,7 +238,7 @@ class StudioTest : public QObject {
                      [&](const Vertices&, const std::vector<float>& z, long long, double) { last = z; });
     worker.request({1.0f});
     QVERIFY(worker.waitForIdle(2000));
-    QCoreApplication::sendPostedEvents(&worker, QEvent::MetaCall);
+    worker.deliverPending();
     QCOMPARE(last, std::vector<float>{1.0f});
 
     delay_ms = 200;

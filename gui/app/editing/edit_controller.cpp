@@ -1,6 +1,5 @@
 #include "editing/edit_controller.hpp"
 
-#include <QCoreApplication>
 #include <QSignalBlocker>
 
 #include "async_task.hpp"
@@ -365,7 +364,7 @@ void EditController::cancelSolve() {
   // A dropped request never reports: let the running one stop, take what it reported, and end
   // the drag on the last result of this drag (or where it began when there is none).
   worker_->waitForIdle(5000);
-  QCoreApplication::sendPostedEvents(this, QEvent::MetaCall);
+  worker_->deliverPending();
   if (!drag_finishing_) return;
   if (last_solve_.gesture == gesture_) {
     commitDrag();

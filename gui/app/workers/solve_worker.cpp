@@ -8,7 +8,10 @@
 namespace demea::studio {
 
 SolveWorker::SolveWorker(std::shared_ptr<const ModelSession> session, QObject* parent)
-    : QObject(parent), session_(std::move(session)), editor_(std::make_unique<edit::Editor>(session_->model())) {
+    : QObject(parent),
+      session_(std::move(session)),
+      editor_(std::make_unique<edit::Editor>(session_->model())),
+      outcomes_(this, [this](Outcome o) { deliver(std::move(o)); }) {
   qRegisterMetaType<demea::studio::PoseUpdate>("demea::studio::PoseUpdate");
 }
 
@@ -20,7 +23,7 @@ long long SolveWorker::solve(SolveRequest request) {
     try {
       runSolve(id, request, cancelled);
     } catch (const std::exception& e) {
-      emit failed(id, QString::fromStdString(e.what()));
+      postFailure(id, e);
     }
   }, /*interrupt_running=*/true);
   return id;
@@ -32,13 +35,25 @@ long long SolveWorker::evaluate(Pose pose) {
     try {
       runEvaluate(id, pose);
     } catch (const std::exception& e) {
-      emit failed(id, QString::fromStdString(e.what()));
+      postFailure(id, e);
     }
   }, /*interrupt_running=*/true);
   return id;
 }
 
 void SolveWorker::cancel() { runner_.cancel(); }
+
+void SolveWorker::postFailure(long long id, const std::exception& e) {
+  Outcome outcome;
+  outcome.failed_request = id;
+  outcome.error = QString::fromStdString(e.what());
+  outcomes_.post(std::move(outcome));
+}
+
+void SolveWorker::deliver(Outcome outcome) {
+  if (outcome.failed_request != 0) emit failed(outcome.failed_request, outcome.error);
+  else emit updated(outcome.update);
+}
 
 void SolveWorker::publish(long long id, long long gesture, bool final, bool interrupted,
                           const edit::SolveResult& result) {
@@ -57,7 +72,7 @@ void SolveWorker::publish(long long id, long long gesture, bool final, bool inte
   update.seconds = result.seconds;
   warm_gesture_ = gesture;
   warm_ = update.pose;
-  emit updated(update);
+  outcomes_.post(Outcome{std::move(update), 0, {}});
 }
 
 void SolveWorker::runSolve(long long id, const SolveRequest& request, const std::atomic<bool>& cancelled) {
@@ -107,7 +122,7 @@ void SolveWorker::runSolve(long long id, const SolveRequest& request, const std:
 void SolveWorker::runEvaluate(long long id, const Pose& pose) {
   PoseUpdate update = evaluate_pose(session_->model(), pose);
   update.request = id;
-  emit updated(update);
+  outcomes_.post(Outcome{std::move(update), 0, {}});
 }
 
 PoseUpdate evaluate_pose(const Model& model, const Pose& pose) {

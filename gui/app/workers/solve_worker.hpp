@@ -5,11 +5,13 @@
 // the pose (latent and free-ED transforms) its mesh and graph belong to. Solves of one drag (one
 // gesture) warm-start from the previous result. Needs the engine's model library.
 #include <QObject>
+#include <QString>
 #include <memory>
 #include <optional>
 
 #include "demea/edit/editor.hpp"
 #include "editing/edit_state.hpp"
+#include "workers/gui_thread_mailbox.hpp"
 #include "workers/latest_job_runner.hpp"
 
 namespace demea::studio {
@@ -51,8 +53,12 @@ class SolveWorker : public QObject {
   // The mesh and graph of a pose (decode, then its free-ED transforms), in order with the solves.
   long long evaluate(Pose pose);
   void cancel();
-  bool busy() const { return runner_.busy(); }
+  // A request is queued, running, or its updates not yet delivered on the GUI thread.
+  bool busy() const { return runner_.busy() || outcomes_.pending(); }
+  // Blocks up to `milliseconds` until nothing is queued or running (updates may wait for delivery).
   bool waitForIdle(int milliseconds) const { return runner_.waitForIdle(milliseconds); }
+  // GUI thread: emits `updated` (or `failed`) now for everything finished and not yet delivered.
+  void deliverPending() { outcomes_.deliverAll(); }
   long long latestRequest() const { return next_request_ - 1; }
 
  signals:
@@ -63,12 +69,20 @@ class SolveWorker : public QObject {
   void runSolve(long long id, const SolveRequest& request, const std::atomic<bool>& cancelled);
   void runEvaluate(long long id, const Pose& pose);
   void publish(long long id, long long gesture, bool final, bool interrupted, const edit::SolveResult& result);
+  struct Outcome {  // an update, or the error message of request `failed_request`
+    PoseUpdate update;
+    long long failed_request = 0;
+    QString error;
+  };
+  void postFailure(long long id, const std::exception& e);
+  void deliver(Outcome outcome);
 
   std::shared_ptr<const ModelSession> session_;
   std::unique_ptr<edit::Editor> editor_;  // worker thread only
   long long next_request_ = 1;
   long long warm_gesture_ = -1;  // worker thread only: the gesture warm_ belongs to
   Pose warm_;
+  GuiThreadMailbox<Outcome> outcomes_;
   LatestJobRunner runner_;  // last: its thread stops before the members above go
 };
 
