@@ -29,7 +29,8 @@ QLineSeries* make_series(const QString& name, const QColor& color, Qt::PenStyle 
 }  // namespace
 
 LossCurveChart::LossCurveChart(QWidget* parent) : QChartView(parent) {
-  auto* chart = new QChart;
+  // The view's own default chart: setChart() would release it unowned (LeakSanitizer's 30 KB).
+  QChart* chart = this->chart();
   chart->setTitle(tr("Training curve (after every epoch)"));
   chart->legend()->setAlignment(Qt::AlignBottom);
   chart->setMargins(QMargins(4, 4, 4, 4));
@@ -49,7 +50,6 @@ LossCurveChart::LossCurveChart(QWidget* parent) : QChartView(parent) {
   train_loss_->attachAxis(loss_axis_);
   val_error_->attachAxis(epoch_axis_);
   val_error_->attachAxis(error_axis_);
-  setChart(chart);
   setRenderHint(QPainter::Antialiasing);
   setCurve({}, 1, "m");
 }
