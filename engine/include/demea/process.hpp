@@ -8,4 +8,11 @@ namespace demea {
 // of a training step on this machine type).
 void keep_large_allocations();
 
+// One malloc arena for every thread instead of glibc's one per thread (up to 8 per core). With
+// large blocks kept (above), each worker thread's arena keeps its own high-water mark: in Studio's
+// soak the resident set grew 23-45 KiB per handle drag on the body model while the heap in use
+// stayed flat, and 2.3 KiB per drag with one arena. For programs whose threads allocate little
+// next to their compute (Studio's decode and solve workers); the trainer keeps glibc's default.
+void share_one_heap_arena();
+
 }  // namespace demea
