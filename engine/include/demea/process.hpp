@@ -9,10 +9,10 @@ namespace demea {
 void keep_large_allocations();
 
 // One malloc arena for every thread instead of glibc's one per thread (up to 8 per core). With
-// large blocks kept (above), each worker thread's arena keeps its own high-water mark: in Studio's
-// soak the resident set grew 23-45 KiB per handle drag on the body model while the heap in use
-// stayed flat, and 2.3 KiB per drag with one arena. For programs whose threads allocate little
-// next to their compute (Studio's decode and solve workers); the trainer keeps glibc's default.
+// large blocks kept (above), each worker thread's arena keeps its own high-water mark: over 200
+// handle drags of Studio's soak on the body the resident set grew 23-45 KiB per drag with the heap
+// in use flat, and 2.3 KiB with one arena (6.4 KiB over the full soak's 1000 drags). For programs
+// whose threads allocate little next to their compute; the trainer keeps glibc's default.
 void share_one_heap_arena();
 
 }  // namespace demea
