@@ -280,6 +280,29 @@ TEST(DecodedRotation, QuaternionAnd6DGiveRotationsAndZeroIsTheIdentity) {
   EXPECT_THROW(parse_rotation("axis-angle"), Error);
 }
 
+// Every rotation form's autograd gradient against central differences, far from the identity
+// (where Euler angles and the quaternion's normalisation bend most).
+TEST(DecodedRotation, EveryFormsGradientMatchesFiniteDifferences) {
+  for (auto rotation : {Rotation::Euler, Rotation::Quaternion, Rotation::SixD}) {
+    at::manual_seed(11);
+    const int k = rotation_channels(rotation);
+    auto raw = (1.5 * at::randn({4, k}, at::kDouble)).requires_grad_();
+    const auto weights = at::randn({4, 3, 3}, at::kDouble);
+    auto objective = [&](const at::Tensor& r) { return (nn::decoded_rotation(r, rotation) * weights).sum(); };
+    objective(raw).backward();
+    const double h = 1e-6;
+    for (int64_t index = 0; index < raw.numel(); ++index) {
+      at::NoGradGuard guard;
+      auto plus = raw.detach().clone(), minus = raw.detach().clone();
+      plus.view(-1)[index] += h;
+      minus.view(-1)[index] -= h;
+      const double fd = (objective(plus) - objective(minus)).item<double>() / (2 * h);
+      EXPECT_NEAR(raw.grad().view(-1)[index].item<double>(), fd, 1e-6 * (1 + std::abs(fd)))
+          << rotation_name(rotation) << " channel " << index;
+    }
+  }
+}
+
 TEST(EmbeddedDeformation, SparseFormMatchesGatherReference) {
   torch::manual_seed(6);
   const auto d = small_deformation();
