@@ -9,7 +9,6 @@
 int main(int argc, char** argv) {
   if (const int code = demea::studio::run_text_only_options(argc, argv); code >= 0) return code;
   demea::keep_large_allocations();
-  demea::share_one_heap_arena();
   QSurfaceFormat::setDefaultFormat(demea::studio::VtkGlWidget::defaultFormat());
   QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
   demea::studio::StudioApplication app(argc, argv);

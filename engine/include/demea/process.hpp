@@ -8,11 +8,4 @@ namespace demea {
 // of a training step on this machine type).
 void keep_large_allocations();
 
-// One malloc arena for every thread instead of glibc's one per thread (up to 8 per core). With
-// large blocks kept (above), each worker thread's arena keeps its own high-water mark: over 200
-// handle drags of Studio's soak on the body the resident set grew 23-45 KiB per drag with the heap
-// in use flat, and 2.3 KiB with one arena (6.4 KiB over the full soak's 1000 drags). For programs
-// whose threads allocate little next to their compute; the trainer keeps glibc's default.
-void share_one_heap_arena();
-
 }  // namespace demea

@@ -9,6 +9,4 @@ void keep_large_allocations() {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
-void share_one_heap_arena() { mallopt(M_ARENA_MAX, 1); }
-
 }  // namespace demea
