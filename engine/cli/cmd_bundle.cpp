@@ -46,7 +46,7 @@ int run_inspect(const Args& args) {
             << "  dataset    " << info.dataset.dump() << "\n";
   if (!info.image_encoder.is_null()) {
     const auto& e = info.image_encoder;
-    std::cout << "  image encoder " << e.value("backbone", "?") << ", " << e.value("modality", "?") << " "
+    std::cout << "  image encoder " << e.value("backbone", "?") << " width " << e.value("width", 64) << ", " << e.value("modality", "?") << " "
               << e.value("size", 0) << "x" << e.value("size", 0) << ", " << e.value("training_curve", nlohmann::json::array()).size()
               << " epochs, test error " << e.value("test_errors", nlohmann::json::object()).dump() << "\n";
   }

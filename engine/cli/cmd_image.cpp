@@ -16,7 +16,7 @@ namespace {
 
 const char* kTrainUsage =
     "train-image --bundle AE.demea --images IMGDIR --modality depth|rgb --out D2M.demea [--backbone resnet50|resnet18] "
-    "[--size 128|256] [--data DIR] [--depth-normalisation range|body-crop] [--epochs E] [--batch-size B] "
+    "[--width 64|16] [--size 128|256] [--data DIR] [--depth-normalisation range|body-crop] [--epochs E] [--batch-size B] "
     "[--learning-rate LR] [--seed S] [--max-samples M] [--encoder-weights FILE.safetensors] [--resume] [--threads T] "
     "[--device cpu|cuda[:N]]";
 const char* kReconstructUsage = "reconstruct D2M.demea IMAGE.png --out MESH";
@@ -32,6 +32,7 @@ int run_train_image(const Args& args) {
   options.device = parser.option("--device", "cpu");
   // ResNet-50 is the paper's encoder; on a CPU it trains about 3x slower than ResNet-18.
   options.backbone = parse_backbone(parser.option("--backbone", "resnet50"));
+  options.width = parser.int_option("--width", 64);
   options.size = parser.int_option("--size", 256);
   options.data_dir = parser.option("--data");
   options.depth_normalisation = render::parse_depth_normalisation(parser.option("--depth-normalisation", "range"));
@@ -115,6 +116,7 @@ static Registrar train_reg({"train-image", kTrainUsage,
      {"--modality", "depth|rgb", "depth", "What the images are; must match IMGDIR"},
      {"--out", "D2M.demea", "required", "Bundle to write (with D2M.demea.ckpt and D2M.loss.csv beside it)"},
      {"--backbone", "resnet50|resnet18", "resnet50 (the paper's)", "Image encoder; resnet18 is the lighter CPU choice"},
+     {"--width", "CHANNELS", "64 (ResNet's)", "Channels of the first stage, doubled per stage; 16 for a small CPU demo"},
      {"--size", "PIXELS", "256", "Network input size; the images are resampled bilinearly"},
      {"--data", "DIR", "the dataset images.json names", "Dataset the images show"},
      {"--depth-normalisation", "range|body-crop", "range", "[0.3 m, 7 m] to [-1, 1], or S.6's foreground crop for bodies"},

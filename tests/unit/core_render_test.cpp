@@ -125,6 +125,34 @@ TEST(Render, LambertianShadingAndViewCosinesOfAPlaneFacingTheCamera) {
   EXPECT_EQ(shade_lambertian(rasterise(far_corner.V, far_corner.F, camera), normals, {0, 0, -1}).rgb[3 * centre], 0);
 }
 
+TEST(Render, VertexColoursAreInterpolatedOverTheFace) {
+  // The image (fx 100) sees the quad's middle only. Pixel (8.5, 8.5) looks through (0.01, 0.01) on
+  // the diagonal from corner 0 (-1, -1, red) to corner 2 (1, 1, blue): weights 0.495 and 0.505. The
+  // light comes from the camera, so ambient + (1 - ambient) n.l = 1: red 126.2, blue 128.8.
+  const TriMesh plane = quad(1, [](double) { return 2.0; });
+  const Camera camera = identity_camera();
+  const Raster raster = rasterise(plane.V, plane.F, camera);
+  const auto normals = pixel_normals(raster, plane.V, plane.F, camera);
+  const std::vector<Eigen::Vector3f> albedo = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 1, 0}};
+  const RgbImage image = shade_lambertian(raster, plane.F, albedo, normals, {0, 0, -1});
+  const size_t centre = 8 * 16 + 8;
+  EXPECT_EQ(image.rgb[3 * centre], 126);
+  EXPECT_EQ(image.rgb[3 * centre + 1], 0);
+  EXPECT_EQ(image.rgb[3 * centre + 2], 129);
+  const size_t towards_corner0 = 1 * 16 + 1;  // (1.5, 1.5) looks through (-0.13, -0.13): red 0.565
+  EXPECT_EQ(image.rgb[3 * towards_corner0], 144);
+}
+
+TEST(Render, ColourChartSeparatesTheTemplatesCorners) {
+  // Low corner: gradient 0.3, checker cell 0 (x 1); high corner: gradient 1, cell 7 + 7 + 7 (x 0.7).
+  const TriMesh box = cube({0, 0, 0});
+  const auto colours = template_colour_chart(box.V);
+  ASSERT_EQ(colours.size(), 8u);
+  EXPECT_TRUE(colours[0].isApprox(Eigen::Vector3f(0.3f, 0.3f, 0.3f)));
+  EXPECT_TRUE(colours[7].isApprox(Eigen::Vector3f(0.7f, 0.7f, 0.7f)));
+  EXPECT_TRUE(colours[1].isApprox(Eigen::Vector3f(0.7f, 0.21f, 0.21f)));  // x high only: cell 7, odd
+}
+
 TEST(Render, NearerSurfaceWinsWhicheverIsDrawnFirst) {
   const TriMesh near = quad(5, [](double) { return 2.0; }), far = quad(5, [](double) { return 3.0; });
   for (const auto& meshes : {std::vector<TriMesh>{near, far}, std::vector<TriMesh>{far, near}}) {

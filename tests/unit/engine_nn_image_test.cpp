@@ -19,12 +19,12 @@ namespace {
 using namespace demea;
 using demea::testing::TempDir;
 
-nn::ImageToMesh small_image_model(Backbone backbone, int channels) {
+nn::ImageToMesh small_image_model(Backbone backbone, int channels, int width = 64) {
   torch::manual_seed(3);
   const auto& t = demea::testing::small_template();
   const NetworkConfig config = demea::testing::small_config("demea");
   nn::Autoencoder autoencoder(t, config, t.mesh.V, 1.0);
-  nn::ImageEncoder encoder(nn::ImageEncoderConfig{backbone, channels, config.latent});
+  nn::ImageEncoder encoder(nn::ImageEncoderConfig{backbone, channels, config.latent, width});
   return nn::ImageToMesh(encoder, autoencoder);
 }
 
@@ -81,6 +81,20 @@ TEST(ImageEncoder, ResNet50HasTheBottleneckLayoutAndMapsToTheLatent) {
   EXPECT_GE(z.min().item<float>(), -1.0f);  // ELU
 }
 
+TEST(ImageEncoder, NarrowResNet18DoublesItsWidthPerStageAndKeepsTheLatentWide) {
+  nn::ImageEncoder encoder(nn::ImageEncoderConfig{Backbone::ResNet18, 1, 32, 16});
+  const auto params = encoder->named_parameters();
+  EXPECT_EQ(params["stem.weight"].size(0), 16);
+  EXPECT_EQ(params["block7.conv1.weight"].size(0), 128);  // 16, 32, 64, 128
+  EXPECT_EQ(params["extra1.weight"].size(0), 32);
+  EXPECT_EQ(params["extra2.weight"].size(0), 32);  // 128 / 8 = 16 would be narrower than the latent
+  EXPECT_EQ(params["fc.weight"].sizes(), (std::vector<int64_t>{32, 32}));
+  int64_t numbers = 0;
+  for (const auto& p : params) numbers += p.value().numel();
+  EXPECT_LT(numbers, 1'000'000);  // under 4 MB of float32, for a small demo bundle
+  EXPECT_THROW(nn::ImageEncoder(nn::ImageEncoderConfig{Backbone::ResNet18, 1, 32, 12}), Error);
+}
+
 TEST(ImageEncoder, WeightFilesLoadByNameAndAColourStemLoadsIntoADepthEncoder) {
   TempDir dir;
   nn::ImageEncoder colour(nn::ImageEncoderConfig{Backbone::ResNet18, 3, 4});
@@ -113,13 +127,13 @@ TEST(ImageEncoder, WeightFilesLoadByNameAndAColourStemLoadsIntoADepthEncoder) {
 TEST(ImageEncoder, BundleRoundTripGivesTheSameNetwork) {
   TempDir dir;
   nn::ImageBundle b;
-  auto model = small_image_model(Backbone::ResNet18, 1);
+  auto model = small_image_model(Backbone::ResNet18, 1, 16);
   b.bundle.network = model->autoencoder;
   b.bundle.mesh_template = demea::testing::small_template();
   b.bundle.content.network = demea::testing::small_config("demea");
   b.bundle.content.normalisation.mean = b.bundle.mesh_template.mesh.V;
   b.bundle.content.info.units = "m";
-  b.encoder_config = {Backbone::ResNet18, 1, 4};
+  b.encoder_config = {Backbone::ResNet18, 1, 4, 16};
   b.size = 64;
   b.network = model;
   model->eval();
@@ -127,6 +141,7 @@ TEST(ImageEncoder, BundleRoundTripGivesTheSameNetwork) {
   auto back = nn::read_image_bundle_file(TensorFile::load(dir / "d2m.demea"));
   EXPECT_EQ(back.size, 64);
   EXPECT_EQ(back.encoder_config.backbone, Backbone::ResNet18);
+  EXPECT_EQ(back.encoder_config.width, 16);
   at::NoGradGuard no_grad;
   const auto images = at::randn({2, 1, 64, 64});
   EXPECT_TRUE(at::allclose(back.network->forward(images).vertices, model->forward(images).vertices));

@@ -21,7 +21,7 @@ torch::nn::Conv2d conv(int in, int out, int kernel, int stride) {
 }
 
 struct StageLayout {
-  std::vector<int> blocks;  // per stage, widths 64, 128, 256, 512
+  std::vector<int> blocks;  // per stage, widths w, 2w, 4w, 8w
   bool bottleneck;
 };
 
@@ -68,12 +68,14 @@ at::Tensor PreActBlockImpl::forward(const at::Tensor& x) {
 ImageEncoderImpl::ImageEncoderImpl(const ImageEncoderConfig& config) : config_(config) {
   if (config.channels != 1 && config.channels != 3) throw Error("an image encoder takes 1 or 3 channels");
   if (config.latent < 1) throw Error("the latent size must be at least 1");
+  if (config.width < 8 || config.width > 256 || config.width % 8 != 0)
+    throw Error("the encoder width must be a multiple of 8 between 8 and 256");
   // The paper's own first convolution, without activation (S.4), replaces ResNet's, then its pooling.
-  stem_ = register_module("stem", torch::nn::Conv2d(torch::nn::Conv2dOptions(config.channels, 64, 7).stride(2).padding(3)));
+  stem_ = register_module("stem", torch::nn::Conv2d(torch::nn::Conv2dOptions(config.channels, config.width, 7).stride(2).padding(3)));
   const StageLayout layout = stage_layout(config.backbone);
-  int channels = 64, index = 0;
+  int channels = config.width, index = 0;
   for (size_t stage = 0; stage < layout.blocks.size(); ++stage) {
-    const int planes = 64 << stage;
+    const int planes = config.width << stage;
     for (int b = 0; b < layout.blocks[stage]; ++b) {
       const int stride = stage > 0 && b == 0 ? 2 : 1;
       blocks_.push_back(register_module("block" + std::to_string(index++), PreActBlock(channels, planes, stride, layout.bottleneck)));
@@ -82,10 +84,12 @@ ImageEncoderImpl::ImageEncoderImpl(const ImageEncoderConfig& config) : config_(c
   }
   // ResNet's final non-convolutional layers (post-activation, pooling, classifier) are removed;
   // the paper's two extra convolutions (widths unstated: a quarter and an eighth of the backbone's
-  // 2048 or 512 channels) follow, each with ELU.
+  // 2048 or 512 channels, and the second at least the latent size so that a narrow encoder does
+  // not squeeze the code) follow, each with ELU.
+  const int extra_width = std::max(channels / 8, config.latent);
   extra1_ = register_module("extra1", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, channels / 4, 3).padding(1)));
-  extra2_ = register_module("extra2", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels / 4, channels / 8, 3).padding(1)));
-  fc_ = register_module("fc", torch::nn::Linear(channels / 8, config.latent));
+  extra2_ = register_module("extra2", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels / 4, extra_width, 3).padding(1)));
+  fc_ = register_module("fc", torch::nn::Linear(extra_width, config.latent));
 }
 
 at::Tensor ImageEncoderImpl::forward(const at::Tensor& images) {

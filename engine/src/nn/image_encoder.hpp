@@ -22,6 +22,9 @@ struct ImageEncoderConfig {
   Backbone backbone = Backbone::ResNet50;
   int channels = 1;  // 1 (depth) or 3 (RGB)
   int latent = 32;
+  // Channels of the stem and the first stage (ResNet's 64); the stages double it. Narrower encoders
+  // (16) keep a CPU demo bundle under a few MB and train about 10x faster.
+  int width = 64;
 };
 
 // One pre-activation residual block: BN-ReLU before every convolution, a 1x1 projection of the

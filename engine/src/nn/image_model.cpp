@@ -36,6 +36,7 @@ nlohmann::json image_encoder_json(const ImageBundle& b) {
   j["backbone"] = backbone_name(b.encoder_config.backbone);
   j["modality"] = render::modality_name(b.modality);
   j["channels"] = b.encoder_config.channels;
+  j["width"] = b.encoder_config.width;
   j["size"] = b.size;
   j["latent"] = b.encoder_config.latent;
   j["depth_normalisation"] = render::depth_normalisation_name(b.depth_normalisation);
@@ -61,6 +62,7 @@ ImageBundle read_image_bundle_file(const TensorFile& file) {
     b.modality = render::parse_modality(j.at("modality").get<std::string>());
     b.encoder_config.channels = render::modality_channels(b.modality);
     b.encoder_config.latent = b.bundle.content.network.latent;
+    b.encoder_config.width = j.value("width", 64);  // bundles before the width option: ResNet's
     b.size = j.at("size").get<int>();
     b.depth_normalisation = render::parse_depth_normalisation(j.at("depth_normalisation").get<std::string>());
     if (j.at("latent").get<int>() != b.encoder_config.latent) throw Error("the encoder's latent size differs from the decoder's");

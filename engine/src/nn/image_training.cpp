@@ -116,9 +116,9 @@ void split_training_images(const render::ImageSet& images, const Dataset& data, 
 }
 
 void check_matches(const nn::ImageBundle& b, const ImageTrainOptions& options, const std::string& checkpoint) {
-  if (b.encoder_config.backbone != options.backbone || b.modality != options.modality || b.size != options.size ||
+  if (b.encoder_config.backbone != options.backbone || b.encoder_config.width != options.width || b.modality != options.modality || b.size != options.size ||
       b.depth_normalisation != options.depth_normalisation)
-    throw Error(checkpoint, "the checkpoint was trained with another backbone, modality, size or depth normalisation");
+    throw Error(checkpoint, "the checkpoint was trained with another backbone, width, modality, size or depth normalisation");
 }
 
 nn::ImageBundle start_from_autoencoder(const ImageTrainOptions& options) {
@@ -126,7 +126,8 @@ nn::ImageBundle start_from_autoencoder(const ImageTrainOptions& options) {
   torch::manual_seed(options.seed);
   b.bundle = nn::load_bundle(options.autoencoder);
   b.bundle.content.info.image_encoder = nlohmann::json();
-  b.encoder_config = {options.backbone, render::modality_channels(options.modality), b.bundle.content.network.latent};
+  b.encoder_config = {options.backbone, render::modality_channels(options.modality), b.bundle.content.network.latent,
+                      options.width};
   b.modality = options.modality;
   b.size = options.size;
   b.depth_normalisation = options.depth_normalisation;

@@ -51,7 +51,7 @@ nlohmann::json camera_json(const Camera& camera) {
 // Everything that decides the images' content; a set is continued only when this matches.
 nlohmann::json options_json(const RenderOptions& options, const Dataset& data, const Eigen::Vector3d& facing,
                             const Eigen::Vector3d& up) {
-  return {{"format", kFormat},
+  nlohmann::json j = {{"format", kFormat},
           {"version", kVersion},
           {"modality", modality_name(options.modality)},
           {"size", options.sampling.size},
@@ -71,6 +71,8 @@ nlohmann::json options_json(const RenderOptions& options, const Dataset& data, c
                        {"units", data.meta().units},
                        {"train_samples", data.train().samples()},
                        {"test_samples", data.test().samples()}}}};
+  if (options.modality == Modality::Rgb) j["surface"] = "template colour chart (gradient and checker, docs/reconstruction.md)";
+  return j;
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
@@ -90,6 +92,7 @@ nlohmann::json read_json(const std::string& path) {
 struct Scene {
   Vertices metres;
   const Faces* faces;
+  const std::vector<Eigen::Vector3f>* albedo;  // per vertex, for RGB
 };
 
 // Renders one image (or only draws its camera when the file exists) and returns its record.
@@ -105,7 +108,7 @@ nlohmann::json render_one(const Scene& scene, const RenderOptions& options, cons
   const Raster raster = rasterise(scene.metres, *scene.faces, camera);
   const auto normals = pixel_normals(raster, scene.metres, *scene.faces, camera);
   if (options.modality == Modality::Rgb) {
-    write_rgb_png(path, shade_lambertian(raster, normals, light));
+    write_rgb_png(path, shade_lambertian(raster, *scene.faces, *scene.albedo, normals, light));
     return record;
   }
   DepthImage depth = depth_image(raster);
@@ -144,6 +147,7 @@ RenderReport render_dataset(const std::string& data_dir, const std::string& out_
   const Vertices template_metres = data.template_mesh().V * to_metres;
   const Eigen::Vector3d facing = facing_axis(template_metres), up = long_axis(template_metres);
   nlohmann::json description = options_json(options, data, facing, up);
+  const std::vector<Eigen::Vector3f> albedo = template_colour_chart(data.template_mesh().V);
 
   const std::string description_path = (fs::path(out_dir) / "images.json").string();
   if (fs::exists(description_path)) {
@@ -169,7 +173,7 @@ RenderReport render_dataset(const std::string& data_dir, const std::string& out_
   for (int s = 0; s < 2; ++s) {
     nlohmann::json cameras = nlohmann::json::array();
     for (int64_t sample = 0; sample < count(*splits[s]); ++sample) {
-      const Scene scene{splits[s]->sample_vertices(sample) * to_metres, &data.template_mesh().F};
+      const Scene scene{splits[s]->sample_vertices(sample) * to_metres, &data.template_mesh().F, &albedo};
       for (int view = 0; view < options.views; ++view) {
         const std::string name = image_name(sample, view);
         bool rendered = false;

@@ -81,6 +81,39 @@ RgbImage shade_lambertian(const Raster& raster, const std::vector<Eigen::Vector3
   return image;
 }
 
+RgbImage shade_lambertian(const Raster& raster, const Faces& F, const std::vector<Eigen::Vector3f>& vertex_albedo,
+                          const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& light, double ambient) {
+  RgbImage image{raster.width, raster.height, std::vector<uint8_t>(static_cast<size_t>(raster.pixels()) * 3, 0)};
+  const Eigen::Vector3f l = light.normalized().cast<float>();
+  for (size_t i = 0; i < static_cast<size_t>(raster.pixels()); ++i) {
+    const int f = raster.face[i];
+    if (f < 0) continue;
+    Eigen::Vector3f albedo = Eigen::Vector3f::Zero();
+    for (int k = 0; k < 3; ++k) albedo += raster.barycentric[i][k] * vertex_albedo[static_cast<size_t>(F(f, k))];
+    const float lit = static_cast<float>(ambient + (1 - ambient) * std::max(0.0f, normals[i].dot(l)));
+    for (int c = 0; c < 3; ++c)
+      image.rgb[3 * i + static_cast<size_t>(c)] =
+          static_cast<uint8_t>(std::lround(std::clamp(albedo[c] * lit, 0.0f, 1.0f) * 255.0f));
+  }
+  return image;
+}
+
+std::vector<Eigen::Vector3f> template_colour_chart(const Vertices& template_V) {
+  const Eigen::RowVector3d low = template_V.colwise().minCoeff(), extent = template_V.colwise().maxCoeff() - low;
+  std::vector<Eigen::Vector3f> colours(static_cast<size_t>(template_V.rows()));
+  for (Eigen::Index v = 0; v < template_V.rows(); ++v) {
+    Eigen::Vector3d unit;
+    int cells = 0;
+    for (int c = 0; c < 3; ++c) {
+      unit[c] = extent[c] > 0 ? (template_V(v, c) - low[c]) / extent[c] : 0.5;
+      cells += static_cast<int>(std::floor(std::min(unit[c], 0.999) * 8));
+    }
+    const double checker = cells % 2 == 0 ? 1.0 : 0.7;
+    colours[static_cast<size_t>(v)] = ((0.3 + 0.7 * unit.array()) * checker).cast<float>();
+  }
+  return colours;
+}
+
 void write_depth_png(const std::string& path, const DepthImage& depth) {
   std::vector<uint16_t> millimetres(depth.metres.size());
   for (size_t i = 0; i < millimetres.size(); ++i)

@@ -24,6 +24,7 @@ struct ImageTrainOptions {
   std::string data_dir;     // the dataset the images show; empty: the one images.json names
   render::Modality modality = render::Modality::Depth;  // must match the image set
   Backbone backbone = Backbone::ResNet50;
+  int width = 64;  // channels of the first stage (ResNet's 64); 16 for small CPU demos
   int size = 256;  // network input in pixels (images are resampled bilinearly)
   render::DepthNormalisation depth_normalisation = render::DepthNormalisation::Range;
   // 0: the autoencoder's own settings (hyper-parameters stored in its bundle).

@@ -26,6 +26,16 @@ DepthImage depth_image(const Raster& raster);
 // light direction `light` (unit, camera coordinates, pointing towards the light); black background.
 RgbImage shade_lambertian(const Raster& raster, const std::vector<Eigen::Vector3f>& normals,
                           const Eigen::Vector3d& light, double albedo = 0.8, double ambient = 0.15);
+// The same with a colour per vertex (linear RGB in [0, 1]), interpolated over each face.
+RgbImage shade_lambertian(const Raster& raster, const Faces& F, const std::vector<Eigen::Vector3f>& vertex_albedo,
+                          const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& light,
+                          double ambient = 0.15);
+
+// A colour chart painted on the template, so that RGB images show which part of the surface is
+// where: a gradient over the template's bounding box (red along x, green along y, blue along z, from
+// 0.3 to 1) times an 8 x 8 x 8 checker of 1 and 0.7. The paper's cloth is textured; an untextured
+// square sheet looks the same under its rotations and flips, and its images cannot say its pose.
+std::vector<Eigen::Vector3f> template_colour_chart(const Vertices& template_V);
 
 // Depth as a 16-bit greyscale PNG in millimetres (rounded, 0 = none, at most 65.535 m) and RGB as
 // an 8-bit PNG, written atomically. Throws demea::Error(path, ...) on a write error.
