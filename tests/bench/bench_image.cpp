@@ -1,11 +1,13 @@
 // Reconstructing one image on one thread: the image encoder plus the decoder of the shipped hand
-// DEMEA (latent 32, 1159 vertices), for ResNet-18 at 128 x 128 (the CPU demo setting) and ResNet-50
-// at 256 x 256 (the paper's), from prepared network input and from a 16-bit depth PNG on disk
-// (decoding and resampling included). The encoders' weights are freshly initialised: the time does
-// not depend on their values.
+// DEMEA (latent 32, 1159 vertices), for ResNet-18 at 128 x 128 at widths 16 (the shipped demo) and
+// 64, and ResNet-50 at 256 x 256 (the paper's), from prepared network input and from a 16-bit depth
+// PNG on disk (decoding and resampling included); and one training step (batch 8, L1 loss, Adam) of
+// the ResNet-18s, in images per second. The encoders' weights are freshly initialised: the time
+// does not depend on their values.
 #include <benchmark/benchmark.h>
 
 #include <ATen/Parallel.h>
+#include <torch/optim/adam.h>
 #include <torch/utils.h>
 #include <unistd.h>
 
@@ -26,15 +28,20 @@ std::string scratch(const std::string& name) {
 }
 
 // An image-to-mesh bundle of the hand with a fresh encoder, written once per configuration.
-std::unique_ptr<demea::ImageModel> hand_model(demea::Backbone backbone, int size) {
+demea::nn::ImageBundle hand_bundle(demea::Backbone backbone, int width, int size) {
   torch::manual_seed(1);
   demea::nn::ImageBundle b;
   b.bundle = demea::nn::load_bundle(kHand);
-  b.encoder_config = {backbone, 1, b.bundle.content.network.latent};
+  b.encoder_config = {backbone, 1, b.bundle.content.network.latent, width};
   b.size = size;
   b.network = demea::nn::ImageToMesh(demea::nn::ImageEncoder(b.encoder_config), b.bundle.network);
+  return b;
+}
+
+std::unique_ptr<demea::ImageModel> hand_model(demea::Backbone backbone, int width, int size) {
+  demea::nn::ImageBundle b = hand_bundle(backbone, width, size);
   b.network->eval();
-  const std::string path = scratch(std::string(demea::backbone_name(backbone)) + ".demea");
+  const std::string path = scratch(std::string(demea::backbone_name(backbone)) + std::to_string(width) + ".demea");
   demea::nn::make_image_bundle_file(b).save(path);
   auto model = demea::ImageModel::load(path);
   std::filesystem::remove(path);
@@ -52,9 +59,9 @@ std::string depth_png() {
   return path;
 }
 
-void BM_ReconstructPreparedInput(benchmark::State& state, demea::Backbone backbone, int size) {
+void BM_ReconstructPreparedInput(benchmark::State& state, demea::Backbone backbone, int width, int size) {
   at::set_num_threads(1);
-  const auto model = hand_model(backbone, size);
+  const auto model = hand_model(backbone, width, size);
   const std::vector<float> input(static_cast<size_t>(size * size), 0.0f);
   for (auto _ : state) {
     const auto latent = model->encode_inputs({input}).front();
@@ -62,18 +69,40 @@ void BM_ReconstructPreparedInput(benchmark::State& state, demea::Backbone backbo
   }
 }
 
-void BM_ReconstructDepthPng(benchmark::State& state, demea::Backbone backbone, int size) {
+void BM_ReconstructDepthPng(benchmark::State& state, demea::Backbone backbone, int width, int size) {
   at::set_num_threads(1);
-  const auto model = hand_model(backbone, size);
+  const auto model = hand_model(backbone, width, size);
   const std::string png = depth_png();
   for (auto _ : state) benchmark::DoNotOptimize(model->decode(model->encode_image(png)));
   std::filesystem::remove(png);
 }
 
-BENCHMARK_CAPTURE(BM_ReconstructPreparedInput, resnet18_128, demea::Backbone::ResNet18, 128)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ReconstructDepthPng, resnet18_128, demea::Backbone::ResNet18, 128)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ReconstructPreparedInput, resnet50_256, demea::Backbone::ResNet50, 256)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ReconstructDepthPng, resnet50_256, demea::Backbone::ResNet50, 256)->Unit(benchmark::kMillisecond);
+// One optimisation step of encoder and decoder together, as demea train-image takes it.
+void BM_TrainingStep(benchmark::State& state, demea::Backbone backbone, int width, int size) {
+  at::set_num_threads(1);
+  constexpr int kBatch = 8;
+  demea::nn::ImageBundle b = hand_bundle(backbone, width, size);
+  b.network->train();
+  torch::optim::Adam adam(b.network->parameters(), torch::optim::AdamOptions(1e-4));
+  const at::Tensor images = at::randn({kBatch, 1, size, size});
+  const at::Tensor target = at::randn({kBatch, b.bundle.mesh_template.mesh.V.rows(), 3});
+  for (auto _ : state) {
+    adam.zero_grad();
+    const at::Tensor loss = (b.network->forward(images, true).vertices - target).abs().mean();
+    loss.backward();
+    adam.step();
+  }
+  state.SetItemsProcessed(state.iterations() * kBatch);
+}
+
+BENCHMARK_CAPTURE(BM_ReconstructPreparedInput, resnet18_w16_128, demea::Backbone::ResNet18, 16, 128)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReconstructDepthPng, resnet18_w16_128, demea::Backbone::ResNet18, 16, 128)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReconstructPreparedInput, resnet18_128, demea::Backbone::ResNet18, 64, 128)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReconstructDepthPng, resnet18_128, demea::Backbone::ResNet18, 64, 128)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReconstructPreparedInput, resnet50_256, demea::Backbone::ResNet50, 64, 256)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReconstructDepthPng, resnet50_256, demea::Backbone::ResNet50, 64, 256)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainingStep, resnet18_w16_128, demea::Backbone::ResNet18, 16, 128)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainingStep, resnet18_128, demea::Backbone::ResNet18, 64, 128)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
