@@ -29,6 +29,7 @@ demea_strict_warnings(demea_core)
 
 file(GLOB DEMEA_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/nn/*.cpp
                                           ${CMAKE_CURRENT_SOURCE_DIR}/src/pipeline/*.cpp
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/src/reconstruct/*.cpp
                                           ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/nn/*.cpp)
 if(DEMEA_NN_SOURCES)
   find_package(Torch REQUIRED)

@@ -1,4 +1,4 @@
-// demea train-image / reconstruct / track: meshes from depth maps or RGB images (paper Sec. 5.1,
+// demea train-image / reconstruct / track / eval-track: meshes from depth maps or RGB images (paper Sec. 5.1,
 // 5.2) and tracked, temporally smoothed depth sequences (supplement S.1).
 #include <iomanip>
 #include <iostream>
@@ -8,6 +8,7 @@
 #include "demea/gltf.hpp"
 #include "demea/latent_ops.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
+#include "demea/reconstruct/tracking.hpp"
 #include "demea/sequence_io.hpp"
 #include "demea/training.hpp"
 
@@ -21,6 +22,7 @@ const char* kTrainUsage =
     "[--device cpu|cuda[:N]]";
 const char* kReconstructUsage = "reconstruct D2M.demea IMAGE.png --out MESH";
 const char* kTrackUsage = "track D2M.demea FRAME.png... --out ANIM [--alpha A] [--fps F]";
+const char* kEvalTrackUsage = "eval-track D2M.demea IMGDIR [--alphas A1,A2,...] [--json]";
 
 int run_train_image(const Args& args) {
   ArgParser parser(args, kTrainUsage);
@@ -88,23 +90,51 @@ int run_track(const Args& args) {
   if (!(fps > 0)) throw Error("--fps must be positive");
   const auto model = ImageModel::load(positional[0]);
   const std::vector<std::string> frames(positional.begin() + 1, positional.end());
-  std::vector<std::vector<float>> latents;
+  std::vector<Latent> latents;
   {
     TerminalProgress bar("track");
-    constexpr size_t kBatch = 16;
-    for (size_t start = 0; start < frames.size(); start += kBatch) {
-      const std::vector<std::string> batch(frames.begin() + static_cast<long>(start),
-                                           frames.begin() + static_cast<long>(std::min(frames.size(), start + kBatch)));
-      for (auto& z : model->encode_images(batch)) latents.push_back(std::move(z));
-      if (!bar.progress().update(static_cast<long long>(latents.size()), static_cast<long long>(frames.size()), "encoding"))
-        throw Cancelled();
-    }
+    latents = encode_frames(*model, frames, bar.progress());
     bar.finish();
   }
   std::vector<Vertices> meshes;
   for (const auto& z : smooth_latents(latents, alpha)) meshes.push_back(model->decode(z));
   const auto written = save_sequence(out, "track", meshes, model->mesh_template().mesh.F, model->info().units, fps);
   std::cout << "wrote " << out << " (" << meshes.size() << " frames, alpha " << alpha << ", " << written.size() << " files)\n";
+  return 0;
+}
+
+int run_eval_track(const Args& args) {
+  ArgParser parser(args, kEvalTrackUsage);
+  const bool json = parser.flag("--json");
+  std::vector<double> alphas;
+  for (float a : parse_float_list("--alphas", parser.option("--alphas", "1,0.5,0.25"))) {
+    if (!(a >= 0 && a <= 1)) throw Error("--alphas must lie between 0 and 1 (1: no smoothing)");
+    alphas.push_back(a);
+  }
+  const auto positional = parser.positionals();
+  if (positional.size() != 2) throw Error("usage: demea " + std::string(kEvalTrackUsage));
+  const auto model = ImageModel::load(positional[0]);
+  TrackingEvaluation evaluation;
+  {
+    TerminalProgress bar("eval-track");
+    evaluation = evaluate_tracking(*model, positional[1], alphas, bar.progress());
+    bar.finish();
+  }
+  if (json) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& r : evaluation.rows)
+      rows.push_back({{"alpha", r.alpha}, {"error", r.error}, {"jitter", r.jitter()},
+                      {"predicted_motion", r.predicted_motion}, {"true_motion", r.true_motion}});
+    std::cout << nlohmann::json{{"sequences", evaluation.sequences}, {"frames", evaluation.frames},
+                                {"units", evaluation.units}, {"alphas", rows}}.dump(1) << "\n";
+    return 0;
+  }
+  const std::string& u = evaluation.units;
+  std::cout << evaluation.sequences << " test sequences, " << evaluation.frames << " frames (" << positional[1] << ")\n"
+            << "alpha   error " << u << "   jitter " << u << "   motion " << u << " (truth " << u << ")\n" << std::fixed;
+  for (const auto& r : evaluation.rows)
+    std::cout << std::setprecision(2) << std::setw(5) << r.alpha << std::setprecision(3) << std::setw(11) << r.error
+              << std::setw(12) << r.jitter() << std::setw(11) << r.predicted_motion << " (" << r.true_motion << ")\n";
   return 0;
 }
 
@@ -144,6 +174,13 @@ static Registrar track_reg({"track", kTrackUsage,
      {"--alpha", "A", "0.5", "z_t = A enc(t) + (1 - A) z_(t-1); 1 means no smoothing"},
      {"--fps", "F", "30", "Frames per second of the animation"}},
      "demea track hand-d2m.demea frames/*.png --alpha 0.5 --out track.glb"});
+static Registrar eval_track_reg({"eval-track", kEvalTrackUsage,
+     "measure the smoothing's jitter and error on the rendered test sequences of an image set", run_eval_track,
+     {{"D2M.demea", "", "", "A bundle from demea train-image"},
+     {"IMGDIR", "", "", "Images from demea data render of a dataset with test sequences"}},
+     {{"--alphas", "A1,A2,...", "1,0.5,0.25", "Smoothing factors to compare (1: none)"},
+     {"--json", "", "", "Print one JSON object instead of text"}},
+     "demea eval-track cloth-d2m.demea cloth-track --alphas 1,0.5,0.25"});
 
 }  // namespace
 }  // namespace demea::cli

@@ -9,6 +9,7 @@
 
 #include "cli_run.hpp"
 #include "point_cache.hpp"
+#include "demea/dataset.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/render/image.hpp"
 #include "tiny_trained_bundle.hpp"
@@ -80,6 +81,29 @@ TEST(CliImage, RenderTrainInspectReconstructAndTrackATinyDepthModel) {
   EXPECT_LT((raw.V - single.V).cwiseAbs().maxCoeff(), 1e-5);
   const TriMesh smoothed = load_mesh(dir / "track/track_0001.obj", template_vertex_order());
   EXPECT_GT((smoothed.V - single.V).cwiseAbs().maxCoeff(), 0.0);
+
+  // eval-track: the 4 test samples are one sequence (labels a/s/12..15), seen in view 0 and 1; only
+  // view 0 counts. alpha 0 holds the first frame's code: no predicted motion at all.
+  run = run_cli("eval-track " + dir / "d2m.demea" + " " + dir / "images" + " --alphas 1,0 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto tracking = nlohmann::json::parse(run.out.substr(run.out.find('{')));
+  EXPECT_EQ(tracking["sequences"], 1);
+  EXPECT_EQ(tracking["frames"], 4);
+  ASSERT_EQ(tracking["alphas"].size(), 2u);
+  const auto& unsmoothed = tracking["alphas"][0];
+  const auto& frozen = tracking["alphas"][1];
+  EXPECT_GT(unsmoothed["error"].get<double>(), 0.0);
+  EXPECT_EQ(frozen["predicted_motion"].get<double>(), 0.0);
+  const Dataset data = Dataset::open(dir / "data");
+  double truth = 0;
+  for (int t = 1; t < 4; ++t)
+    truth += (data.test().sample_vertices(t) - data.test().sample_vertices(t - 1)).rowwise().norm().mean() / 3;
+  EXPECT_NEAR(frozen["true_motion"].get<double>(), truth, 1e-6);
+  EXPECT_NEAR(unsmoothed["jitter"].get<double>(),
+              unsmoothed["predicted_motion"].get<double>() - unsmoothed["true_motion"].get<double>(), 1e-12);
+  run = run_cli("eval-track " + dir / "d2m.demea" + " " + dir / "images" + " --alphas 1,1.5");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("--alphas"), std::string::npos) << run.err;
 
   // Bad input: an RGB image for a depth model, an alpha outside [0, 1], an autoencoder bundle.
   render::write_rgb_png(dir / "colour.png", render::RgbImage{4, 4, std::vector<uint8_t>(48, 9)});
