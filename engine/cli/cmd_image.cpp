@@ -164,7 +164,7 @@ static Registrar reconstruct_reg({"reconstruct", kReconstructUsage, "reconstruct
      run_reconstruct,
      {{"D2M.demea", "", "", "A bundle from demea train-image"},
      {"IMAGE.png", "", "", "16-bit depth PNG in millimetres, or 8-bit RGB PNG, as the bundle expects"}},
-     {{"--out", "MESH", "required", "Mesh to write: .obj, .ply, or .glb (in metres)"}},
+     {{"--out", "MESH", "required", "Mesh to write: .obj or .ply (in the bundle's units) or .glb (in metres)"}},
      "demea reconstruct hand-d2m.demea hand-depth/test/000000_00.png --out hand.obj"});
 static Registrar track_reg({"track", kTrackUsage,
      "reconstruct a sequence of frames with causal exponential smoothing of the latents", run_track,

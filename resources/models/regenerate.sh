@@ -54,3 +54,18 @@ for spec in "${models[@]}"; do
     --latent "$latent" --epochs "$epochs" --seed 1 --threads 1 --out "$out/$name.demea"
   rm -f "$out/$name.demea.ckpt"
 done
+
+# The depth-to-mesh demo (docs/reconstruction.md): 128 x 128 depth maps of every hand (seed 1),
+# then a ResNet-18 of width 16 in front of hand-demea-32's decoder, 10 epochs on one thread.
+# name: autoencoder images
+image_models=("hand-demea-32-d2m:hand-demea-32")
+for spec in "${image_models[@]}"; do
+  IFS=: read -r name autoencoder <<<"$spec"
+  if [ $# -gt 0 ] && [[ ! " $* " =~ " $name " ]]; then continue; fi
+  make_dataset hand10k
+  [ -f "$work/hand-depth128/images.json" ] && grep -q '"complete": true' "$work/hand-depth128/images.json" ||
+    "$demea" data render "$work/hand10k" --modality depth --size 128 --seed 1 --out "$work/hand-depth128"
+  "$demea" train-image --bundle "$out/$autoencoder.demea" --images "$work/hand-depth128" --modality depth \
+    --backbone resnet18 --width 16 --size 128 --epochs 10 --seed 1 --threads 1 --out "$out/$name.demea"
+  rm -f "$out/$name.demea.ckpt" "$out/$name.loss.csv"
+done

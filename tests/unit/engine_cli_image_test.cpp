@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
@@ -21,6 +22,7 @@ namespace fs = std::filesystem;
 using demea::testing::run_cli;
 
 const std::string kHandBundle = std::string(DEMEA_RESOURCE_DIR) + "/models/hand-demea-8.demea";
+const std::string kDemoDepthBundle = std::string(DEMEA_RESOURCE_DIR) + "/models/hand-demea-32-d2m.demea";
 
 struct Folder {
   std::string path = demea::testing::temp_path("image_cli");
@@ -117,6 +119,28 @@ TEST(CliImage, RenderTrainInspectReconstructAndTrackATinyDepthModel) {
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find(dir / "ae.demea: an autoencoder bundle without image encoder"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(dir / "x.obj"));
+}
+
+TEST(CliImage, ShippedHandDepthModelReconstructsHandsItNeverSaw) {
+  // Hands of another generator seed than the demo's training set, rendered as the demo's images
+  // were (128 x 128 depth). The model's error on its own test set is 5.8 mm, on these three 7.1 mm.
+  Folder dir;
+  auto run = run_cli("data hand --count 30 --seed 7 --out " + dir / "hands");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = run_cli("data render " + dir / "hands" + " --modality depth --size 128 --seed 1 --out " + dir / "images");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const Dataset data = Dataset::open(dir / "hands");
+  ASSERT_EQ(data.test().samples(), 3);
+  double error = 0;
+  for (int sample = 0; sample < 3; ++sample) {
+    const std::string png = dir / ("images/test/00000" + std::to_string(sample) + "_00.png");
+    run = run_cli("reconstruct " + kDemoDepthBundle + " " + png + " --out " + dir / "hand.obj");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const Vertices millimetres = load_mesh(dir / "hand.obj", template_vertex_order()).V;  // the bundle's units
+    error += (millimetres - data.test().sample_vertices(sample)).rowwise().norm().mean() / 3;
+  }
+  std::cout << "shipped hand depth model, 3 unseen hands: " << error << " mm\n";
+  EXPECT_LT(error, 15.0);
 }
 
 TEST(CliImage, MissingOrMismatchedInputsAreRefusedNamingTheFile) {
