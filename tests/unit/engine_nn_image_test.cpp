@@ -7,6 +7,8 @@
 #include <filesystem>
 
 #include "demea/error.hpp"
+#include "demea/metrics.hpp"
+#include "demea/reconstruct/body_normalisation.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "demea/training.hpp"
 #include "nn/image_bundle.hpp"
@@ -188,6 +190,65 @@ TEST(ImageTraining, DepthToMeshTrainsResumesAndReconstructsOnATinyDataset) {
   options.backbone = Backbone::ResNet50;
   options.epochs = 3;
   EXPECT_THROW(train_image_model(out, options), Error);
+}
+
+// The tiny dataset's caps as the spine: vertices above z = 0.8 and below z = -0.8 of the template.
+void add_spine_regions(const std::string& data_dir) {
+  const Dataset data = Dataset::open(data_dir);
+  DatasetMeta meta = data.meta();
+  for (int v = 0; v < data.template_mesh().num_vertices(); ++v) {
+    if (data.template_mesh().V(v, 2) > 0.8) meta.regions["spine_top"].push_back(v);
+    if (data.template_mesh().V(v, 2) < -0.8) meta.regions["spine_bottom"].push_back(v);
+  }
+  write_dataset_files(data_dir, data.template_mesh(), meta);
+}
+
+TEST(BodyNormalisation, CentresAndRescalesToTheTemplatesSpineLength) {
+  TempDir dir;
+  demea::testing::train_tiny_bundle(dir / "data", dir / "ae.demea");
+  EXPECT_THROW(spine_landmarks(Dataset::open(dir / "data")), Error);  // no spine regions yet
+  add_spine_regions(dir / "data");
+  const Dataset data = Dataset::open(dir / "data");
+  const SpineLandmarks spine = spine_landmarks(data);
+  const Vertices& T = data.template_mesh().V;
+  EXPECT_NEAR(spine.template_length, spine_length(T, spine), 1e-12);
+  EXPECT_GT(spine.template_length, 1.5);  // cap to cap of a unit sphere
+  // Three times larger and moved: normalised back onto the centred template.
+  const Vertices moved = (3.0 * T).rowwise() + Eigen::RowVector3d(5, -2, 1);
+  const Vertices expected = T.rowwise() - T.colwise().mean();
+  EXPECT_LT((normalise_body(moved, spine) - expected).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(BodyNormalisation, BodyCropTrainingLearnsAndMeasuresTheNormalisedMeshes) {
+  TempDir dir;
+  const std::string data_dir = dir / "data";
+  demea::testing::train_tiny_bundle(data_dir, dir / "ae.demea");
+  render::RenderOptions render_options;
+  render_options.sampling.size = 32;
+  render::render_dataset(data_dir, dir / "images", render_options);
+  ImageTrainOptions options;
+  options.autoencoder = dir / "ae.demea";
+  options.images = dir / "images";
+  options.backbone = Backbone::ResNet18;
+  options.width = 16;
+  options.size = 32;
+  options.epochs = 1;
+  options.depth_normalisation = render::DepthNormalisation::BodyCrop;
+  EXPECT_THROW(train_image_model(dir / "d2m.demea", options), Error);  // the dataset has no spine
+  add_spine_regions(data_dir);
+  const ImageTrainReport report = train_image_model(dir / "d2m.demea", options);
+  // The stored test error is against the normalised meshes, image by image.
+  const auto model = ImageModel::load(dir / "d2m.demea");
+  EXPECT_EQ(model->depth_normalisation(), render::DepthNormalisation::BodyCrop);
+  const Dataset data = Dataset::open(data_dir);
+  const SpineLandmarks spine = spine_landmarks(data);
+  std::vector<double> errors;
+  for (const auto& entry : render::ImageSet::open(dir / "images").test) {
+    const Vertices predicted = model->decode(model->encode_image(entry.path));
+    const auto e = per_vertex_error(predicted, normalise_body(data.test().sample_vertices(entry.sample), spine));
+    errors.insert(errors.end(), e.data(), e.data() + e.size());
+  }
+  EXPECT_NEAR(report.test_errors["mean"].get<double>(), summarize(errors).mean, 1e-4);
 }
 
 }  // namespace

@@ -309,6 +309,9 @@ BodyReport generate_body_dataset(const std::string& out_dir, const BodyOptions& 
       {"split", "test = every sample of the test identities + every test clip on every identity"}};
   for (const auto& id : identities) meta.provenance["identities"].push_back(id.name);
   meta.regions["extremities"] = vertices_dominated_by(male, extremity_joint_name_parts());
+  // The approximate spine of S.6's body normalisation (demea/reconstruct/body_normalisation.hpp).
+  meta.regions["spine_top"] = vertices_dominated_by(male, {"neck"});
+  meta.regions["spine_bottom"] = vertices_dominated_by(male, {"hips"});
   train.close();
   test.close();
   write_dataset_files(out_dir, male.rest, meta);

@@ -116,6 +116,7 @@ const BundleInfo& ImageModel::info() const { return impl_->bundle.bundle.content
 const MeshTemplate& ImageModel::mesh_template() const { return impl_->bundle.bundle.mesh_template; }
 render::Modality ImageModel::modality() const { return impl_->bundle.modality; }
 int ImageModel::input_size() const { return impl_->bundle.size; }
+render::DepthNormalisation ImageModel::depth_normalisation() const { return impl_->bundle.depth_normalisation; }
 int ImageModel::latent_size() const { return impl_->bundle.encoder_config.latent; }
 
 std::vector<std::vector<float>> ImageModel::encode_images(const std::vector<std::string>& paths) const {

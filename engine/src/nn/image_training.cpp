@@ -8,12 +8,14 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/metrics.hpp"
+#include "demea/reconstruct/body_normalisation.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "demea/training.hpp"
 #include "nn/image_bundle.hpp"
@@ -28,6 +30,7 @@ constexpr int64_t kEvalBatch = 16;
 struct Split {
   std::vector<render::ImageEntry> images;
   const NpyArray* meshes = nullptr;
+  const SpineLandmarks* spine = nullptr;  // bodies (S.6): targets normalised to the template's spine
 };
 
 struct Settings {
@@ -62,6 +65,16 @@ std::vector<int64_t> samples_of(const std::vector<render::ImageEntry>& images) {
   return samples;
 }
 
+// The meshes the images show, as the network learns and is measured on them: the dataset's, or
+// S.6's centred bodies rescaled to the template's spine length.
+at::Tensor target_meshes(const Split& split, const std::vector<render::ImageEntry>& images) {
+  if (!split.spine) return nn::gather_samples(*split.meshes, samples_of(images));
+  std::vector<at::Tensor> meshes;
+  for (const auto& entry : images)
+    meshes.push_back(nn::to_tensor(normalise_body(split.meshes->sample_vertices(entry.sample), *split.spine)));
+  return at::stack(meshes);
+}
+
 // Per-vertex Euclidean errors of the reconstructions of every image of the split.
 std::vector<double> split_errors(nn::ImageBundle& b, const Split& split, const Progress& progress) {
   at::NoGradGuard no_grad;
@@ -71,7 +84,7 @@ std::vector<double> split_errors(nn::ImageBundle& b, const Split& split, const P
     const std::vector<render::ImageEntry> batch(split.images.begin() + static_cast<long>(start),
                                                 split.images.begin() + static_cast<long>(std::min(split.images.size(), start + kEvalBatch)));
     const auto predicted = b.network->forward(load_batch(batch, b).to(nn::device_of(b.network->autoencoder))).vertices.cpu();
-    const auto truth = nn::gather_samples(*split.meshes, samples_of(batch));
+    const auto truth = target_meshes(split, batch);
     for (int64_t i = 0; i < predicted.size(0); ++i) {
       const auto e = per_vertex_error(nn::to_vertices(predicted[i]), nn::to_vertices(truth[i]));
       errors.insert(errors.end(), e.data(), e.data() + e.size());
@@ -183,6 +196,9 @@ ImageTrainReport train_image_model(const std::string& out, const ImageTrainOptio
                               " vertices, the bundle's template " + std::to_string(vertices));
   Split train, validation, test{images.test, &data.test()};
   split_training_images(images, data, options.max_samples, train, validation);
+  std::optional<SpineLandmarks> spine;
+  if (options.depth_normalisation == render::DepthNormalisation::BodyCrop) spine = spine_landmarks(data);
+  for (Split* split : {&train, &validation, &test}) split->spine = spine ? &*spine : nullptr;
   for (const auto& entry : test.images)
     if (entry.sample < 0 || entry.sample >= data.test().samples())
       throw Error(images.dir, "image " + entry.path + " shows test sample " + std::to_string(entry.sample) +
@@ -220,7 +236,7 @@ ImageTrainReport train_image_model(const std::string& out, const ImageTrainOptio
       if (order.size() - end == 1) end = order.size();
       std::vector<render::ImageEntry> batch;
       for (size_t i = start; i < end; ++i) batch.push_back(train.images[static_cast<size_t>(order[i])]);
-      const double loss = one_step(b, adam, settings.adam, load_batch(batch, b), nn::gather_samples(data.train(), samples_of(batch)));
+      const double loss = one_step(b, adam, settings.adam, load_batch(batch, b), target_meshes(train, batch));
       if (!std::isfinite(loss)) throw Error(out, "training diverged (loss is not finite) in epoch " + std::to_string(epoch));
       loss_sum += loss;
       ++batches;

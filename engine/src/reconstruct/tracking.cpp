@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <tuple>
 
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/metrics.hpp"
+#include "demea/reconstruct/body_normalisation.hpp"
 
 namespace demea {
 
@@ -57,6 +59,8 @@ TrackingEvaluation evaluate_tracking(const ImageModel& model, const std::string&
   const Dataset data = Dataset::open(images.description.at("dataset").at("dir").get<std::string>());
   if (data.template_mesh().num_vertices() != model.mesh_template().mesh.num_vertices())
     throw Error(image_dir, "shows a dataset whose meshes have another vertex count than the bundle's");
+  std::optional<SpineLandmarks> spine;
+  if (model.depth_normalisation() == render::DepthNormalisation::BodyCrop) spine = spine_landmarks(data);
   std::map<int64_t, std::string> image_of_sample;
   for (const auto& entry : images.test)
     if (entry.view == 0) image_of_sample[entry.sample] = entry.path;
@@ -92,7 +96,8 @@ TrackingEvaluation evaluate_tracking(const ImageModel& model, const std::string&
       const auto smoothed = smooth_latents(own, alpha);
       for (size_t t = 0; t < sequence.size(); ++t) {
         const Vertices predicted = model.decode(smoothed[t]);
-        const Vertices truth = data.test().sample_vertices(sequence[t]);
+        const Vertices raw = data.test().sample_vertices(sequence[t]);
+        const Vertices truth = spine ? normalise_body(raw, *spine) : raw;
         row.error += mean_distance(predicted, truth);
         if (t > 0) {
           row.predicted_motion += mean_distance(predicted, previous);

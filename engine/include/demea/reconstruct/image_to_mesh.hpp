@@ -66,6 +66,9 @@ class ImageModel {
   const MeshTemplate& mesh_template() const;
   render::Modality modality() const;
   int input_size() const;
+  // BodyCrop: the bundle learnt S.6's normalised bodies (demea/reconstruct/body_normalisation.hpp),
+  // and decode() returns a mesh centred and scaled to the template's spine length.
+  render::DepthNormalisation depth_normalisation() const;
   int latent_size() const;
 
   // Latent codes of PNG images of the bundle's modality (16-bit depth in millimetres, or 8-bit

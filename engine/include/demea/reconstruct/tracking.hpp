@@ -36,7 +36,7 @@ struct TrackingEvaluation {
 // Reconstructs the test images (view 0) of the image set `image_dir`, groups them into the
 // dataset's test sequences (labels: identity and sequence, ordered by frame), smooths the latents
 // of each sequence causally with every alpha in `alphas`, and compares the decoded meshes with the
-// dataset's. Throws demea::Error naming the file for an image set whose modality, size or dataset
+// dataset's (for a BodyCrop bundle, with S.6's normalised bodies). Throws demea::Error naming the file for an image set whose modality, size or dataset
 // does not fit the bundle, or a dataset without sequences of at least two frames.
 TrackingEvaluation evaluate_tracking(const ImageModel& model, const std::string& image_dir,
                                      const std::vector<double>& alphas, const Progress& progress = {});
