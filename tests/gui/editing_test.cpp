@@ -71,7 +71,21 @@ void click(QWidget* widget, const QPoint& at, Qt::KeyboardModifiers modifiers = 
   send_mouse(widget, QEvent::MouseButtonRelease, at, Qt::NoButton, modifiers);
 }
 
-bool settle(EditController* edit, int ms = 20000) {
+// Sanitizer builds solve several times slower (ASan: 7 of 14 functions passed 20 s on a loaded
+// machine while the solver was still iterating); the limit only guards against a hang.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr int kSettleMs = 120000;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr int kSettleMs = 120000;
+#else
+constexpr int kSettleMs = 20000;
+#endif
+#else
+constexpr int kSettleMs = 20000;
+#endif
+
+bool settle(EditController* edit, int ms = kSettleMs) {
   QElapsedTimer timer;
   timer.start();
   while (edit->busy() && timer.elapsed() < ms) QTest::qWait(10);
