@@ -90,14 +90,7 @@ int run_track(const Args& args) {
   std::vector<std::vector<float>> latents;
   {
     TerminalProgress bar("track");
-    constexpr size_t kBatch = 16;
-    for (size_t start = 0; start < frames.size(); start += kBatch) {
-      const std::vector<std::string> batch(frames.begin() + static_cast<long>(start),
-                                           frames.begin() + static_cast<long>(std::min(frames.size(), start + kBatch)));
-      for (auto& z : model->encode_images(batch)) latents.push_back(std::move(z));
-      if (!bar.progress().update(static_cast<long long>(latents.size()), static_cast<long long>(frames.size()), "encoding"))
-        throw Cancelled();
-    }
+    latents = encode_frames(*model, frames, bar.progress());
     bar.finish();
   }
   std::vector<Vertices> meshes;

@@ -1,6 +1,8 @@
 // The image-to-mesh bundle and demea::ImageModel, the plain C++ face of it.
 #include <c10/util/Exception.h>
 
+#include <algorithm>
+
 #include "demea/error.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "nn/image_bundle.hpp"
@@ -139,6 +141,19 @@ Vertices ImageModel::decode(const std::vector<float>& latent) const {
   at::NoGradGuard no_grad;
   auto z = at::tensor(latent, at::kFloat).view({1, latent_size()});
   return nn::to_vertices(impl_->bundle.network->autoencoder->decode(z).vertices[0]);
+}
+
+std::vector<std::vector<float>> encode_frames(const ImageModel& model, const std::vector<std::string>& frames,
+                                              const Progress& progress) {
+  std::vector<std::vector<float>> latents;
+  for (size_t start = 0; start < frames.size(); start += kFrameBatch) {
+    const std::vector<std::string> batch(frames.begin() + static_cast<long>(start),
+                                         frames.begin() + static_cast<long>(std::min(frames.size(), start + kFrameBatch)));
+    for (auto& z : model.encode_images(batch)) latents.push_back(std::move(z));
+    if (!progress.update(static_cast<long long>(latents.size()), static_cast<long long>(frames.size()), "encoding"))
+      throw Cancelled();
+  }
+  return latents;
 }
 
 }  // namespace demea

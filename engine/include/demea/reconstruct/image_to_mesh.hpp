@@ -81,4 +81,11 @@ class ImageModel {
   std::unique_ptr<Impl> impl_;
 };
 
+// The latent codes of a sequence of frames (demea track, Studio's image sequences), encoded in
+// batches of kFrameBatch images; progress hears (frames encoded, frames, "encoding") after every
+// batch. Throws demea::Error naming a frame that cannot be read, Cancelled when progress asks to stop.
+constexpr size_t kFrameBatch = 16;
+std::vector<std::vector<float>> encode_frames(const ImageModel& model, const std::vector<std::string>& frames,
+                                              const Progress& progress = {});
+
 }  // namespace demea
