@@ -55,7 +55,7 @@ if(NOT STUDIO_WITH_MODEL)
           dialogs/loss_curve_chart.cpp dialogs/loss_curve_chart.hpp editing/edit_controller.cpp
           editing/edit_controller.hpp editing/session_manager.cpp editing/session_manager.hpp
           workers/solve_worker.cpp workers/solve_worker.hpp workers/latent_map_job.cpp workers/latent_map_job.hpp
-          panels/latent_map_panel.cpp panels/latent_map_panel.hpp)
+          panels/latent_map_panel.cpp panels/latent_map_panel.hpp workers/image_frames.cpp workers/image_frames.hpp)
     list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/${model_only})
   endforeach()
 endif()

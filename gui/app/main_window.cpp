@@ -81,6 +81,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   });
   buildEditing();  // main_window_editing.cpp
   buildLatentMap();
+  buildImageView();
   QSettings settings;
   restoreGeometry(settings.value("window/geometry").toByteArray());
   restoreState(settings.value("window/state").toByteArray());
@@ -132,6 +133,7 @@ bool MainWindow::openMesh(const QString& path) {
 #endif
   mesh_ = std::move(mesh);
   document_path_ = path;
+  resetImageView();
   heatmap_->clearReference();
   view_->setMesh(mesh_);
   view_->setGhost(mesh_);
@@ -169,6 +171,7 @@ bool MainWindow::openBundle(const QString& path) {
   const MeshTemplate& t = session->meshTemplate();
   mesh_ = t.mesh;
   document_path_ = path;
+  resetImageView();
   heatmap_->clearReference();
   heatmap_->setUnits(QString::fromStdString(session->info().units));
   view_->setMesh(TriMesh{session->decode(session->meanLatent()), t.mesh.F});

@@ -15,6 +15,8 @@ class QAction;
 class QDockWidget;
 class QLabel;
 class QMenu;
+class QProgressBar;
+class QPushButton;
 class QSpinBox;
 class QCheckBox;
 class QTextBrowser;
@@ -35,6 +37,9 @@ class SessionManager;
 class SolverPanel;
 class TimelinePanel;
 class HeatmapPanel;
+class ImageEncodeJob;
+class ImagePanel;
+struct ImageFrames;
 class InterpolationPanel;
 class TransferPanel;
 class LatentPanel;
@@ -76,6 +81,25 @@ class MainWindow : public QMainWindow {
   ExportJob* exportAnimationAs(const QString& target, const ExportChoices& choices, bool show_dialog = true);
   // The path drawn on the Latent map dock as an animation, one frame per path frame, the same way.
   ExportJob* exportLatentPathAs(const QString& target, const ExportChoices& choices, bool show_dialog = true);
+  // Image-to-mesh reconstruction (issue 14, main_window_image.cpp), with a bundle whose
+  // imageModel() is set: a depth or RGB PNG, or a folder of them (sorted by name) as a sequence,
+  // is encoded in the background (status bar progress with Cancel); the Input image dock shows the
+  // frame, the view its reconstruction, the heatmap its ground truth when an image set
+  // (images.json) names the sample. False after a dialog naming the file (no image model, wrong
+  // modality, not a PNG, no frames); true once encoding started.
+  bool openImage(const QString& path);
+  bool openImageSequence(const QString& dir);
+  bool encodingImages() const;
+  void cancelImageEncoding();
+  ImagePanel* imagePanel() const { return image_panel_; }
+  // The frames of the last finished encoding (nullptr before one) and their latents smoothed with
+  // the panel's alpha (demea::smooth_latents), one per frame.
+  const ImageFrames* imageFrames() const { return image_frames_.get(); }
+  const std::vector<Latent>& imageLatents() const { return image_latents_; }
+  // Shows frame `frame` of the open image or sequence: its input and the decode of its smoothed latent.
+  bool showImageFrame(int frame);
+  // The smoothed sequence as an animation through the sequence export (as exportLatentPathAs).
+  ExportJob* exportImageSequenceAs(const QString& target, const ExportChoices& choices, bool show_dialog = true);
   // Editing sessions (.demea-session): false after a dialog naming the file.
   bool saveSession(const QString& path);
   bool openSession(const QString& path);
@@ -149,6 +173,11 @@ class MainWindow : public QMainWindow {
   void showDecoded(const Vertices& V, const std::vector<float>& latent);
   void buildEditing();
   void buildLatentMap();  // main_window_latent_map.cpp
+  void buildImageView();  // main_window_image.cpp
+  // A new document: drops the image frames and enables File ▸ Open image for an image bundle only.
+  void resetImageView();
+  bool openImageFrames(const std::vector<std::string>& frames, const QString& source);
+  void imagesEncoded(std::shared_ptr<const ImageFrames> frames);
   ExportJob* exportLatentSequence(const std::vector<Latent>& latents, const QString& target, const ExportChoices& choices,
                                   const std::string& name, bool show_dialog);
   void requestDecode(const std::vector<float>& z);
@@ -185,6 +214,14 @@ class MainWindow : public QMainWindow {
   QMenu* recent_menu_ = nullptr;
   QAction *wireframe_action_ = nullptr, *graph_action_ = nullptr, *ghost_action_ = nullptr;
   QAction* handles_action_ = nullptr;
+  QAction *open_image_action_ = nullptr, *open_image_sequence_action_ = nullptr;
+  ImagePanel* image_panel_ = nullptr;
+  ImageEncodeJob* image_job_ = nullptr;
+  QProgressBar* image_progress_ = nullptr;
+  QPushButton* image_cancel_ = nullptr;
+  std::shared_ptr<const ImageFrames> image_frames_;
+  std::vector<Latent> image_latents_;  // smoothed
+  QString image_source_;  // the image or folder being encoded or shown
   std::shared_ptr<ModelSession> session_;
   std::unique_ptr<DecodeWorker> worker_;
   std::optional<Dataset> dataset_;

@@ -7,6 +7,7 @@ namespace demea::studio {
 std::shared_ptr<ModelSession> ModelSession::open(const std::string& path) {
   auto session = std::make_shared<ModelSession>();
   session->model_ = Model::load(path);
+  if (session->model_->info().image_encoder.is_object()) session->image_model_ = ImageModel::load(path);
   session->path_ = path;
   return session;
 }

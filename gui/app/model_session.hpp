@@ -9,6 +9,7 @@
 
 #include "demea/model.hpp"
 #include "demea/progress.hpp"
+#include "demea/reconstruct/image_to_mesh.hpp"
 #include <nlohmann/json.hpp>
 
 namespace demea::studio {
@@ -16,6 +17,7 @@ namespace demea::studio {
 class ModelSession {
  public:
   // Throws demea::Error(path, ...) for a file that is not a valid bundle.
+  // An image-to-mesh bundle (info().image_encoder set) also gets its image encoder.
   static std::shared_ptr<ModelSession> open(const std::string& path);
 
   const std::string& path() const { return path_; }
@@ -39,6 +41,9 @@ class ModelSession {
   // Test-split error statistics of this bundle on the dataset in `data_dir` (demea::evaluate_model):
   // {"mean","std","median","max","rms","units","samples",...}. Throws Cancelled when cancelled.
   nlohmann::json evaluateTestSplit(const std::string& data_dir, const Progress& progress) const;
+  // The image-to-mesh network of an image bundle (demea reconstruct / track), nullptr for a plain
+  // autoencoder. Its decoder is this bundle's decoder, so decode() shows its reconstructions.
+  const ImageModel* imageModel() const { return image_model_.get(); }
   // Mean latent of the training distribution.
   std::vector<float> meanLatent() const { return stats().mean; }
   // Display name: model kind, variant and latent size, e.g. "demea/edl z=32".
@@ -47,6 +52,7 @@ class ModelSession {
  private:
   std::string path_;
   std::unique_ptr<Model> model_;
+  std::unique_ptr<ImageModel> image_model_;
 };
 
 }  // namespace demea::studio

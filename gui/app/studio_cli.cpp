@@ -18,10 +18,14 @@ void init_studio_resources() { register_studio_resources(); }
 const HelpPage& studio_help_page() {
   static const HelpPage page{
       "demea-studio",
-      "[FILE] [--selftest DIR [--dataset DIR]] [--bench BUNDLE [--moves N]] [--soak N [--soak-limit KIB]] [--help] [--man] [--version]",
+      "[FILE] [--image PNG | --image-sequence DIR] [--selftest DIR [--dataset DIR]] [--bench BUNDLE [--moves N]] [--soak N [--soak-limit KIB]] [--help] [--man] [--version]",
       "explore, compare and edit DEMEA mesh autoencoder models",
       {{"FILE", "", "the shipped demo model", "A model bundle (.demea) or a mesh file (.obj, .ply, .glb, ...) to open"}},
-      {{"--selftest", "DIR", "", "Open FILE or the demo model, exercise every panel, write one screenshot per panel to DIR, exit"},
+      {{"--image", "PNG", "", "With an image-to-mesh FILE (demea train-image): reconstruct this depth or RGB image, "
+                                 "with the error heatmap when its image set (images.json) knows the ground truth"},
+       {"--image-sequence", "DIR", "", "With an image-to-mesh FILE: reconstruct the PNG frames of DIR (sorted by name) "
+                                       "as a sequence to play, smooth and export"},
+       {"--selftest", "DIR", "", "Open FILE or the demo model, exercise every panel, write one screenshot per panel to DIR, exit"},
        {"--dataset", "DIR", "", "With --selftest: a dataset folder for the test-split evaluation"},
        {"--bench", "BUNDLE", "", "Measure slider-to-screen latency and event-loop blocking for BUNDLE, print, exit"},
        {"--moves", "N", "100", "Slider moves for --bench"},
@@ -88,9 +92,13 @@ int run_studio(QApplication& app) {
   MainWindow window;
   window.show();
   // Open after the event loop starts, so that a failure dialog has a visible parent.
-  QTimer::singleShot(0, &window, [&window, file] {
+  const QString image = parser.value("image"), image_sequence = parser.value("image-sequence");
+  QTimer::singleShot(0, &window, [&window, file, image, image_sequence] {
+    bool opened = true;
     if (file.isEmpty()) window.openDefaultDocument();
-    else window.openFile(file);
+    else opened = window.openFile(file);
+    if (opened && !image.isEmpty()) window.openImage(image);  // a dialog says why without an image model
+    else if (opened && !image_sequence.isEmpty()) window.openImageSequence(image_sequence);
     window.offerRecovery();  // an autosave left by a crash: Restore or Discard
   });
   return app.exec();
