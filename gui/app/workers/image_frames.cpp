@@ -1,6 +1,5 @@
 #include "workers/image_frames.hpp"
 
-#include <QThread>
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -133,62 +132,23 @@ QImage frame_preview(const std::string& path, render::Modality modality) {
   return image;
 }
 
-ImageEncodeJob::ImageEncodeJob(QObject* parent) : QObject(parent) {
-  poll_timer_.setInterval(kPollMs);
-  connect(&poll_timer_, &QTimer::timeout, this, &ImageEncodeJob::poll);
-}
-
-ImageEncodeJob::~ImageEncodeJob() {
-  cancel();
-  if (thread_) thread_->wait();
-}
-
 bool ImageEncodeJob::start(std::shared_ptr<const ModelSession> session, std::vector<std::string> frames) {
-  if (running_ || !session || !session->imageModel()) return false;
-  progress_ = std::make_shared<TaskProgress>();
-  running_ = true;
-  poll_timer_.start();
-  const std::shared_ptr<TaskProgress> progress = progress_;
-  auto end = [this, progress] {
-    if (progress != progress_) return false;
-    poll();
-    poll_timer_.stop();
-    running_ = false;
-    return true;
-  };
-  thread_ = run_in_background<std::shared_ptr<const ImageFrames>>(
-      this,
-      [session, frames = std::move(frames), progress] {
+  if (!session || !session->imageModel()) return false;
+  return startWork<std::shared_ptr<const ImageFrames>>(
+      [session, frames = std::move(frames)](TaskProgress& progress) {
         auto result = std::make_shared<ImageFrames>();
+        result->session = session;
         result->paths = frames;
         const ImageModel& model = *session->imageModel();
         try {
-          result->latents = encode_frames(model, frames, progress->progressFor(0));
+          result->latents = encode_frames(model, frames, progress.progressFor(0));
         } catch (const Error& e) {
           throw Error(std::string(e.what()) + "; the open model takes " + modality_description(model.modality()));
         }
         find_ground_truth(*result, session->meshTemplate().mesh.num_vertices());
         return std::shared_ptr<const ImageFrames>(std::move(result));
       },
-      [this, end](std::shared_ptr<const ImageFrames> result) {
-        if (end()) emit finished(result);
-      },
-      [this, end, progress](const QString& message) {
-        if (!end()) return;
-        if (progress->cancelRequested()) emit cancelled();
-        else emit failed(message);
-      });
-  return true;
-}
-
-void ImageEncodeJob::cancel() {
-  if (running_ && progress_) progress_->cancel();
-}
-
-void ImageEncodeJob::poll() {
-  if (!progress_) return;
-  const TaskProgress::Snapshot snapshot = progress_->snapshot();
-  emit progressed(snapshot.done, snapshot.total);
+      [this](std::shared_ptr<const ImageFrames> result) { emit finished(result); });
 }
 
 }  // namespace demea::studio

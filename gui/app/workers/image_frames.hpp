@@ -2,20 +2,17 @@
 // Depth or RGB frames that an image-to-mesh bundle reconstructs (docs/reconstruction.md): the PNGs
 // of a folder, a frame's ground truth from the image set it belongs to (images.json), a preview of
 // a frame for the input panel, and ImageEncodeJob, which encodes frames on a background thread
-// (run_in_background with a TaskProgress, like LatentMapJob). No widget. Needs the model library.
+// (a PolledJob, like LatentMapJob). No widget. Needs the model library.
 #include <QImage>
-#include <QObject>
-#include <QPointer>
-#include <QTimer>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "async_task.hpp"
 #include "demea/dataset.hpp"
 #include "demea/latent_ops.hpp"
 #include "demea/render/dataset_images.hpp"
+#include "workers/polled_job.hpp"
 
 namespace demea::studio {
 
@@ -28,6 +25,7 @@ struct FrameTruth {
 };
 
 struct ImageFrames {
+  std::shared_ptr<const ModelSession> session;  // the model that encoded them
   std::vector<std::string> paths;
   std::vector<Latent> latents;             // one per frame, as encoded (not smoothed)
   std::shared_ptr<const Dataset> dataset;  // the dataset of the frames' image set; null when none
@@ -59,32 +57,18 @@ void find_ground_truth(ImageFrames& frames, int64_t vertices);
 // dark; pixels without depth (0) dark grey), RGB as it is. Throws demea::Error naming the file.
 QImage frame_preview(const std::string& path, render::Modality modality);
 
-class ImageEncodeJob : public QObject {
+class ImageEncodeJob : public PolledJob {
   Q_OBJECT
  public:
-  static constexpr int kPollMs = 100;
-  explicit ImageEncodeJob(QObject* parent = nullptr);
-  ~ImageEncodeJob() override;  // cancels and waits for the worker
+  explicit ImageEncodeJob(QObject* parent = nullptr) : PolledJob(parent) {}
 
   // Starts encoding `frames` with the session's image model and looking up their ground truth;
-  // refuses (false) while a job runs or without an image model.
+  // refuses (false) while a job runs or without an image model. Progress, Cancel, failed() and
+  // cancelled(): PolledJob.
   bool start(std::shared_ptr<const ModelSession> session, std::vector<std::string> frames);
-  void cancel();
-  bool running() const { return running_; }
 
  signals:
-  void progressed(long long done, long long total);
   void finished(std::shared_ptr<const demea::studio::ImageFrames> frames);
-  void failed(const QString& message);
-  void cancelled();
-
- private:
-  void poll();
-
-  std::shared_ptr<TaskProgress> progress_;
-  QPointer<QThread> thread_;
-  QTimer poll_timer_;
-  bool running_ = false;
 };
 
 }  // namespace demea::studio

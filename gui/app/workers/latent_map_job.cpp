@@ -1,6 +1,5 @@
 #include "workers/latent_map_job.hpp"
 
-#include <QThread>
 #include <algorithm>
 #include <map>
 
@@ -96,56 +95,16 @@ LatentMapData make_latent_map_data(const std::vector<Latent>& latents, std::vect
   return data;
 }
 
-LatentMapJob::LatentMapJob(QObject* parent) : QObject(parent) {
-  poll_timer_.setInterval(kPollMs);
-  connect(&poll_timer_, &QTimer::timeout, this, &LatentMapJob::poll);
-}
-
-LatentMapJob::~LatentMapJob() {
-  cancel();
-  if (thread_) thread_->wait();
-}
-
 bool LatentMapJob::start(std::shared_ptr<const ModelSession> session, const QString& dataset_dir, long long max_samples) {
-  if (running_ || !session) return false;
-  progress_ = std::make_shared<TaskProgress>();
-  running_ = true;
-  poll_timer_.start();
-  const std::shared_ptr<TaskProgress> progress = progress_;
+  if (!session) return false;
   const std::string dir = dataset_dir.toStdString();
   const QString units = QString::fromStdString(session->info().units);
-  auto end = [this, progress] {
-    if (progress != progress_) return false;
-    poll();
-    poll_timer_.stop();
-    running_ = false;
-    return true;
-  };
-  thread_ = run_in_background<LatentMapData>(
-      this,
-      [session, dir, max_samples, progress, units] {
-        Encoded encoded = encode_dataset(*session, dir, max_samples, progress->progressFor(0));
+  return startWork<LatentMapData>(
+      [session, dir, max_samples, units](TaskProgress& progress) {
+        Encoded encoded = encode_dataset(*session, dir, max_samples, progress.progressFor(0));
         return make_latent_map_data(encoded.latents, std::move(encoded.samples), encoded.labels, units);
       },
-      [this, end](LatentMapData data) {
-        if (end()) emit finished(data);
-      },
-      [this, end, progress](const QString& message) {
-        if (!end()) return;
-        if (progress->cancelRequested()) emit cancelled();
-        else emit failed(message);
-      });
-  return true;
-}
-
-void LatentMapJob::cancel() {
-  if (running_ && progress_) progress_->cancel();
-}
-
-void LatentMapJob::poll() {
-  if (!progress_) return;
-  const TaskProgress::Snapshot snapshot = progress_->snapshot();
-  emit progressed(snapshot.done, snapshot.total);
+      [this](LatentMapData data) { emit finished(data); });
 }
 
 }  // namespace demea::studio

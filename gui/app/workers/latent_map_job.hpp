@@ -1,17 +1,14 @@
 #pragma once
 // LatentMapJob: encodes a dataset's training and test samples with the open model on a
-// background thread (run_in_background with a TaskProgress), measures each sample's
+// background thread (a PolledJob), measures each sample's
 // reconstruction error, and fits the latent map (demea::LatentMap). No widget: the latent map
 // panel shows its progress and Cancel. Needs the engine's model library.
-#include <QObject>
-#include <QPointer>
 #include <QStringList>
-#include <QTimer>
 #include <memory>
 
-#include "async_task.hpp"
 #include "demea/dataset.hpp"
 #include "demea/latent_map.hpp"
+#include "workers/polled_job.hpp"
 
 namespace demea::studio {
 
@@ -38,32 +35,18 @@ struct LatentMapData {
 LatentMapData make_latent_map_data(const std::vector<Latent>& latents, std::vector<LatentMapSample> samples,
                                    const std::vector<SampleLabel>& labels, const QString& units);
 
-class LatentMapJob : public QObject {
+class LatentMapJob : public PolledJob {
   Q_OBJECT
  public:
-  static constexpr int kBatch = 32, kPollMs = 100;
-  explicit LatentMapJob(QObject* parent = nullptr);
-  ~LatentMapJob() override;  // cancels and waits for the worker
+  static constexpr int kBatch = 32;
+  explicit LatentMapJob(QObject* parent = nullptr) : PolledJob(parent) {}
 
   // Starts encoding every sample of the dataset in `dataset_dir` (at most `max_samples`, evenly
-  // chosen); refuses (false) while a job runs.
+  // chosen); refuses (false) while a job runs. Progress, Cancel, failed() and cancelled(): PolledJob.
   bool start(std::shared_ptr<const ModelSession> session, const QString& dataset_dir, long long max_samples);
-  void cancel();
-  bool running() const { return running_; }
 
  signals:
-  void progressed(long long done, long long total);
   void finished(const demea::studio::LatentMapData& data);
-  void failed(const QString& message);
-  void cancelled();
-
- private:
-  void poll();
-
-  std::shared_ptr<TaskProgress> progress_;
-  QPointer<QThread> thread_;
-  QTimer poll_timer_;
-  bool running_ = false;
 };
 
 }  // namespace demea::studio
