@@ -193,12 +193,17 @@ bool MainWindow::openImageFrames(const std::vector<std::string>& frames, const Q
 
 void MainWindow::imagesEncoded(std::shared_ptr<const ImageFrames> frames) {
 #if DEMEA_STUDIO_WITH_MODEL
-  if (!session_ || !session_->imageModel() || frames->latents.size() != frames->paths.size()) return;
+  // Encoded by a model that is no longer open (the job ended as another document opened): dropped.
+  if (!session_ || frames->session != session_ || frames->latents.size() != frames->paths.size()) return;
   image_frames_ = std::move(frames);
   image_latents_ = smooth_latents(image_frames_->latents, image_panel_->alpha());
   image_panel_->setFrameCount(static_cast<int>(image_latents_.size()));
   showImageFrame(0);
-  if (!image_frames_->truth_note.isEmpty()) statusBar()->showMessage(image_frames_->truth_note);
+  dock("inputImageDock")->raise();
+  if (image_frames_->hasTruth(0)) dock("heatmapDock")->raise();
+  statusBar()->showMessage(image_frames_->truth_note.isEmpty()
+                               ? tr("Reconstructed %1 (%2 frames)").arg(image_source_).arg(image_latents_.size())
+                               : tr("Reconstructed %1: %2").arg(image_source_, image_frames_->truth_note));
 #else
   (void)frames;
 #endif

@@ -22,6 +22,7 @@
 #include "sample_picker.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "comparison_window.hpp"
+#include "editing/edit_controller.hpp"
 #include "interpolation_panel.hpp"
 #include "panels/latent_map_panel.hpp"
 #include "views/latent_map_view.hpp"
@@ -79,9 +80,30 @@ struct SelfTest {
 
 #if DEMEA_STUDIO_WITH_MODEL
 void exercise_model_panels(SelfTest& t, const QString& dataset_dir);
+
+// An image-to-mesh bundle with --image PNG or --image-sequence DIR: the input beside its
+// reconstruction and, when the image set knows it, the ground truth's heatmap.
+void exercise_image_view(SelfTest& t, const QString& image, bool sequence) {
+  MainWindow& window = t.window;
+  for (QAction* action : window.findChildren<QAction*>())
+    if (action->text().contains("wireframe", Qt::CaseInsensitive) || action->text().contains("ghost", Qt::CaseInsensitive))
+      action->setChecked(false);
+  const bool started = sequence ? window.openImageSequence(image) : window.openImage(image);
+  t.check(started, "open image " + image.toStdString());
+  t.check(started && wait_until([&] { return !window.encodingImages(); }, 120000) && window.imageFrames() &&
+              !window.imageLatents().empty(),
+          "image encoded in the background");
+  wait_until([&] { return !window.editController()->busy(); }, 10000);
+  settle(300);
+  window.view()->setCameraPreset(CameraPreset::Front);
+  window.dock("inputImageDock")->raise();
+  window.dock("heatmapDock")->raise();
+  t.shot("12-image-view");
+}
 #endif
 
-int run_selftest(const QString& out_dir, const QString& file, const QString& dataset_dir) {
+int run_selftest(const QString& out_dir, const QString& file, const QString& dataset_dir, const QString& image,
+                 bool image_sequence) {
   if (!QDir().mkpath(out_dir)) {
     std::cerr << out_dir.toStdString() << ": cannot create the folder\n";
     return 1;
@@ -152,7 +174,10 @@ int run_selftest(const QString& out_dir, const QString& file, const QString& dat
   t.check(!window.openFile(t.dir.filePath("missing.demea")) && window.view()->hasMesh(),
           "bad bundle path refused, document kept");
 #if DEMEA_STUDIO_WITH_MODEL
+  if (!image.isEmpty()) exercise_image_view(t, image, image_sequence);
   if (window.hasModel()) exercise_model_panels(t, dataset_dir);
+#else
+  if (!image.isEmpty()) t.check(false, "images need the model library");
 #endif
   std::cout << (t.failures == 0 ? "selftest passed\n" : "selftest FAILED\n");
   return t.failures == 0 ? 0 : 1;

@@ -22,7 +22,7 @@ const HelpPage& studio_help_page() {
       "explore, compare and edit DEMEA mesh autoencoder models",
       {{"FILE", "", "the shipped demo model", "A model bundle (.demea) or a mesh file (.obj, .ply, .glb, ...) to open"}},
       {{"--image", "PNG", "", "With an image-to-mesh FILE (demea train-image): reconstruct this depth or RGB image, "
-                                 "with the error heatmap when its image set (images.json) knows the ground truth"},
+                                 "with the error heatmap when its image set (images.json) knows the ground truth (also with --selftest)"},
        {"--image-sequence", "DIR", "", "With an image-to-mesh FILE: reconstruct the PNG frames of DIR (sorted by name) "
                                        "as a sequence to play, smooth and export"},
        {"--selftest", "DIR", "", "Open FILE or the demo model, exercise every panel, write one screenshot per panel to DIR, exit"},
@@ -85,14 +85,15 @@ int run_studio(QApplication& app) {
   parser.process(app);
   const QString selftest = parser.value("selftest"), bench = parser.value("bench");
   const QString file = parser.positionalArguments().value(0);
-  if (!selftest.isEmpty()) return run_selftest(selftest, file, parser.value("dataset"));
+  const QString image = parser.value("image"), image_sequence = parser.value("image-sequence");
+  if (!selftest.isEmpty())
+    return run_selftest(selftest, file, parser.value("dataset"), image.isEmpty() ? image_sequence : image, image.isEmpty());
   if (!bench.isEmpty()) return run_bench(bench, std::max(1, parser.value("moves").toInt()));
   if (parser.isSet("soak")) return run_soak(file, std::max(1, parser.value("soak").toInt()), parser.value("soak-limit").toDouble());
 
   MainWindow window;
   window.show();
   // Open after the event loop starts, so that a failure dialog has a visible parent.
-  const QString image = parser.value("image"), image_sequence = parser.value("image-sequence");
   QTimer::singleShot(0, &window, [&window, file, image, image_sequence] {
     bool opened = true;
     if (file.isEmpty()) window.openDefaultDocument();

@@ -19,9 +19,11 @@ int run_text_only_options(int argc, char** argv);
 int run_studio(QApplication& app);
 
 // Opens the demo model (or `file`), exercises every panel, writes one screenshot per panel to
-// `dir`; with `dataset_dir` also evaluates the comparison on its test split. Returns 0 only if
-// every step worked.
-int run_selftest(const QString& dir, const QString& file, const QString& dataset_dir = {});
+// `dir`; with `dataset_dir` also evaluates the comparison on its test split; with `image` (a PNG,
+// or with image_sequence a folder of them) reconstructs it with `file`, an image-to-mesh bundle.
+// Returns 0 only if every step worked.
+int run_selftest(const QString& dir, const QString& file, const QString& dataset_dir = {}, const QString& image = {},
+                 bool image_sequence = false);
 
 // Moves latent sliders `moves` times, each after the previous frame was shown, and prints the
 // slider-to-screen latency (median, p95) and the longest event-loop block; 0 unless a move
