@@ -21,6 +21,7 @@
 #include "export_job.hpp"
 #include "latent_panel.hpp"
 #include "main_window.hpp"
+#include "message_box_answerer.hpp"
 #include "studio_test_main.hpp"
 
 using namespace demea::studio;
@@ -91,16 +92,7 @@ class FullDiskTest : public QObject {
     QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
     QVERIFY(window_->openBundle(MainWindow::demoModelPath()));
     QVERIFY(window_->decodeWorker()->waitForIdle(20000));
-    // A modal dialog runs its own event loop, in which this timer answers it.
-    answerer_.setInterval(50);
-    connect(&answerer_, &QTimer::timeout, this, [this] {
-      for (QWidget* widget : QApplication::topLevelWidgets())
-        if (auto* box = qobject_cast<QMessageBox*>(widget); box && box->isVisible()) {
-          dialogs_ << box->text();
-          box->accept();
-        }
-    });
-    answerer_.start();
+    answer_message_boxes(answerer_, dialogs_);
   }
 
   void exportToAFullDiskShowsTheErrorAndKeepsThePreviousFile() {

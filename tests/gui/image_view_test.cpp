@@ -24,6 +24,7 @@
 #include "heatmap_panel.hpp"
 #include "latent_panel.hpp"
 #include "main_window.hpp"
+#include "message_box_answerer.hpp"
 #include "mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/image_panel.hpp"
@@ -99,16 +100,7 @@ class ImageViewTest : public QObject {
     window_->resize(1400, 900);
     window_->show();
     QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
-    // A modal dialog runs its own event loop, in which this timer answers it.
-    answerer_.setInterval(50);
-    connect(&answerer_, &QTimer::timeout, this, [this] {
-      for (QWidget* widget : QApplication::topLevelWidgets())
-        if (auto* box = qobject_cast<QMessageBox*>(widget); box && box->isVisible()) {
-          dialogs_ << box->text();
-          box->accept();
-        }
-    });
-    answerer_.start();
+    answer_message_boxes(answerer_, dialogs_);
   }
 
   void theCommandLineOffersImageOptions() {
