@@ -16,6 +16,7 @@
 #include <QtTest>
 
 #include "demea/dataset.hpp"
+#include "demea/error.hpp"
 #include "demea/latent_ops.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "demea/render/image.hpp"
@@ -108,6 +109,25 @@ class ImageViewTest : public QObject {
     for (const HelpOption& option : studio_help_page().options) names << QString::fromStdString(option.name);
     QVERIFY(names.contains("--image"));
     QVERIFY(names.contains("--image-sequence"));
+  }
+
+  // The input panel's picture: RGB as it is; depth near bright, far dark, no depth (0) grey.
+  void framePreviewsShowRgbAsItIsAndDepthFalseColoured() {
+    const QString rgb = dir_.filePath("preview-rgb.png");
+    std::vector<uint8_t> pixels(2 * 1 * 3);
+    pixels = {200, 30, 10, 0, 120, 250};
+    render::write_rgb_png(rgb.toStdString(), render::RgbImage{2, 1, pixels});
+    const QImage colour = frame_preview(rgb.toStdString(), render::Modality::Rgb);
+    QCOMPARE(colour.size(), QSize(2, 1));
+    QCOMPARE(colour.pixelColor(0, 0), QColor(200, 30, 10));
+    QCOMPARE(colour.pixelColor(1, 0), QColor(0, 120, 250));
+    const QString depth = dir_.filePath("preview-depth.png");
+    render::write_depth_png(depth.toStdString(), render::DepthImage{3, 1, {0.5f, 0.0f, 2.0f}});
+    const QImage map = frame_preview(depth.toStdString(), render::Modality::Depth);
+    QCOMPARE(map.size(), QSize(3, 1));
+    QCOMPARE(map.pixelColor(1, 0), QColor(64, 64, 64));
+    QVERIFY(map.pixelColor(0, 0).lightness() > map.pixelColor(2, 0).lightness());
+    QVERIFY_THROWS_EXCEPTION(demea::Error, frame_preview(rgb.toStdString(), render::Modality::Depth));
   }
 
   // A plain autoencoder: the actions are disabled and say why; calling them anyway is a dialog.
