@@ -59,13 +59,15 @@ add_test(NAME template_corpus_assimp_testmodels
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/template_corpus.py $<TARGET_FILE:demea> --jobs 1)
 set_tests_properties(template_corpus_assimp_testmodels PROPERTIES TIMEOUT 1800)
 
-# Resident memory of `demea train` per epoch (issue 17): 10 epochs on 60 hand samples must stay
-# within 256 KiB per epoch after 5 warm-up epochs (about 40 s); tools/train_memory.py runs longer by
-# hand. With 2 warm-up epochs of 6, a one-time 2.5 MiB step of the allocator at epoch 4 (seen on
-# some runs, not others, of the same binary) read as 814 KiB per epoch.
+# Resident memory of `demea train` per epoch (issue 17): 30 epochs on 60 hand samples must stay
+# within 256 KiB per epoch after 10 warm-up epochs (about 7 s); tools/train_memory.py runs longer by
+# hand. Short windows read one-time steps of the allocator (seen on some runs, not others, of the
+# same binary) as growth: a 2.5 MiB step at epoch 4 of 6 (2 warm-up) read as 814 KiB per epoch, a
+# 1.7 MiB step at epoch 9 of 10 (5 warm-up) as 543 KiB. Over 20 measured epochs such a step reads
+# as at most about 130 KiB, while a steady leak of 256 KiB per epoch still reads as 256.
 add_test(NAME cli_train_memory_per_epoch
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/train_memory.py $<TARGET_FILE:demea>
-                 --epochs 10 --warmup 5 --count 120 --max-samples 60 --limit 256)
+                 --epochs 30 --warmup 10 --count 120 --max-samples 60 --limit 256)
 set_tests_properties(cli_train_memory_per_epoch PROPERTIES TIMEOUT 300)
 
 # Exported glTF files must pass the Khronos validator (npm gltf-validator, installed by
