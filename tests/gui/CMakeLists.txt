@@ -61,9 +61,9 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   # The Latent map dock (issue 16) on the same bundle, and its hover frame time over 50,000 points.
   demea_add_gui_test(gui_latent_map_test SOURCES latent_map_test.cpp FIXTURE tiny_bundle ENVIRONMENT ${tiny_environment})
   # The image-to-mesh view (issue 14): depth images of 6 + 6 samples of the tiny hand set and a
-  # ResNet-18 depth-to-mesh model at 32 pixels, one epoch behind the tiny bundle (about 10 s).
+  # ResNet-18 of width 16 depth-to-mesh model at 32 pixels, 3 epochs at learning rate 1e-3 behind the tiny bundle (seconds).
   add_test(NAME gui_tiny_image_bundle
-           COMMAND sh -c "rm -rf '${tiny_dir}/hand-depth' '${tiny_dir}/hand-d2m.demea' && '$<TARGET_FILE:demea>' data render '${tiny_dir}/hand' --modality depth --size 32 --max-samples 6 --seed 2 --out '${tiny_dir}/hand-depth' && '$<TARGET_FILE:demea>' train-image --bundle '${tiny_dir}/hand-demea-8.demea' --images '${tiny_dir}/hand-depth' --modality depth --backbone resnet18 --size 32 --epochs 1 --threads 1 --out '${tiny_dir}/hand-d2m.demea'")
+           COMMAND sh -c "rm -rf '${tiny_dir}/hand-depth' '${tiny_dir}/hand-d2m.demea' && '$<TARGET_FILE:demea>' data render '${tiny_dir}/hand' --modality depth --size 32 --max-samples 6 --seed 2 --out '${tiny_dir}/hand-depth' && '$<TARGET_FILE:demea>' train-image --bundle '${tiny_dir}/hand-demea-8.demea' --images '${tiny_dir}/hand-depth' --modality depth --backbone resnet18 --width 16 --size 32 --epochs 3 --learning-rate 1e-3 --threads 1 --out '${tiny_dir}/hand-d2m.demea'")
   set_tests_properties(gui_tiny_image_bundle PROPERTIES FIXTURES_SETUP tiny_image_bundle FIXTURES_REQUIRED tiny_bundle TIMEOUT 300)
   demea_add_gui_test(gui_image_view_test SOURCES image_view_test.cpp FIXTURE tiny_image_bundle
                      ENVIRONMENT ${tiny_environment} DEMEA_TEST_IMAGE_BUNDLE=${tiny_dir}/hand-d2m.demea

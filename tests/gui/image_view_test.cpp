@@ -1,5 +1,5 @@
 // Studio's image-to-mesh view (issue 14) on a real tiny depth-to-mesh bundle that the
-// gui_tiny_image_bundle fixture trains with the demea CLI (ResNet-18, 32 pixels, one epoch) from
+// gui_tiny_image_bundle fixture trains with the demea CLI (ResNet-18 of width 16, 32 pixels, 3 epochs) from
 // the gui_tiny_bundle hand model, and its image set (DEMEA_TEST_IMAGE_BUNDLE, DEMEA_TEST_IMAGES).
 // Every number is compared with the engine's own demea::ImageModel; errors must be dialogs, which
 // a timer answers here.
@@ -238,7 +238,12 @@ class ImageViewTest : public QObject {
     panel->setAlpha(0.5);
     QCOMPARE(panel->alpha(), 0.5);
     QVERIFY(max_difference(window_->imageLatents(), smoothed) < 1e-6);
-    QVERIFY(max_difference(smoothed, single) > 1e-4);  // the smoothing changed something
+    // The smoothing changed something: frame 1 moved half its step from frame 0 (z'_1 - z_1 =
+    // (z_0 - z_1) / 2). A tiny encoder trained for seconds codes its frames close together (an ASan
+    // build's fixture: steps under 1e-4), so the bound is relative to the step.
+    const double first_step = max_difference(single[1], single[0]);
+    QVERIFY2(first_step > 0, "the fixture's encoder gives its first two frames one code");
+    QVERIFY2(max_difference(smoothed[1], single[1]) > 0.49 * first_step, qPrintable(QString::number(first_step)));
     QVERIFY(waitForFrame(3));
     QCOMPARE(panel->frame(), 3);
     QVERIFY(same_mesh(window_->view()->positions(), engine_->decode(smoothed[3])));
