@@ -214,6 +214,20 @@ class ImageViewTest : public QObject {
 
   // The test images as a sequence: alpha 1 is every frame's own reconstruction, alpha 0.5 the
   // engine's smoothing of the engine's latents; moving alpha re-decodes the frame shown.
+  // A body-crop model learnt S.6's normalised meshes: its ground truth must be normalised the
+  // same way, and a dataset without the spine regions (this hand set) gives no truth and says why.
+  void aBodyCropModelsTruthNeedsTheSpineRegions() {
+    ImageFrames frames;
+    frames.paths = image_sequence_frames(QDir(images_).filePath("test").toStdString());
+    const int64_t vertices = engine_->mesh_template().mesh.num_vertices();
+    find_ground_truth(frames, vertices, render::DepthNormalisation::Range);
+    QVERIFY(frames.hasTruth(0));
+    QVERIFY(!frames.spine);
+    find_ground_truth(frames, vertices, render::DepthNormalisation::BodyCrop);
+    QVERIFY(!frames.hasTruth(0));
+    QVERIFY2(frames.truth_note.contains("spine_top"), qPrintable(frames.truth_note));
+  }
+
   void aSequenceSmoothsWithAlpha() {
     const QString folder = QDir(images_).filePath("test");
     QVERIFY(window_->openImageSequence(folder));

@@ -118,11 +118,12 @@ TEST(Render, LambertianShadingAndViewCosinesOfAPlaneFacingTheCamera) {
   const size_t centre = 8 * 16 + 8;
   EXPECT_NEAR(cosines[centre], std::cos(std::atan(0.005 * std::sqrt(2.0))), 1e-6);
   // A light from the camera: albedo 0.8 x 255 = 204; from 60 degrees off: 0.8 (0.15 + 0.85 x 0.5) 255 = 117.3.
-  EXPECT_EQ(shade_lambertian(raster, normals, {0, 0, -1}).rgb[3 * centre], 204);
-  EXPECT_EQ(shade_lambertian(raster, normals, {std::sin(M_PI / 3), 0, -0.5}).rgb[3 * centre + 2], 117);
+  const std::vector<Eigen::Vector3f> grey(4, Eigen::Vector3f::Constant(0.8f));
+  EXPECT_EQ(shade_lambertian(raster, plane.F, grey, normals, {0, 0, -1}).rgb[3 * centre], 204);
+  EXPECT_EQ(shade_lambertian(raster, plane.F, grey, normals, {std::sin(M_PI / 3), 0, -0.5}).rgb[3 * centre + 2], 117);
   TriMesh far_corner = plane;
   far_corner.V.col(0).array() += 100;  // out of view: background stays black
-  EXPECT_EQ(shade_lambertian(rasterise(far_corner.V, far_corner.F, camera), normals, {0, 0, -1}).rgb[3 * centre], 0);
+  EXPECT_EQ(shade_lambertian(rasterise(far_corner.V, far_corner.F, camera), far_corner.F, grey, normals, {0, 0, -1}).rgb[3 * centre], 0);
 }
 
 TEST(Render, VertexColoursAreInterpolatedOverTheFace) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <map>
 #include <optional>
-#include <tuple>
 
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
@@ -82,35 +81,43 @@ TrackingEvaluation evaluate_tracking(const ImageModel& model, const std::string&
   evaluation.sequences = static_cast<int>(sequences.size());
   evaluation.frames = static_cast<long long>(frames.size());
 
+  // The ground truth and its motion do not depend on alpha: once, in the frames' order.
+  std::vector<Vertices> truths;
+  truths.reserve(frames.size());
+  double true_motion = 0;
+  long long pairs = 0;
+  for (const auto& sequence : sequences)
+    for (size_t t = 0; t < sequence.size(); ++t) {
+      const Vertices raw = data.test().sample_vertices(sequence[t]);
+      truths.push_back(spine ? normalise_body(raw, *spine) : raw);
+      if (t > 0) {
+        true_motion += mean_distance(truths.back(), truths[truths.size() - 2]);
+        ++pairs;
+      }
+    }
+  true_motion /= static_cast<double>(pairs);
+
   const std::vector<Latent> latents = encode_frames(model, frames, progress);
   for (double alpha : alphas) {
     TrackingFigures row;
     row.alpha = alpha;
-    long long pairs = 0;
+    row.true_motion = true_motion;
     size_t next = 0;
     for (const auto& sequence : sequences) {
       const std::vector<Latent> own(latents.begin() + static_cast<long>(next),
                                     latents.begin() + static_cast<long>(next + sequence.size()));
-      next += sequence.size();
-      Vertices previous, previous_truth;
+      Vertices previous;
       const auto smoothed = smooth_latents(own, alpha);
       for (size_t t = 0; t < sequence.size(); ++t) {
         const Vertices predicted = model.decode(smoothed[t]);
-        const Vertices raw = data.test().sample_vertices(sequence[t]);
-        const Vertices truth = spine ? normalise_body(raw, *spine) : raw;
-        row.error += mean_distance(predicted, truth);
-        if (t > 0) {
-          row.predicted_motion += mean_distance(predicted, previous);
-          row.true_motion += mean_distance(truth, previous_truth);
-          ++pairs;
-        }
+        row.error += mean_distance(predicted, truths[next + t]);
+        if (t > 0) row.predicted_motion += mean_distance(predicted, previous);
         previous = predicted;
-        previous_truth = truth;
       }
+      next += sequence.size();
     }
     row.error /= static_cast<double>(evaluation.frames);
     row.predicted_motion /= static_cast<double>(pairs);
-    row.true_motion /= static_cast<double>(pairs);
     evaluation.rows.push_back(row);
   }
   return evaluation;

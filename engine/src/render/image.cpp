@@ -68,19 +68,6 @@ std::vector<float> resample_masked(const std::vector<float>& values, const std::
 
 DepthImage depth_image(const Raster& raster) { return {raster.width, raster.height, raster.depth}; }
 
-RgbImage shade_lambertian(const Raster& raster, const std::vector<Eigen::Vector3f>& normals,
-                          const Eigen::Vector3d& light, double albedo, double ambient) {
-  RgbImage image{raster.width, raster.height, std::vector<uint8_t>(static_cast<size_t>(raster.pixels()) * 3, 0)};
-  const Eigen::Vector3f l = light.normalized().cast<float>();
-  for (size_t i = 0; i < static_cast<size_t>(raster.pixels()); ++i) {
-    if (raster.face[i] < 0) continue;
-    const double lit = albedo * (ambient + (1 - ambient) * std::max(0.0f, normals[i].dot(l)));
-    const auto value = static_cast<uint8_t>(std::lround(std::clamp(lit, 0.0, 1.0) * 255.0));
-    std::fill_n(image.rgb.begin() + static_cast<long>(3 * i), 3, value);
-  }
-  return image;
-}
-
 RgbImage shade_lambertian(const Raster& raster, const Faces& F, const std::vector<Eigen::Vector3f>& vertex_albedo,
                           const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& light, double ambient) {
   RgbImage image{raster.width, raster.height, std::vector<uint8_t>(static_cast<size_t>(raster.pixels()) * 3, 0)};

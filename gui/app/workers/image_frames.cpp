@@ -36,7 +36,8 @@ std::optional<std::string> image_set_dir(const std::string& frame) {
 std::optional<Vertices> ImageFrames::truthVertices(size_t i) const {
   if (!hasTruth(i)) return std::nullopt;
   const NpyArray& split = truth[i].test ? dataset->test() : dataset->train();
-  return split.sample_vertices(truth[i].sample);
+  const Vertices raw = split.sample_vertices(truth[i].sample);
+  return spine ? normalise_body(raw, *spine) : raw;
 }
 
 QString ImageFrames::truthName(size_t i) const {
@@ -71,9 +72,10 @@ void check_frame(const std::string& path, render::Modality modality) {
   }
 }
 
-void find_ground_truth(ImageFrames& frames, int64_t vertices) {
+void find_ground_truth(ImageFrames& frames, int64_t vertices, render::DepthNormalisation normalisation) {
   frames.truth.assign(frames.paths.size(), FrameTruth{});
   frames.dataset.reset();
+  frames.spine.reset();
   frames.truth_note.clear();
   if (frames.paths.empty()) return;
   const std::optional<std::string> set_dir = image_set_dir(frames.paths.front());
@@ -88,6 +90,7 @@ void find_ground_truth(ImageFrames& frames, int64_t vertices) {
     if (dataset->test().vertices() != vertices)
       throw Error(data_dir, "its meshes have " + std::to_string(dataset->test().vertices()) + " vertices, the model's " +
                                 std::to_string(vertices));
+    if (normalisation == render::DepthNormalisation::BodyCrop) frames.spine = spine_landmarks(*dataset);
     std::map<std::string, FrameTruth> shown;
     for (const auto& entry : set.train) shown[canonical(entry.path)] = {false, entry.sample};
     for (const auto& entry : set.test) shown[canonical(entry.path)] = {true, entry.sample};
@@ -146,7 +149,7 @@ bool ImageEncodeJob::start(std::shared_ptr<const ModelSession> session, std::vec
         } catch (const Error& e) {
           throw Error(std::string(e.what()) + "; the open model takes " + modality_description(model.modality()));
         }
-        find_ground_truth(*result, session->meshTemplate().mesh.num_vertices());
+        find_ground_truth(*result, session->meshTemplate().mesh.num_vertices(), model.depth_normalisation());
         return std::shared_ptr<const ImageFrames>(std::move(result));
       },
       [this](std::shared_ptr<const ImageFrames> result) { emit finished(result); });

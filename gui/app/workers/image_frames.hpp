@@ -11,6 +11,7 @@
 
 #include "demea/dataset.hpp"
 #include "demea/latent_ops.hpp"
+#include "demea/reconstruct/body_normalisation.hpp"
 #include "demea/render/dataset_images.hpp"
 #include "workers/polled_job.hpp"
 
@@ -30,9 +31,11 @@ struct ImageFrames {
   std::vector<Latent> latents;             // one per frame, as encoded (not smoothed)
   std::shared_ptr<const Dataset> dataset;  // the dataset of the frames' image set; null when none
   std::vector<FrameTruth> truth;           // one per frame
+  std::optional<SpineLandmarks> spine;     // a body-crop model learnt S.6's normalised bodies
   QString truth_note;                      // why a frame has no ground truth; empty when all have one
 
-  // The ground-truth vertices of frame `i` and their name ("test sample 3"); nullopt without one.
+  // The ground-truth vertices of frame `i` (normalised as the model learnt them) and their name
+  // ("test sample 3"); nullopt without one.
   std::optional<Vertices> truthVertices(size_t i) const;
   QString truthName(size_t i) const;
   bool hasTruth(size_t i) const { return dataset && i < truth.size() && truth[i].sample >= 0; }
@@ -50,8 +53,9 @@ void check_frame(const std::string& path, render::Modality modality);
 
 // Finds the image set of the frames (images.json in a frame's folder or the one above it) and the
 // dataset it names, and the sample each frame shows; fills dataset, truth and truth_note. Never
-// throws: a missing or unreadable set or dataset becomes the note. `vertices`: the model's.
-void find_ground_truth(ImageFrames& frames, int64_t vertices);
+// throws: a missing or unreadable set or dataset becomes the note. `vertices` and `normalisation`:
+// the model's (BodyCrop: the truth is normalised to the template's spine, as in demea eval-track).
+void find_ground_truth(ImageFrames& frames, int64_t vertices, render::DepthNormalisation normalisation);
 
 // A frame as the user sees it: depth false-coloured over its measured range (near bright, far
 // dark; pixels without depth (0) dark grey), RGB as it is. Throws demea::Error naming the file.

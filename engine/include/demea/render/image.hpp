@@ -23,10 +23,8 @@ struct RgbImage {
 DepthImage depth_image(const Raster& raster);
 
 // Lambertian shading of the covered pixels: albedo * (ambient + (1 - ambient) max(0, n.l)), the
-// light direction `light` (unit, camera coordinates, pointing towards the light); black background.
-RgbImage shade_lambertian(const Raster& raster, const std::vector<Eigen::Vector3f>& normals,
-                          const Eigen::Vector3d& light, double albedo = 0.8, double ambient = 0.15);
-// The same with a colour per vertex (linear RGB in [0, 1]), interpolated over each face.
+// light direction `light` (unit, camera coordinates, pointing towards the light), the albedo a
+// colour per vertex of F (linear RGB in [0, 1]) interpolated over each face; black background.
 RgbImage shade_lambertian(const Raster& raster, const Faces& F, const std::vector<Eigen::Vector3f>& vertex_albedo,
                           const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& light,
                           double ambient = 0.15);
