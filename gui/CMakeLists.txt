@@ -26,7 +26,7 @@ target_link_libraries(demea_vtkbridge PUBLIC Qt6::Widgets Qt6::OpenGL Qt6::OpenG
 demea_strict_warnings(demea_vtkbridge)
 
 # The application as a library, so the GUI tests drive the very same widgets. Sources by role:
-# app/ (main window, older panels and workers), app/dialogs/ (dialogs), app/panels/ (dock panels),
+# app/ (main window, model session, command-line modes), app/dialogs/ (dialogs), app/panels/ (dock panels),
 # app/views/ (3D view parts), app/workers/ (background threads), app/editing/ (editing state,
 # undo commands, sessions, keyframes: no widgets).
 file(GLOB STUDIO_SOURCES CONFIGURE_DEPENDS app/*.cpp app/*.hpp app/dialogs/*.cpp app/dialogs/*.hpp
@@ -49,9 +49,9 @@ set(STUDIO_WITH_MODEL ${STUDIO_WITH_MODEL} PARENT_SCOPE)  # the GUI tests need a
 if(NOT STUDIO_WITH_MODEL)
   message(STATUS "Studio: demea_nn does not implement demea::Model yet; bundles cannot be opened")
   # Everything that decodes or encodes needs a model.
-  foreach(model_only model_session.cpp interpolation_panel.cpp interpolation_panel.hpp transfer_panel.cpp
-          transfer_panel.hpp comparison_window.cpp comparison_window.hpp character_build_job.cpp
-          character_build_job.hpp dialogs/new_character_model_dialog.cpp dialogs/new_character_model_dialog.hpp
+  foreach(model_only model_session.cpp panels/interpolation_panel.cpp panels/interpolation_panel.hpp panels/transfer_panel.cpp
+          panels/transfer_panel.hpp views/comparison_window.cpp views/comparison_window.hpp workers/character_build_job.cpp
+          workers/character_build_job.hpp dialogs/new_character_model_dialog.cpp dialogs/new_character_model_dialog.hpp
           dialogs/loss_curve_chart.cpp dialogs/loss_curve_chart.hpp editing/edit_controller.cpp
           editing/edit_controller.hpp editing/session_manager.cpp editing/session_manager.hpp
           workers/solve_worker.cpp workers/solve_worker.hpp workers/latent_map_job.cpp workers/latent_map_job.hpp

@@ -9,10 +9,10 @@
 #include <random>
 #include <vector>
 
-#include "decode_worker.hpp"
-#include "latent_panel.hpp"
+#include "workers/decode_worker.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "studio_application.hpp"
 #include "studio_cli.hpp"
 

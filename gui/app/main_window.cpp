@@ -27,22 +27,22 @@
 #include <QVBoxLayout>
 #include <iostream>
 
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/error.hpp"
 #include "demea/gltf.hpp"
 #include "demea/install_paths.hpp"
 #include "demea/mesh_io.hpp"
-#include "heatmap_panel.hpp"
-#include "latent_panel.hpp"
-#include "mesh_view.hpp"
+#include "panels/heatmap_panel.hpp"
+#include "panels/latent_panel.hpp"
+#include "views/mesh_view.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
-#include "comparison_window.hpp"
+#include "views/comparison_window.hpp"
 #include "editing/edit_controller.hpp"
 #include "editing/session_manager.hpp"
-#include "interpolation_panel.hpp"
+#include "panels/interpolation_panel.hpp"
 #include "model_session.hpp"
 #include "panels/latent_map_panel.hpp"
-#include "transfer_panel.hpp"
+#include "panels/transfer_panel.hpp"
 #endif
 
 namespace demea::studio {

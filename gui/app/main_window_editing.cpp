@@ -10,15 +10,15 @@
 #include <QStatusBar>
 #include <QUndoStack>
 
-#include "heatmap_panel.hpp"
-#include "latent_panel.hpp"
+#include "panels/heatmap_panel.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "editing/edit_controller.hpp"
 #include "editing/session_manager.hpp"
 #include "model_session.hpp"
-#include "async_task.hpp"
+#include "workers/async_task.hpp"
 #include "demea/sequence_io.hpp"
 #include "panels/solver_panel.hpp"
 #include "editing/edit_commands.hpp"
@@ -26,7 +26,7 @@
 #include "demea/io/export.hpp"
 #include "dialogs/export_dialog.hpp"
 #include "export_choices.hpp"
-#include "export_job.hpp"
+#include "workers/export_job.hpp"
 #endif
 
 namespace demea::studio {

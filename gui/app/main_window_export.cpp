@@ -5,12 +5,12 @@
 
 #include "demea/io/export.hpp"
 #include "dialogs/export_dialog.hpp"
-#include "export_job.hpp"
+#include "workers/export_job.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "demea/latent_ops.hpp"
-#include "interpolation_panel.hpp"
+#include "panels/interpolation_panel.hpp"
 #include "panels/latent_map_panel.hpp"
 #include "model_session.hpp"
 #endif

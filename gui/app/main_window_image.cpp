@@ -11,7 +11,7 @@
 #include <QSlider>
 #include <QStatusBar>
 
-#include "heatmap_panel.hpp"
+#include "panels/heatmap_panel.hpp"
 #include "main_window.hpp"
 #include "panels/image_panel.hpp"
 #if DEMEA_STUDIO_WITH_MODEL

@@ -3,7 +3,7 @@
 #include <QDockWidget>
 #include <QMenuBar>
 
-#include "latent_panel.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "editing/edit_controller.hpp"

@@ -26,16 +26,16 @@
 #include <QToolBar>
 #include <QVBoxLayout>
 #include <iostream>
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/error.hpp"
 #include "demea/mesh_io.hpp"
-#include "heatmap_panel.hpp"
-#include "latent_panel.hpp"
-#include "mesh_view.hpp"
-#include "comparison_window.hpp"
-#include "interpolation_panel.hpp"
+#include "panels/heatmap_panel.hpp"
+#include "panels/latent_panel.hpp"
+#include "views/mesh_view.hpp"
+#include "views/comparison_window.hpp"
+#include "panels/interpolation_panel.hpp"
 #include "model_session.hpp"
-#include "transfer_panel.hpp"
+#include "panels/transfer_panel.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "dialogs/new_character_model_dialog.hpp"
 #endif

@@ -16,27 +16,27 @@
 
 #include <QTabWidget>
 
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/latent_ops.hpp"
 #include "demea/sequence_io.hpp"
-#include "sample_picker.hpp"
+#include "panels/sample_picker.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
-#include "comparison_window.hpp"
+#include "views/comparison_window.hpp"
 #include "editing/edit_controller.hpp"
-#include "interpolation_panel.hpp"
+#include "panels/interpolation_panel.hpp"
 #include "panels/latent_map_panel.hpp"
 #include "views/latent_map_view.hpp"
-#include "transfer_panel.hpp"
+#include "panels/transfer_panel.hpp"
 #endif
 #include "demea/gltf.hpp"
 #include "demea/generators.hpp"
 #include "demea/install_paths.hpp"
 #include "demea/mesh_io.hpp"
 #include "event_wait.hpp"
-#include "heatmap_panel.hpp"
-#include "latent_panel.hpp"
+#include "panels/heatmap_panel.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "studio_cli.hpp"
 

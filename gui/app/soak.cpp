@@ -16,12 +16,12 @@
 #include <unistd.h>
 #include <vector>
 
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/generators.hpp"
 #include "event_wait.hpp"
-#include "latent_panel.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "studio_cli.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "editing/edit_controller.hpp"
@@ -207,6 +207,11 @@ int run_soak(const QString& file, int moves, double limit_kib) {
               << " MiB at the end, slope " << slope << " KiB per 1000 operations (" << phase->at.size() << " samples) "
               << (slope <= limit_kib ? "ok" : "TOO STEEP") << "; heap in use " << phase->heap_kib.front() / 1024 << " to "
               << phase->heap_kib.back() / 1024 << " MiB, slope " << phase->heap_slope() << " KiB per 1000\n";
+    // The samples themselves: a step, a saturating curve and a steady climb can share one slope.
+    std::cout << "  " << phase->name << ", operation: resident MiB / heap in use MiB:";
+    for (size_t k = 0; k < phase->at.size(); ++k)
+      std::cout << " " << phase->at[k] << ":" << phase->kib[k] / 1024 << "/" << phase->heap_kib[k] / 1024;
+    std::cout << "\n";
   }
   std::cout << (flat ? "soak passed\n" : "soak FAILED\n");
   return flat ? 0 : 1;

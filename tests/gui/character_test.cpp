@@ -15,8 +15,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
-#include "character_build_job.hpp"
-#include "latent_panel.hpp"
+#include "workers/character_build_job.hpp"
+#include "panels/latent_panel.hpp"
 #include "dialogs/loss_curve_chart.hpp"
 #include "main_window.hpp"
 #include "dialogs/new_character_model_dialog.hpp"

@@ -24,19 +24,19 @@
 #include <numeric>
 #include <nlohmann/json.hpp>
 
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/edit/editor.hpp"
 #include "demea/edit/node_transforms.hpp"
 #include "point_cache.hpp"
 #include "editing/edit_controller.hpp"
 #include "export_choices.hpp"
-#include "export_job.hpp"
+#include "workers/export_job.hpp"
 #include "editing/session_file.hpp"
 #include "editing/keyframes.hpp"
 #include "editing/session_manager.hpp"
-#include "latent_panel.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/timeline_panel.hpp"
 #include "workers/solve_worker.hpp"

@@ -16,10 +16,10 @@
 #include <csignal>
 #include <memory>
 
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "export_choices.hpp"
-#include "export_job.hpp"
-#include "latent_panel.hpp"
+#include "workers/export_job.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
 #include "message_box_answerer.hpp"
 #include "studio_test_main.hpp"

@@ -18,15 +18,15 @@
 #include <iostream>
 #include <random>
 
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/dataset.hpp"
 #include "demea/io/export.hpp"
 #include "point_cache.hpp"
 #include "editing/edit_controller.hpp"
-#include "export_job.hpp"
-#include "latent_panel.hpp"
+#include "workers/export_job.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/latent_map_panel.hpp"
 #include "studio_test_main.hpp"

@@ -10,25 +10,25 @@
 #include <QtTest>
 #include <nlohmann/json.hpp>
 
-#include "comparison_window.hpp"
-#include "decode_worker.hpp"
+#include "views/comparison_window.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/io/export.hpp"
 #include "point_cache.hpp"
 #include "demea/latent_ops.hpp"
 #include "dialogs/export_dialog.hpp"
-#include "export_job.hpp"
+#include "workers/export_job.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/sequence_io.hpp"
-#include "interpolation_panel.hpp"
-#include "latent_panel.hpp"
+#include "panels/interpolation_panel.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
-#include "sample_picker.hpp"
+#include "panels/sample_picker.hpp"
 #include "studio_cli.hpp"
 #include "studio_test_main.hpp"
 #include "tiny_bundle.hpp"
-#include "transfer_panel.hpp"
+#include "panels/transfer_panel.hpp"
 
 using namespace demea;
 using namespace demea::studio;

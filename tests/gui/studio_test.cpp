@@ -11,14 +11,14 @@
 #include <chrono>
 #include <thread>
 
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/metrics.hpp"
-#include "heatmap_panel.hpp"
+#include "panels/heatmap_panel.hpp"
 #include "image_compare.hpp"
-#include "latent_panel.hpp"
+#include "panels/latent_panel.hpp"
 #include "main_window.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "studio_cli.hpp"
 #include "studio_test_main.hpp"
 #include "test_meshes.hpp"

@@ -4,7 +4,7 @@
 #include <QChartView>
 #include <vector>
 
-#include "character_build_job.hpp"
+#include "workers/character_build_job.hpp"
 
 class QLineSeries;
 class QValueAxis;

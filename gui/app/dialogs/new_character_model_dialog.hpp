@@ -4,7 +4,7 @@
 // the engine's demea::build_character_model, run by a CharacterBuildJob.
 #include <QDialog>
 
-#include "character_build_job.hpp"
+#include "workers/character_build_job.hpp"
 
 class QCheckBox;
 class QComboBox;

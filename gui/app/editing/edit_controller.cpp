@@ -2,11 +2,11 @@
 
 #include <QSignalBlocker>
 
-#include "async_task.hpp"
+#include "workers/async_task.hpp"
 #include "demea/edit/editor.hpp"
 #include "editing/edit_commands.hpp"
-#include "latent_panel.hpp"
-#include "mesh_view.hpp"
+#include "panels/latent_panel.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/solver_panel.hpp"
 

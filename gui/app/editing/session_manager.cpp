@@ -15,7 +15,7 @@
 #include "demea/atomic_file.hpp"
 #include "demea/error.hpp"
 #include "editing/edit_controller.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 
 namespace demea::studio {
 

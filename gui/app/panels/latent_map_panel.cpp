@@ -13,7 +13,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 
-#include "color_maps.hpp"
+#include "views/color_maps.hpp"
 #include "model_session.hpp"
 #include "sequence_export.hpp"
 #include "views/latent_map_view.hpp"

@@ -2,46 +2,30 @@
 // Regenerates a model's missing test set from the provenance in its bundle
 // (demea::regenerate_dataset) on a background thread. No widget: MainWindow shows the progress
 // this reports in a progress dialog whose Cancel calls cancel().
-#include <QObject>
-#include <QPointer>
 #include <QString>
-#include <QTimer>
-#include <memory>
 
-#include "async_task.hpp"
 #include "demea/dataset_recipe.hpp"
+#include "workers/polled_job.hpp"
 
 namespace demea::studio {
 
-class DatasetRegenerationJob : public QObject {
+class DatasetRegenerationJob : public PolledJob {
   Q_OBJECT
  public:
-  explicit DatasetRegenerationJob(QObject* parent = nullptr);
-  // Cancels a running job and waits until the engine has stopped at its next safe point.
-  ~DatasetRegenerationJob() override;
+  explicit DatasetRegenerationJob(QObject* parent = nullptr) : PolledJob(parent) {}
 
-  // Starts generating `recipe` into `dir`; refuses (returns false) while a job runs.
+  // Starts generating `recipe` into `dir`; refuses (returns false) while a job runs. Cancel ends
+  // it with cancelled() and leaves no partial dataset; progressed(), failed(): PolledJob.
   bool start(const DatasetRecipe& recipe, const QString& dir);
-  // Asks the job to stop; it ends with cancelled() and leaves no partial dataset.
-  void cancel();
-  bool running() const { return running_; }
-  static constexpr int kPollMs = 100;
 
  signals:
-  void progressed(long long done, long long total);
   void finished(const QString& dir);
-  void failed(const QString& message);
-  void cancelled();
+
+ protected:
+  QString failureMessage(const QString& message) const override;  // names the dataset folder
 
  private:
-  void poll();
-  void end();
-
-  std::shared_ptr<TaskProgress> progress_;
-  QPointer<QThread> thread_;
-  QTimer poll_timer_;
-  long long seen_reports_ = -1;
-  bool running_ = false;
+  QString dir_;
 };
 
 }  // namespace demea::studio

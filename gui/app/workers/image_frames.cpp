@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <map>
 
-#include "color_maps.hpp"
+#include "views/color_maps.hpp"
 #include "demea/error.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "demea/reconstruct/tracking.hpp"

@@ -27,7 +27,13 @@ bool PolledJob::end(const std::shared_ptr<TaskProgress>& progress) {
 void PolledJob::poll() {
   if (!progress_) return;
   const TaskProgress::Snapshot snapshot = progress_->snapshot();
-  emit progressed(snapshot.done, snapshot.total);
+  const bool fresh = snapshot.reports != seen_reports_;
+  seen_reports_ = snapshot.reports;
+  polled(snapshot, fresh);
+}
+
+void PolledJob::polled(const TaskProgress::Snapshot& snapshot, bool fresh) {
+  if (fresh) emit progressed(snapshot.done, snapshot.total);
 }
 
 }  // namespace demea::studio

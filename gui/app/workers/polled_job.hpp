@@ -1,7 +1,8 @@
 #pragma once
-// PolledJob: the life of one background task of a job object (LatentMapJob, ImageEncodeJob):
-// run_in_background with a TaskProgress that a timer polls into progressed(), Cancel, and the end
-// reported once, only for the newest start: the subclass's result, failed() or cancelled().
+// PolledJob: the life of one background task of a job object (LatentMapJob, ImageEncodeJob,
+// DatasetRegenerationJob, CharacterBuildJob, ExportJob): run_in_background with a TaskProgress
+// that a timer polls into polled() (by default progressed()), Cancel, and the end reported once,
+// only for the newest start: the subclass's result, failed() or cancelled().
 #include <QObject>
 #include <QPointer>
 #include <QThread>
@@ -9,7 +10,7 @@
 #include <functional>
 #include <memory>
 
-#include "async_task.hpp"
+#include "workers/async_task.hpp"
 
 namespace demea::studio {
 
@@ -22,6 +23,7 @@ class PolledJob : public QObject {
 
   void cancel();
   bool running() const { return running_; }
+  bool cancelRequested() const { return progress_ && progress_->cancelRequested(); }
 
  signals:
   void progressed(long long done, long long total);
@@ -35,6 +37,7 @@ class PolledJob : public QObject {
   bool startWork(std::function<Result(TaskProgress&)> work, std::function<void(Result)> done) {
     if (running_) return false;
     progress_ = std::make_shared<TaskProgress>();
+    seen_reports_ = -1;
     running_ = true;
     poll_timer_.start();
     const std::shared_ptr<TaskProgress> progress = progress_;
@@ -46,10 +49,17 @@ class PolledJob : public QObject {
         [this, progress](const QString& message) {
           if (!end(progress)) return;
           if (progress->cancelRequested()) emit cancelled();
-          else emit failed(message);
+          else emit failed(failureMessage(message));
         });
     return true;
   }
+
+  // On the GUI thread every kPollMs while the job runs and once more as it ends, with the worker's
+  // latest report; `fresh` when it reported anything since the previous call. By default a fresh
+  // report becomes progressed().
+  virtual void polled(const TaskProgress::Snapshot& snapshot, bool fresh);
+  // What failed() says of the worker's error `message`; by default the message as thrown.
+  virtual QString failureMessage(const QString& message) const { return message; }
 
  private:
   bool end(const std::shared_ptr<TaskProgress>& progress);  // false for an older start's end
@@ -58,6 +68,7 @@ class PolledJob : public QObject {
   std::shared_ptr<TaskProgress> progress_;
   QPointer<QThread> thread_;
   QTimer poll_timer_;
+  long long seen_reports_ = -1;
   bool running_ = false;
 };
 

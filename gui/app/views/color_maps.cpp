@@ -1,4 +1,4 @@
-#include "color_maps.hpp"
+#include "views/color_maps.hpp"
 
 #include <vtkLookupTable.h>
 

@@ -12,7 +12,7 @@
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
-#include "color_maps.hpp"
+#include "views/color_maps.hpp"
 #include "demea/mesh.hpp"
 #include "views/edit_overlay.hpp"
 #include "vtk_gl_widget.hpp"

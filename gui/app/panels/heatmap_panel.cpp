@@ -1,4 +1,4 @@
-#include "heatmap_panel.hpp"
+#include "panels/heatmap_panel.hpp"
 
 #include <QAreaSeries>
 #include <QLineSeries>
@@ -18,7 +18,7 @@
 
 #include "demea/error.hpp"
 #include "demea/evaluation.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 
 namespace demea::studio {
 

@@ -1,4 +1,4 @@
-#include "decode_worker.hpp"
+#include "workers/decode_worker.hpp"
 
 #include <chrono>
 #include <exception>

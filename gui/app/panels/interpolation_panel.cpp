@@ -1,4 +1,4 @@
-#include "interpolation_panel.hpp"
+#include "panels/interpolation_panel.hpp"
 
 #include <QCheckBox>
 #include <QFileDialog>
@@ -13,11 +13,11 @@
 #include <QVBoxLayout>
 #include <cmath>
 
-#include "async_task.hpp"
+#include "workers/async_task.hpp"
 #include "demea/sequence_io.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
-#include "sample_picker.hpp"
+#include "panels/sample_picker.hpp"
 #include "sequence_export.hpp"
 
 namespace demea::studio {

@@ -1,4 +1,4 @@
-#include "latent_panel.hpp"
+#include "panels/latent_panel.hpp"
 
 #include <QDoubleSpinBox>
 #include <QGridLayout>

@@ -1,4 +1,4 @@
-#include "character_build_job.hpp"
+#include "workers/character_build_job.hpp"
 
 #include <QDir>
 #include <QFile>
@@ -54,78 +54,35 @@ QString default_bundle_path(const QString& asset) {
   return QDir(dir).filePath(name + ".demea");
 }
 
-CharacterBuildJob::CharacterBuildJob(QObject* parent) : QObject(parent) {
-  poll_timer_.setInterval(kPollMs);
-  connect(&poll_timer_, &QTimer::timeout, this, &CharacterBuildJob::poll);
-}
-
-CharacterBuildJob::~CharacterBuildJob() {
-  cancel();
-  if (thread_) thread_->wait();
-}
-
 bool CharacterBuildJob::start(const CharacterBuildRequest& request) {
-  if (running_) return false;
+  if (running()) return false;
   request_ = request;
-  progress_ = std::make_shared<TaskProgress>();
   state_ = State{};
-  seen_reports_ = -1;
   loss_curve_.clear();
   curve_modified_ = QDateTime();
   started_at_ = QDateTime::currentDateTime();
-  running_ = true;
-  poll_timer_.start();
-
   const std::string asset = request.asset.toStdString(), bundle = request.bundle.toStdString();
   const CharacterOptions options = request.options;
-  const std::shared_ptr<TaskProgress> progress = progress_;
-  thread_ = run_in_background<CharacterReport>(
-      this,
-      [asset, bundle, options, progress] {
-        return build_character_model(asset, bundle, options, [progress](CharacterStage stage) {
-          return progress->progressFor(static_cast<int>(stage));
+  return startWork<CharacterReport>(
+      [asset, bundle, options](TaskProgress& progress) {
+        return build_character_model(asset, bundle, options, [&progress](CharacterStage stage) {
+          return progress.progressFor(static_cast<int>(stage));
         });
       },
-      [this, progress](CharacterReport report) {
-        if (progress != progress_) return;
-        end();
+      [this](CharacterReport report) {
         // Cancelled after the last safe point: the user asked not to have it.
-        if (progress->cancelRequested()) {
-          emit cancelled();
-          return;
-        }
-        emit finished(QString::fromStdString(report.bundle), summary_of(report));
-      },
-      [this, progress](const QString& message) {
-        if (progress != progress_) return;
-        end();
-        if (progress->cancelRequested()) {
-          emit cancelled();
-          return;
-        }
-        // Engine errors name their file; anything else gets the asset's name in front.
-        emit failed(message.contains(request_.asset) || message.contains(request_.bundle)
-                        ? message
-                        : request_.asset + ": " + message);
+        if (cancelRequested()) emit cancelled();
+        else emit finished(QString::fromStdString(report.bundle), summary_of(report));
       });
-  return true;
 }
 
-void CharacterBuildJob::cancel() {
-  if (running_ && progress_) progress_->cancel();
+QString CharacterBuildJob::failureMessage(const QString& message) const {
+  // Engine errors name their file; anything else gets the asset's name in front.
+  return message.contains(request_.asset) || message.contains(request_.bundle) ? message : request_.asset + ": " + message;
 }
 
-void CharacterBuildJob::end() {
-  poll();  // the last stage and loss curve as the worker left them
-  poll_timer_.stop();
-  running_ = false;
-}
-
-void CharacterBuildJob::poll() {
-  if (!progress_) return;
-  const TaskProgress::Snapshot snapshot = progress_->snapshot();
-  if (snapshot.reports != seen_reports_ && snapshot.step >= 0) {
-    seen_reports_ = snapshot.reports;
+void CharacterBuildJob::polled(const TaskProgress::Snapshot& snapshot, bool fresh) {
+  if (fresh && snapshot.step >= 0) {
     state_.started = true;
     state_.stage = static_cast<CharacterStage>(snapshot.step);
     state_.done = snapshot.done;

@@ -1,4 +1,4 @@
-#include "sample_picker.hpp"
+#include "panels/sample_picker.hpp"
 
 #include <QFileDialog>
 #include <QFileInfo>

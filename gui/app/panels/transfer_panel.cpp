@@ -1,4 +1,4 @@
-#include "transfer_panel.hpp"
+#include "panels/transfer_panel.hpp"
 
 #include <QCheckBox>
 #include <QComboBox>
@@ -13,13 +13,13 @@
 #include <QTimer>
 #include <QVBoxLayout>
 
-#include "async_task.hpp"
+#include "workers/async_task.hpp"
 #include "demea/latent_ops.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/sequence_io.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
-#include "sample_picker.hpp"
+#include "panels/sample_picker.hpp"
 #include "sequence_export.hpp"
 
 namespace demea::studio {

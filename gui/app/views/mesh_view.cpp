@@ -1,4 +1,4 @@
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 
 #include <Eigen/Geometry>
 #include <QMouseEvent>

@@ -3,15 +3,11 @@
 // check the dataset, build the template, train, evaluate) in the background and reports what it
 // does. No widget: the dialog gathers the options and shows what this reports.
 #include <QDateTime>
-#include <QObject>
-#include <QPointer>
 #include <QString>
-#include <QTimer>
-#include <memory>
 #include <vector>
 
-#include "async_task.hpp"
 #include "demea/character.hpp"
+#include "workers/polled_job.hpp"
 
 namespace demea::studio {
 
@@ -34,7 +30,7 @@ std::vector<LossCurvePoint> read_loss_curve(const QString& path);
 // folder is writable, else in the user's documents folder; named after the asset.
 QString default_bundle_path(const QString& asset);
 
-class CharacterBuildJob : public QObject {
+class CharacterBuildJob : public PolledJob {
   Q_OBJECT
  public:
   struct State {
@@ -44,44 +40,31 @@ class CharacterBuildJob : public QObject {
     QString status;
   };
 
-  explicit CharacterBuildJob(QObject* parent = nullptr);
-  // Cancels a running build and waits until the engine has stopped at its next safe point.
-  ~CharacterBuildJob() override;
+  explicit CharacterBuildJob(QObject* parent = nullptr) : PolledJob(parent) {}
 
-  // Starts the build; refuses (returns false) while one runs.
+  // Starts the build; refuses (returns false) while one runs. Cancel ends it with cancelled(),
+  // failed(): PolledJob.
   bool start(const CharacterBuildRequest& request);
-  // Asks the build to stop; it ends with cancelled().
-  void cancel();
-  bool running() const { return running_; }
-  bool cancelRequested() const { return progress_ && progress_->cancelRequested(); }
   const CharacterBuildRequest& request() const { return request_; }
   State state() const { return state_; }
   // The training's loss curve of this run so far (one point per finished epoch).
   const std::vector<LossCurvePoint>& lossCurve() const { return loss_curve_; }
-  // How often the job looks at the worker's progress and the loss curve file.
-  static constexpr int kPollMs = 100;
 
  signals:
   void stateChanged();
   void lossCurveChanged();
   // The bundle is written; `summary` is one line about the template, training and test error.
   void finished(const QString& bundle, const QString& summary);
-  void failed(const QString& message);
-  void cancelled();
+
+ protected:
+  void polled(const TaskProgress::Snapshot& snapshot, bool fresh) override;  // the stage and the loss curve
+  QString failureMessage(const QString& message) const override;           // names the asset
 
  private:
-  void poll();
-  void end();
-
   CharacterBuildRequest request_;
-  std::shared_ptr<TaskProgress> progress_;
-  QPointer<QThread> thread_;
-  QTimer poll_timer_;
   State state_;
-  long long seen_reports_ = -1;
   std::vector<LossCurvePoint> loss_curve_;
   QDateTime started_at_, curve_modified_;
-  bool running_ = false;
 };
 
 }  // namespace demea::studio

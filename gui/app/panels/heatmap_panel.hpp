@@ -5,7 +5,7 @@
 #include <QWidget>
 #include <optional>
 
-#include "color_maps.hpp"
+#include "views/color_maps.hpp"
 #include "demea/metrics.hpp"
 
 class QChartView;

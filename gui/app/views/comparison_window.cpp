@@ -1,4 +1,4 @@
-#include "comparison_window.hpp"
+#include "views/comparison_window.hpp"
 
 #include <QChart>
 #include <QChartView>
@@ -22,11 +22,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "async_task.hpp"
+#include "workers/async_task.hpp"
 #include "demea/metrics.hpp"
-#include "mesh_view.hpp"
+#include "views/mesh_view.hpp"
 #include "model_session.hpp"
-#include "sample_picker.hpp"
+#include "panels/sample_picker.hpp"
 
 namespace demea::studio {
 
