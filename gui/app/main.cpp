@@ -2,6 +2,9 @@
 #include <QSurfaceFormat>
 
 #include "demea/process.hpp"
+#if DEMEA_STUDIO_WITH_MODEL
+#include "demea/tensor_memory.hpp"
+#endif
 #include "studio_application.hpp"
 #include "studio_cli.hpp"
 #include "vtk_gl_widget.hpp"
@@ -9,6 +12,9 @@
 int main(int argc, char** argv) {
   if (const int code = demea::studio::run_text_only_options(argc, argv); code >= 0) return code;
   demea::keep_large_allocations();
+#if DEMEA_STUDIO_WITH_MODEL
+  demea::cache_tensor_blocks();  // drags and decodes reuse their tensors' blocks (docs/reliability.md, Soak)
+#endif
   QSurfaceFormat::setDefaultFormat(demea::studio::VtkGlWidget::defaultFormat());
   QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
   demea::studio::StudioApplication app(argc, argv);

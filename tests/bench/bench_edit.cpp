@@ -7,6 +7,7 @@
 // a free-ED iteration under 5 ms, a residual under 1% of the diagonal within 100 ms.
 #include <benchmark/benchmark.h>
 
+#include <c10/core/CPUAllocator.h>
 #include <torch/utils.h>
 
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "demea/template.hpp"
 #include "demea/training.hpp"
 #include "nn/bundle.hpp"
+#include "nn/tensor_block_cache.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -180,6 +182,19 @@ void BM_DFaustDecodeMesh(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(model.decode(z).data());
 }
 
+// The tensors' allocator side by side (demea/tensor_memory.hpp), on a full solve and a decode of the
+// DFaust-sized model: Arg 0 malloc with keep_large_allocations (as the CLI has it), 1 the block cache
+// that Studio installs.
+void with_tensor_allocator(benchmark::State& state, void (*run)(benchmark::State&)) {
+  static c10::Allocator* const block_cache = new nn::TensorBlockCache(std::size_t{1} << 30);  // outlives every tensor
+  c10::Allocator* const malloc_allocator = c10::GetDefaultCPUAllocator();
+  c10::SetCPUAllocator(state.range(1) ? block_cache : malloc_allocator, 1);
+  run(state);
+  c10::SetCPUAllocator(malloc_allocator, 1);
+}
+void BM_AllocatorFullSolve_DFaust(benchmark::State& state) { with_tensor_allocator(state, BM_LearnedMoveFullSolve_DFaust); }
+void BM_AllocatorDecodeMesh_DFaust(benchmark::State& state) { with_tensor_allocator(state, BM_DFaustDecodeMesh); }
+
 // One Gauss-Newton iteration (assembly, numeric factorisation, solve, energy) of free ED on a
 // 300-node graph of a 6890-vertex body, 12 skinning neighbours, one handle and 10 pins, warm.
 void BM_FreeEDIteration_300Nodes(benchmark::State& state) {
@@ -215,6 +230,9 @@ BENCHMARK(BM_DFaustHandlePositions)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DFaustHandleJacobian)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DFaustDecodeMesh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreeEDIteration_300Nodes)->Unit(benchmark::kMillisecond);
+// Args: compute threads, allocator (0 malloc, 1 block cache).
+BENCHMARK(BM_AllocatorFullSolve_DFaust)->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AllocatorDecodeMesh_DFaust)->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

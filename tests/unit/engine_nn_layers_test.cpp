@@ -6,11 +6,18 @@
 #include <torch/nn/module.h>
 #include <torch/utils.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <set>
+#include <thread>
+#include <vector>
 
 #include "demea/error.hpp"
 #include "nn/edl.hpp"
 #include "nn/layers.hpp"
+#include "nn/tensor_block_cache.hpp"
 #include "test_meshes.hpp"
 
 namespace {
@@ -380,6 +387,104 @@ TEST(EmbeddedDeformation, LocalProcrustesRecoversGlobalRotation) {
   // The layer keeps its node positions in float, the moved nodes here come from double ones.
   for (int64_t l = 0; l < d.graph.num_nodes(); ++l)
     EXPECT_LT((R[0][l] - Q).abs().max().item<double>(), 1e-5) << "node " << l;
+}
+
+// The tensor block cache (demea/tensor_memory.hpp): size classes, reuse, the cap, and tensors
+// that compute the same through it.
+TEST(TensorBlockCache, BlockSizesCoverTheRequestWithAtMostAQuarterWasted) {
+  for (std::size_t bytes = kTensorBlockMinBytes; bytes < (std::size_t{64} << 20); bytes = bytes * 9 / 8 + 13) {
+    const std::size_t size = tensor_block_size(bytes);
+    EXPECT_GE(size, bytes + 64) << bytes;
+    EXPECT_EQ(size % 4096, 0u) << bytes;
+    EXPECT_LE(static_cast<double>(size), 1.25 * static_cast<double>(bytes + 64) + 4096) << bytes;
+  }
+  // A few classes, not one per size: every request between 1 and 2 MiB lands in one of five.
+  std::set<std::size_t> classes;
+  for (std::size_t bytes = std::size_t{1} << 20; bytes <= std::size_t{2} << 20; bytes += 1000) classes.insert(tensor_block_size(bytes));
+  EXPECT_LE(classes.size(), 5u);
+}
+
+TEST(TensorBlockCache, AFreedBlockServesTheNextTensorOfItsClass) {
+  nn::TensorBlockCache cache(std::size_t{64} << 20);
+  void* first = nullptr;
+  {
+    c10::DataPtr block = cache.allocate(300000);
+    first = block.get();
+    ASSERT_NE(first, nullptr);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(first) % 64, 0u);
+    static_cast<char*>(first)[299999] = 1;  // the whole request is writable
+  }
+  EXPECT_EQ(cache.stats().cached_bytes, tensor_block_size(300000));
+  c10::DataPtr again = cache.allocate(290000);  // another size of the same class
+  EXPECT_EQ(again.get(), first);
+  const TensorBlockStats stats = cache.stats();
+  EXPECT_EQ(stats.mapped, 1u);
+  EXPECT_EQ(stats.reused, 1u);
+  EXPECT_EQ(stats.cached_bytes, 0u);
+  EXPECT_EQ(stats.mapped_bytes, tensor_block_size(300000));
+  // Small tensors go to LibTorch's own allocator and never through the cache.
+  c10::DataPtr small = cache.allocate(1000);
+  EXPECT_NE(small.get(), nullptr);
+  EXPECT_EQ(cache.stats().mapped, 1u);
+}
+
+TEST(TensorBlockCache, FreeBlocksBeyondTheCapGoBackToTheKernel) {
+  const std::size_t one = tensor_block_size(std::size_t{1} << 20);
+  nn::TensorBlockCache cache(2 * one);
+  {
+    std::vector<c10::DataPtr> blocks;
+    for (int i = 0; i < 5; ++i) blocks.push_back(cache.allocate(std::size_t{1} << 20));
+    EXPECT_EQ(cache.stats().mapped_bytes, 5 * one);
+  }
+  const TensorBlockStats stats = cache.stats();
+  EXPECT_EQ(stats.cached_bytes, 2 * one);
+  EXPECT_EQ(stats.mapped_bytes, 2 * one);
+  EXPECT_EQ(stats.unmapped, 3u);
+}
+
+TEST(TensorBlockCache, BlocksInUseAreNeverShared) {
+  nn::TensorBlockCache cache(std::size_t{256} << 20);
+  {  // freed blocks of one class, then as many live at once: each its own
+    std::vector<c10::DataPtr> blocks;
+    for (int i = 0; i < 3; ++i) blocks.push_back(cache.allocate(100000));
+  }
+  std::vector<c10::DataPtr> live;
+  std::set<void*> distinct;
+  for (int i = 0; i < 3; ++i) distinct.insert(live.emplace_back(cache.allocate(100000)).get());
+  EXPECT_EQ(distinct.size(), 3u);
+  live.clear();
+  // Threads allocating and freeing at once: each fills its block with its own byte and finds it
+  // there after yielding, so no block went to two of them.
+  std::vector<std::thread> threads;
+  std::atomic<int> overwritten{0};
+  constexpr std::size_t kBytes = kTensorBlockMinBytes;
+  for (int t = 1; t <= 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 500; ++i) {
+        const c10::DataPtr block = cache.allocate(kBytes);
+        auto* bytes = static_cast<unsigned char*>(block.get());
+        std::fill(bytes, bytes + kBytes, static_cast<unsigned char>(t));
+        std::this_thread::yield();
+        if (std::any_of(bytes, bytes + kBytes, [t](unsigned char b) { return b != t; })) ++overwritten;
+      }
+    });
+  for (std::thread& thread : threads) thread.join();
+  EXPECT_EQ(overwritten.load(), 0);
+  const TensorBlockStats stats = cache.stats();
+  EXPECT_EQ(stats.mapped + stats.reused, 3u + 3u + 2000u);
+  EXPECT_LE(stats.mapped, 3u + 4u);  // the three of the first step, then one a thread at most
+}
+
+TEST(TensorBlockCache, InstalledItServesLibTorchsTensors) {
+  cache_tensor_blocks();
+  const TensorBlockStats before = tensor_block_stats();
+  for (int i = 0; i < 3; ++i) {
+    const at::Tensor t = torch::ones({1 << 18});  // 1 MiB
+    EXPECT_FLOAT_EQ(t.sum().item<float>(), static_cast<float>(1 << 18));
+  }
+  const TensorBlockStats after = tensor_block_stats();
+  EXPECT_EQ(after.mapped + after.reused - before.mapped - before.reused, 3u);
+  EXPECT_GE(after.reused, before.reused + 2);
 }
 
 }  // namespace
