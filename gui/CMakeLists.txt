@@ -75,6 +75,9 @@ vtk_module_autoinit(TARGETS demea_studio_app MODULES ${VTK_LIBRARIES})
 
 add_executable(demea-studio app/main.cpp)
 target_link_libraries(demea-studio PRIVATE demea_studio_app)
+# Sanitizer builds leave tensors to malloc, where ASan and TSan see every allocation and free.
+target_compile_definitions(demea-studio PRIVATE
+  DEMEA_STUDIO_SANITIZED=$<OR:$<BOOL:${DEMEA_SANITIZE}>,$<BOOL:${DEMEA_SANITIZE_THREAD}>>)
 demea_strict_warnings(demea-studio)
 vtk_module_autoinit(TARGETS demea-studio MODULES ${VTK_LIBRARIES})
 install(TARGETS demea-studio RUNTIME DESTINATION bin)

@@ -2,7 +2,7 @@
 #include <QSurfaceFormat>
 
 #include "demea/process.hpp"
-#if DEMEA_STUDIO_WITH_MODEL
+#if DEMEA_STUDIO_WITH_MODEL && !DEMEA_STUDIO_SANITIZED
 #include "demea/tensor_memory.hpp"
 #endif
 #include "studio_application.hpp"
@@ -12,7 +12,7 @@
 int main(int argc, char** argv) {
   if (const int code = demea::studio::run_text_only_options(argc, argv); code >= 0) return code;
   demea::keep_large_allocations();
-#if DEMEA_STUDIO_WITH_MODEL
+#if DEMEA_STUDIO_WITH_MODEL && !DEMEA_STUDIO_SANITIZED
   demea::cache_tensor_blocks();  // drags and decodes reuse their tensors' blocks (docs/reliability.md, Soak)
 #endif
   QSurfaceFormat::setDefaultFormat(demea::studio::VtkGlWidget::defaultFormat());
