@@ -24,6 +24,7 @@
 #include "views/mesh_view.hpp"
 #include "studio_cli.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
+#include "demea/tensor_memory.hpp"
 #include "editing/edit_controller.hpp"
 #endif
 
@@ -61,12 +62,22 @@ double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y
   return sxx > 0 ? 1000 * sxy / sxx : 0;
 }
 
+// Blocks the tensor block cache has mapped, in use or free, in KiB (0 without the cache): what of
+// the resident set is tensors' memory.
+double tensor_blocks_kib() {
+#if DEMEA_STUDIO_WITH_MODEL
+  return static_cast<double>(tensor_block_stats().mapped_bytes) / 1024.0;
+#else
+  return 0;
+#endif
+}
+
 // One phase: `warmup` operations (caches, allocator pools, LibTorch's per-thread set-up fill up),
 // then `count` more with the resident memory sampled every `count / 40` of them.
 struct Phase {
   std::string name;
   int warmup = 0, count = 0;
-  std::vector<double> at, kib, heap_kib;
+  std::vector<double> at, kib, heap_kib, block_kib;
   double seconds = 0;
 
   // KiB per 1000 operations: of the resident set, and of the heap in use.
@@ -83,6 +94,7 @@ struct Phase {
       at.push_back(measured);
       kib.push_back(resident_kib());
       heap_kib.push_back(heap_in_use_kib());
+      block_kib.push_back(tensor_blocks_kib());
     }
     seconds = static_cast<double>(timer.elapsed()) / 1000;
     return true;
@@ -182,8 +194,8 @@ int run_soak(const QString& file, int moves, double limit_kib) {
     return 1;
   }
   std::mt19937 rng(17);
-  Phase sliders{"slider moves", 200, moves, {}, {}, {}, 0}, drags{"handle drags", 50, std::max(1, moves / 10), {}, {}, {}, 0},
-      cycles{"bundle open/close cycles", 3, std::max(10, moves / 100), {}, {}, {}, 0};
+  Phase sliders{"slider moves", 200, moves, {}, {}, {}, {}, 0}, drags{"handle drags", 50, std::max(1, moves / 10), {}, {}, {}, {}, 0},
+      cycles{"bundle open/close cycles", 3, std::max(10, moves / 100), {}, {}, {}, {}, 0};
   bool ran = sliders.run([&](int i) { return move_slider(window, i, rng); });
   std::vector<const Phase*> phases{&sliders};
 #if DEMEA_STUDIO_WITH_MODEL
@@ -208,9 +220,10 @@ int run_soak(const QString& file, int moves, double limit_kib) {
               << (slope <= limit_kib ? "ok" : "TOO STEEP") << "; heap in use " << phase->heap_kib.front() / 1024 << " to "
               << phase->heap_kib.back() / 1024 << " MiB, slope " << phase->heap_slope() << " KiB per 1000\n";
     // The samples themselves: a step, a saturating curve and a steady climb can share one slope.
-    std::cout << "  " << phase->name << ", operation: resident MiB / heap in use MiB:";
+    std::cout << "  " << phase->name << ", operation: resident MiB / heap in use MiB / tensor blocks MiB:";
     for (size_t k = 0; k < phase->at.size(); ++k)
-      std::cout << " " << phase->at[k] << ":" << phase->kib[k] / 1024 << "/" << phase->heap_kib[k] / 1024;
+      std::cout << " " << phase->at[k] << ":" << phase->kib[k] / 1024 << "/" << phase->heap_kib[k] / 1024 << "/"
+                << phase->block_kib[k] / 1024;
     std::cout << "\n";
   }
   std::cout << (flat ? "soak passed\n" : "soak FAILED\n");
