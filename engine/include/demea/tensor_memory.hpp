@@ -1,6 +1,6 @@
 #pragma once
-// Where the process's LibTorch CPU tensors get their memory (no torch types here: Studio and the
-// CLI call this from main).
+// Where the process's LibTorch CPU tensors get their memory (no torch types here: Studio calls
+// this from main; the CLI keeps malloc with keep_large_allocations).
 #include <cstddef>
 
 namespace demea {
