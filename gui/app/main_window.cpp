@@ -43,6 +43,7 @@
 #include "model_session.hpp"
 #include "panels/latent_map_panel.hpp"
 #include "panels/transfer_panel.hpp"
+#include "studio_icons.hpp"
 #endif
 
 namespace demea::studio {
@@ -58,7 +59,7 @@ bool is_bundle_path(const QString& path) { return path.endsWith(".demea", Qt::Ca
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("DEMEA Studio");
-  setWindowIcon(QIcon(":/icons/demea-studio.svg"));
+  setWindowIcon(studio_icon(StudioIcon::App));
   setAcceptDrops(true);
   setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks);
   view_ = new MeshView(this);

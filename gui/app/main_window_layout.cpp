@@ -38,6 +38,7 @@
 #include "panels/transfer_panel.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "dialogs/new_character_model_dialog.hpp"
+#include "studio_icons.hpp"
 #endif
 
 namespace demea::studio {
@@ -180,7 +181,7 @@ void MainWindow::buildActions() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
   QToolBar* toolbar = addToolBar(tr("Main"));
   toolbar->setObjectName("mainToolbar");
-  auto* open = file->addAction(QIcon(":/icons/open.svg"), tr("&Open…"), this, [this] {
+  auto* open = file->addAction(studio_icon(StudioIcon::Open), tr("&Open…"), this, [this] {
     const QString path = QFileDialog::getOpenFileName(
         this, tr("Open model or mesh"), QString(),
         tr("Models and meshes (*.demea *.obj *.ply *.off *.stl *.glb *.gltf *.fbx *.dae);;All files (*)"));
@@ -204,7 +205,7 @@ void MainWindow::buildActions() {
                                                             tr("Model bundles (*.demea)"));
     for (const QString& path : paths) addBundleToComparison(path);
   });
-  file->addAction(QIcon(":/icons/heatmap.svg"), tr("Load &ground truth…"), this, [this] {
+  file->addAction(studio_icon(StudioIcon::Heatmap), tr("Load &ground truth…"), this, [this] {
     const QString path = QFileDialog::getOpenFileName(this, tr("Ground-truth mesh"), QString(), kMeshFilter);
     if (!path.isEmpty()) loadReference(path);
   })->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_G));
@@ -221,12 +222,12 @@ void MainWindow::buildActions() {
   }
   demos->setEnabled(!demos->isEmpty());
   file->addSeparator();
-  auto* export_action = file->addAction(QIcon(":/icons/export.svg"), tr("&Export mesh…"), this,
+  auto* export_action = file->addAction(studio_icon(StudioIcon::Export), tr("&Export mesh…"), this,
                                         &MainWindow::exportMeshDialog);
   export_action->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
-  file->addAction(QIcon(":/icons/export.svg"), tr("Export &animation…"), this, &MainWindow::exportAnimationDialog)
+  file->addAction(studio_icon(StudioIcon::Export), tr("Export &animation…"), this, &MainWindow::exportAnimationDialog)
       ->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_E));
-  auto* shot = file->addAction(QIcon(":/icons/screenshot.svg"), tr("Save &screenshot…"), this,
+  auto* shot = file->addAction(studio_icon(StudioIcon::Screenshot), tr("Save &screenshot…"), this,
                                &MainWindow::saveScreenshotDialog);
   shot->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
   toolbar->addAction(shot);
@@ -235,15 +236,15 @@ void MainWindow::buildActions() {
 
   QMenu* view = menuBar()->addMenu(tr("&View"));
   toolbar->addSeparator();
-  wireframe_action_ = view->addAction(QIcon(":/icons/wireframe.svg"), tr("&Wireframe"));
+  wireframe_action_ = view->addAction(studio_icon(StudioIcon::Wireframe), tr("&Wireframe"));
   wireframe_action_->setCheckable(true);
   wireframe_action_->setShortcut(QKeySequence(Qt::Key_W));
   connect(wireframe_action_, &QAction::toggled, view_, &MeshView::setWireframe);
-  graph_action_ = view->addAction(QIcon(":/icons/graph.svg"), tr("ED &graph"));
+  graph_action_ = view->addAction(studio_icon(StudioIcon::Graph), tr("ED &graph"));
   graph_action_->setCheckable(true);
   graph_action_->setShortcut(QKeySequence(Qt::Key_G));
   connect(graph_action_, &QAction::toggled, view_, &MeshView::setGraphVisible);
-  ghost_action_ = view->addAction(QIcon(":/icons/ghost.svg"), tr("Template g&host"));
+  ghost_action_ = view->addAction(studio_icon(StudioIcon::Ghost), tr("Template g&host"));
   ghost_action_->setCheckable(true);
   ghost_action_->setShortcut(QKeySequence(Qt::Key_T));
   connect(ghost_action_, &QAction::toggled, view_, &MeshView::setGhostVisible);
@@ -262,7 +263,7 @@ void MainWindow::buildActions() {
                                                       {tr("&Isometric"), CameraPreset::Iso}};
   int key = Qt::Key_1;
   for (const auto& [name, preset] : presets) {
-    auto* action = view->addAction(QIcon(":/icons/camera.svg"), tr("Camera: %1").arg(name), this,
+    auto* action = view->addAction(studio_icon(StudioIcon::Camera), tr("Camera: %1").arg(name), this,
                                    [this, p = preset] { view_->setCameraPreset(p); });
     action->setShortcut(QKeySequence(key++));
   }
@@ -270,9 +271,9 @@ void MainWindow::buildActions() {
   for (QDockWidget* dock : findChildren<QDockWidget*>()) view->addAction(dock->toggleViewAction());
 
   QMenu* latent = menuBar()->addMenu(tr("&Latent"));
-  latent->addAction(QIcon(":/icons/reset.svg"), tr("&Reset all"), latent_, &LatentPanel::resetAll)
+  latent->addAction(studio_icon(StudioIcon::Reset), tr("&Reset all"), latent_, &LatentPanel::resetAll)
       ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
-  auto* random = latent->addAction(QIcon(":/icons/random.svg"), tr("Random &sample"), latent_,
+  auto* random = latent->addAction(studio_icon(StudioIcon::Random), tr("Random &sample"), latent_,
                                    &LatentPanel::randomSample);
   random->setShortcut(QKeySequence(Qt::Key_Space));
   toolbar->addSeparator();

@@ -2,11 +2,11 @@
 
 #include <QCommandLineParser>
 #include <QFileInfo>
-#include <QIcon>
 #include <QTimer>
 #include <iostream>
 
 #include "main_window.hpp"
+#include "studio_icons.hpp"
 
 // The icons live in the static Studio library; their resource must be registered explicitly.
 static void register_studio_resources() { Q_INIT_RESOURCE(icons); }
@@ -72,7 +72,7 @@ int run_studio(QApplication& app) {
   QApplication::setOrganizationName("DEMEA");
   QApplication::setApplicationVersion(DEMEA_VERSION);
   QApplication::setDesktopFileName("io.github.demea_studio.Studio");
-  QApplication::setWindowIcon(QIcon(":/icons/demea-studio.svg"));
+  QApplication::setWindowIcon(studio_icon(StudioIcon::App));
   QCommandLineParser parser;
   parser.setApplicationDescription(QString::fromStdString(studio_help_page().summary));
   for (const HelpOption& option : studio_help_page().options) {

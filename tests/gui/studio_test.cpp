@@ -6,9 +6,11 @@
 #include <QStandardPaths>
 #include <QSurfaceFormat>
 #include <QTemporaryDir>
+#include <QToolButton>
 #include <QtTest>
 #include <atomic>
 #include <chrono>
+#include <set>
 #include <thread>
 
 #include "workers/decode_worker.hpp"
@@ -201,6 +203,24 @@ class StudioTest : public QObject {
     QVERIFY(panel.range(1).second >= 20.0);
     panel.resetAll();
     QCOMPARE(panel.latent(), stats.mean);
+  }
+
+  // Every model load rebuilds the rows; their reset buttons share one icon, so Qt's pixmap cache
+  // (keyed by the icon) does not gain entries with each load.
+  void latentPanelRowsShareOneIconAcrossModelLoads() {
+    LatentPanel panel;
+    LatentStats stats;
+    stats.mean = {0.0f, 0.0f, 0.0f};
+    const auto reset_icon_keys = [&panel] {
+      std::set<qint64> keys;
+      for (const QToolButton* button : panel.findChildren<QToolButton*>()) keys.insert(button->icon().cacheKey());
+      return keys;
+    };
+    panel.setStats(stats);
+    const std::set<qint64> first = reset_icon_keys();
+    panel.setStats(stats);
+    QCOMPARE(first.size(), size_t{1});
+    QCOMPARE(reset_icon_keys(), first);
   }
 
   void decodeWorkerCoalescesAndKeepsTheEventLoopFree() {

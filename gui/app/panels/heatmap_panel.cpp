@@ -19,12 +19,13 @@
 #include "demea/error.hpp"
 #include "demea/evaluation.hpp"
 #include "views/mesh_view.hpp"
+#include "studio_icons.hpp"
 
 namespace demea::studio {
 
 HeatmapPanel::HeatmapPanel(MeshView* view, QWidget* parent) : QWidget(parent), view_(view) {
   auto* layout = new QVBoxLayout(this);
-  auto* load = new QPushButton(QIcon(":/icons/heatmap.svg"), tr("Load ground truth…"), this);
+  auto* load = new QPushButton(studio_icon(StudioIcon::Heatmap), tr("Load ground truth…"), this);
   load->setObjectName("loadReference");
   connect(load, &QPushButton::clicked, this, &HeatmapPanel::loadReferenceRequested);
   layout->addWidget(load);

@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "studio_icons.hpp"
+
 namespace demea::studio {
 
 namespace {
@@ -22,10 +24,10 @@ constexpr int kSliderSteps = 1000;
 LatentPanel::LatentPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
   auto* buttons = new QGridLayout;
-  auto* reset = new QPushButton(QIcon(":/icons/reset.svg"), tr("Reset all"), this);
+  auto* reset = new QPushButton(studio_icon(StudioIcon::Reset), tr("Reset all"), this);
   reset->setObjectName("resetAll");
   connect(reset, &QPushButton::clicked, this, &LatentPanel::resetAll);
-  auto* random = new QPushButton(QIcon(":/icons/random.svg"), tr("Random sample"), this);
+  auto* random = new QPushButton(studio_icon(StudioIcon::Random), tr("Random sample"), this);
   random->setObjectName("randomSample");
   connect(random, &QPushButton::clicked, this, &LatentPanel::randomSample);
   auto* encode_file = new QPushButton(tr("Encode mesh file…"), this);
@@ -75,7 +77,7 @@ void LatentPanel::setStats(const LatentStats& stats) {
     field->setSingleStep(sd / 10);
     field->setKeyboardTracking(false);
     auto* reset = new QToolButton(row);
-    reset->setIcon(QIcon(":/icons/reset.svg"));
+    reset->setIcon(studio_icon(StudioIcon::Reset));
     reset->setToolTip(tr("Reset z%1 to the training mean").arg(d));
     h->addWidget(label);
     h->addWidget(slider, 1);

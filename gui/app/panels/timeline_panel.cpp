@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "sequence_export.hpp"
+#include "studio_icons.hpp"
 
 namespace demea::studio {
 
@@ -48,7 +49,7 @@ TimelinePanel::TimelinePanel(QWidget* parent) : QWidget(parent) {
   smooth_ = new QCheckBox(tr("Smooth"), this);
   smooth_->setObjectName("smoothKeys");
   smooth_->setToolTip(tr("Catmull-Rom through the keys instead of straight lines in the latent"));
-  auto* export_button = new QPushButton(QIcon(":/icons/export.svg"), tr("Export"), this);
+  auto* export_button = new QPushButton(studio_icon(StudioIcon::Export), tr("Export"), this);
   export_button->setObjectName("exportKeys");
   playback->addWidget(play_);
   playback->addWidget(scrub_, 1);

@@ -27,6 +27,7 @@
 #include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/sample_picker.hpp"
+#include "studio_icons.hpp"
 
 namespace demea::studio {
 
@@ -97,7 +98,7 @@ ComparisonWindow::ComparisonWindow(QWidget* parent) : QWidget(parent, Qt::Window
   resize(1200, 800);
   auto* layout = new QVBoxLayout(this);
   auto* bar = new QHBoxLayout;
-  auto* add = new QPushButton(QIcon(":/icons/open.svg"), tr("Add bundle…"), this);
+  auto* add = new QPushButton(studio_icon(StudioIcon::Open), tr("Add bundle…"), this);
   auto* clear = new QPushButton(tr("Remove all"), this);
   input_ = new SamplePicker(tr("Input"), this);
   input_->setObjectName("comparisonInput");
