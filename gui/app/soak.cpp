@@ -1,6 +1,7 @@
 // --soak mode of demea-studio: many slider moves, ED-node handle drags and bundle open/close
-// cycles on the real main window, with the resident memory sampled after a warm-up; prints the
-// slope of each phase in KiB per 1000 operations and fails when one exceeds the limit.
+// cycles on the real main window, with the resident memory sampled after a warm-up, each sample
+// once Studio's idle memory release has run; prints the slope of each phase's floor in KiB per 1000
+// operations and fails when one exceeds the limit.
 #include <QElapsedTimer>
 #include <QMouseEvent>
 #include <QSlider>
@@ -22,6 +23,7 @@
 #include "panels/latent_panel.hpp"
 #include "main_window.hpp"
 #include "views/mesh_view.hpp"
+#include "studio_application.hpp"
 #include "studio_cli.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "demea/tensor_memory.hpp"
@@ -62,6 +64,20 @@ double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y
   return sxx > 0 ? 1000 * sxy / sxx : 0;
 }
 
+// Slope of the floor of y over x, per 1000 of x: from the lowest y of the first quarter of the
+// samples to the lowest of the last quarter. Memory that a part holds at one sample and not at the
+// next does not move it (Mesa's software rasterizer keeps two scenes, about 20 MiB apart in the heap,
+// and either may be the one held when a sample is taken); memory that stays (a leak, a cache that
+// keeps growing, fragmentation) lifts it.
+double floor_slope_per_1000(const std::vector<double>& x, const std::vector<double>& y) {
+  const size_t n = x.size(), quarter = std::max<size_t>(1, n / 4);
+  if (n < 2) return 0;
+  const auto lowest = [&](size_t from) { return *std::min_element(y.begin() + from, y.begin() + from + quarter); };
+  const auto middle = [&](size_t from) { return (x[from] + x[from + quarter - 1]) / 2; };
+  const double span = middle(n - quarter) - middle(0);
+  return span > 0 ? 1000 * (lowest(n - quarter) - lowest(0)) / span : 0;
+}
+
 // Blocks the tensor block cache has mapped, in use or free, in KiB (0 without the cache): what of
 // the resident set is tensors' memory.
 double tensor_blocks_kib() {
@@ -80,17 +96,21 @@ struct Phase {
   std::vector<double> at, kib, heap_kib, block_kib;
   double seconds = 0;
 
-  // KiB per 1000 operations: of the resident set, and of the heap in use.
-  double slope() const { return slope_per_1000(at, kib); }
+  // KiB per 1000 operations: of the resident set's floor (the verdict), of the resident set by
+  // least squares, and of the heap in use by least squares.
+  double slope() const { return floor_slope_per_1000(at, kib); }
+  double fitted_slope() const { return slope_per_1000(at, kib); }
   double heap_slope() const { return slope_per_1000(at, heap_kib); }
-  // Runs operation(i) for i = 1 .. warmup + count; false as soon as one fails.
-  bool run(const std::function<bool(int)>& operation) {
+  // Runs operation(i) for i = 1 .. warmup + count, and idle() before each sample; false as soon as
+  // one fails.
+  bool run(const std::function<bool(int)>& operation, const std::function<bool()>& idle) {
     QElapsedTimer timer;
     timer.start();
     for (int i = 1; i <= warmup + count; ++i) {
       if (!operation(i)) return false;
       const int measured = i - warmup;
       if (measured < 0 || measured % std::max(1, count / 40) != 0) continue;
+      if (!idle()) return false;
       at.push_back(measured);
       kib.push_back(resident_kib());
       heap_kib.push_back(heap_in_use_kib());
@@ -178,6 +198,11 @@ bool cycle_bundle(MainWindow& window, const QString& bundle) {
 }  // namespace
 
 int run_soak(const QString& file, int moves, double limit_kib) {
+  auto* application = dynamic_cast<StudioApplication*>(QCoreApplication::instance());
+  if (!application) {
+    std::cerr << "--soak runs in demea-studio only\n";
+    return 1;
+  }
   QStandardPaths::setTestModeEnabled(true);  // the cycles' recent-file entries stay out of the user's settings
   const QString bundle = file.isEmpty() ? MainWindow::demoModelPath() : file;
   if (bundle.isEmpty() || !bundle.endsWith(".demea")) {
@@ -193,16 +218,26 @@ int run_soak(const QString& file, int moves, double limit_kib) {
     std::cerr << bundle.toStdString() << ": cannot open the bundle\n";
     return 1;
   }
+  // Each sample is taken once Studio has gone idle and released its free memory, as it does when
+  // a user pauses: the resident set then holds what the heap holds, not what the last burst of
+  // repaints scattered. The same release as a user's, after 200 ms instead of 2 s, so that 40
+  // samples a phase do not add minutes.
+  IdleMemoryRelease& release = application->idleMemoryRelease();
+  release.setDelay(200);
+  const auto idle = [&release] {
+    const long long before = release.releases();
+    return wait_until([&] { return release.releases() > before; }, kTimeoutMs);
+  };
   std::mt19937 rng(17);
   Phase sliders{"slider moves", 200, moves, {}, {}, {}, {}, 0}, drags{"handle drags", 50, std::max(1, moves / 10), {}, {}, {}, {}, 0},
       cycles{"bundle open/close cycles", 3, std::max(10, moves / 100), {}, {}, {}, {}, 0};
-  bool ran = sliders.run([&](int i) { return move_slider(window, i, rng); });
+  bool ran = sliders.run([&](int i) { return move_slider(window, i, rng); }, idle);
   std::vector<const Phase*> phases{&sliders};
 #if DEMEA_STUDIO_WITH_MODEL
-  ran = ran && drags.run([&](int i) { return drag_handle(window, i); });
+  ran = ran && drags.run([&](int i) { return drag_handle(window, i); }, idle);
   phases.push_back(&drags);
 #endif
-  ran = ran && cycles.run([&](int) { return cycle_bundle(window, bundle); });
+  ran = ran && cycles.run([&](int) { return cycle_bundle(window, bundle); }, idle);
   phases.push_back(&cycles);
   if (!ran) {
     std::cout << "soak FAILED: an operation did not finish"
@@ -216,9 +251,10 @@ int run_soak(const QString& file, int moves, double limit_kib) {
     flat = flat && slope <= limit_kib;
     std::cout << phase->name << ": " << phase->count << " after " << phase->warmup << " to warm up (" << phase->seconds
               << " s), resident " << phase->kib.front() / 1024 << " MiB after warm-up, " << phase->kib.back() / 1024
-              << " MiB at the end, slope " << slope << " KiB per 1000 operations (" << phase->at.size() << " samples) "
-              << (slope <= limit_kib ? "ok" : "TOO STEEP") << "; heap in use " << phase->heap_kib.front() / 1024 << " to "
-              << phase->heap_kib.back() / 1024 << " MiB, slope " << phase->heap_slope() << " KiB per 1000\n";
+              << " MiB at the end, floor slope " << slope << " KiB per 1000 operations (" << phase->at.size() << " samples) "
+              << (slope <= limit_kib ? "ok" : "TOO STEEP") << ", least-squares slope " << phase->fitted_slope()
+              << "; heap in use " << phase->heap_kib.front() / 1024 << " to " << phase->heap_kib.back() / 1024
+              << " MiB, least-squares slope " << phase->heap_slope() << " KiB per 1000\n";
     // The samples themselves: a step, a saturating curve and a steady climb can share one slope.
     std::cout << "  " << phase->name << ", operation: resident MiB / heap in use MiB / tensor blocks MiB:";
     for (size_t k = 0; k < phase->at.size(); ++k)
@@ -226,7 +262,7 @@ int run_soak(const QString& file, int moves, double limit_kib) {
                 << phase->block_kib[k] / 1024;
     std::cout << "\n";
   }
-  std::cout << (flat ? "soak passed\n" : "soak FAILED\n");
+  std::cout << "idle memory releases: " << release.releases() << "\n" << (flat ? "soak passed\n" : "soak FAILED\n");
   return flat ? 0 : 1;
 }
 

@@ -5,7 +5,9 @@
 namespace demea::studio {
 
 bool StudioApplication::notify(QObject* receiver, QEvent* event) {
-  if (!timing_ || QThread::currentThread() != thread()) return QApplication::notify(receiver, event);
+  if (QThread::currentThread() != thread()) return QApplication::notify(receiver, event);
+  if (event->type() != QEvent::Timer) idle_release_.noteActivity();
+  if (!timing_) return QApplication::notify(receiver, event);
   const qint64 start = depth_ == 0 ? clock_.nsecsElapsed() : 0;
   ++depth_;
   const bool handled = QApplication::notify(receiver, event);

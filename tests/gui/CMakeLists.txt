@@ -40,11 +40,11 @@ add_test(NAME gui_studio_selftest
                  --selftest ${CMAKE_CURRENT_BINARY_DIR}/selftest)
 set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 # The soak (issue 17) scaled down: after the warm-up 300 slider moves, 30 handle drags and 10 bundle
-# open/close cycles (about 1 min); a leak of 128 KiB or more per operation (a decoded mesh with its
-# VTK arrays, a model) fails it. The full --soak 10000 is run by hand (docs/reliability.md).
-# Limit 128 KiB per operation: a leaked body mesh with its VTK arrays (about 200 KiB) still fails
-# it, while 30 drags' allocator steps do not (69 KiB per drag once in CI with the heap in use
-# falling, against the former 64).
+# open/close cycles (about 1.5 min), each sample once Studio's idle memory release has run; a leak of
+# 128 KiB or more per operation (a decoded mesh with its VTK arrays, a model) lifts the floor of the
+# resident set past the limit. A leaked body mesh with its VTK arrays (about 200 KiB) still fails it,
+# while a one-time step of a few MiB over 30 drags (Mesa's software rasterizer growing its scenes)
+# does not. The full --soak 10000 is run by hand (docs/reliability.md).
 add_test(NAME gui_studio_soak
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio> --soak 300 --soak-limit 131072)
 set_tests_properties(gui_studio_soak PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "workers/decode_worker.hpp"
+#include "idle_memory_release.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/metrics.hpp"
 #include "panels/heatmap_panel.hpp"
@@ -21,6 +22,7 @@
 #include "panels/latent_panel.hpp"
 #include "main_window.hpp"
 #include "views/mesh_view.hpp"
+#include "studio_application.hpp"
 #include "studio_cli.hpp"
 #include "studio_test_main.hpp"
 #include "test_meshes.hpp"
@@ -269,6 +271,44 @@ class StudioTest : public QObject {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     QVERIFY2(waited < 100, qPrintable(QString("waited %1 ms").arg(waited)));
     QTRY_VERIFY_WITH_TIMEOUT(!last.empty() && last[0] == 2.0f, 5000);
+  }
+
+  // The release comes once `delay` has passed since the last activity, never sooner, once per
+  // burst of activity, and not at all without activity.
+  void idleMemoryReleaseWaitsForQuiet() {
+    IdleMemoryRelease release;
+    release.setDelay(50);
+    QElapsedTimer since_last;  // started just before each noteActivity, so it reads no less than the release's own
+    std::vector<qint64> quiet_ms_at_release;
+    connect(&release, &IdleMemoryRelease::released, this, [&] { quiet_ms_at_release.push_back(since_last.elapsed()); });
+    for (int k = 0; k < 10; ++k) {
+      since_last.start();
+      release.noteActivity();
+      QTest::qWait(10);
+    }
+    // A stall of the machine between two calls may let a release in early; each must still come
+    // after 50 ms of quiet.
+    QTRY_VERIFY_WITH_TIMEOUT(release.releases() >= 1, 5000);
+    const long long releases = release.releases();
+    QCOMPARE(quiet_ms_at_release.size(), static_cast<size_t>(releases));
+    for (const qint64 quiet_ms : quiet_ms_at_release)
+      QVERIFY2(quiet_ms >= 50, qPrintable(QString("released after %1 ms quiet").arg(quiet_ms)));
+    QTest::qWait(200);
+    QCOMPARE(release.releases(), releases);  // no activity since: nothing to release
+  }
+
+  // Studio's application counts the events it delivers on the GUI thread as activity.
+  void studioApplicationReleasesAfterItsEvents() {
+    auto* application = dynamic_cast<StudioApplication*>(QCoreApplication::instance());
+    QVERIFY(application);
+    IdleMemoryRelease& release = application->idleMemoryRelease();
+    const int delay = release.delay();
+    release.setDelay(20);
+    const long long before = release.releases();
+    QObject receiver;
+    QCoreApplication::postEvent(&receiver, new QEvent(QEvent::User));
+    QTRY_VERIFY_WITH_TIMEOUT(release.releases() > before, 5000);
+    release.setDelay(delay);
   }
 };
 

@@ -1,11 +1,11 @@
 #pragma once
 // The main() of every Studio GUI test: the OpenGL format VTK needs and shared contexts (both before
-// the application exists), the application and Studio's resources, then the QtTest object.
-#include <QApplication>
+// the application exists), Studio's application and resources, then the QtTest object.
 #include <QSurfaceFormat>
 #include <QtTest>
 #include <functional>
 
+#include "studio_application.hpp"
 #include "studio_cli.hpp"
 #include "vtk_gl_widget.hpp"
 
@@ -17,7 +17,7 @@ template <class Test>
 int run_studio_tests(int argc, char** argv, const std::function<int()>& before_tests = {}) {
   QSurfaceFormat::setDefaultFormat(VtkGlWidget::defaultFormat());
   QApplication::setAttribute(Qt::AA_ShareOpenGLContexts);
-  QApplication app(argc, argv);
+  StudioApplication app(argc, argv);
   init_studio_resources();
   if (before_tests) {
     const int exit_code = before_tests();

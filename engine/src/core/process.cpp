@@ -9,4 +9,6 @@ void keep_large_allocations() {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
+void release_free_memory() { malloc_trim(0); }
+
 }  // namespace demea
