@@ -1,7 +1,7 @@
 // --soak mode of demea-studio: many slider moves, ED-node handle drags and bundle open/close
 // cycles on the real main window, with the resident memory sampled after a warm-up, each sample
-// once Studio's idle memory release has run; prints the slope of each phase's floor in KiB per 1000
-// operations and fails when one exceeds the limit.
+// once Studio's idle memory release has run; prints how far each phase's floor rose, in KiB and
+// per 1000 operations, and fails when one rose by more than the jitter and faster than the limit.
 #include <QElapsedTimer>
 #include <QMouseEvent>
 #include <QSlider>
@@ -64,19 +64,29 @@ double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y
   return sxx > 0 ? 1000 * sxy / sxx : 0;
 }
 
-// Slope of the floor of y over x, per 1000 of x: from the lowest y of the first quarter of the
-// samples to the lowest of the last quarter. Memory that a part holds at one sample and not at the
-// next does not move it (Mesa's software rasterizer keeps two scenes, about 20 MiB apart in the heap,
-// and either may be the one held when a sample is taken); memory that stays (a leak, a cache that
-// keeps growing, fragmentation) lifts it.
-double floor_slope_per_1000(const std::vector<double>& x, const std::vector<double>& y) {
+// How far the floor of y rose over the samples: from the lowest y of the first quarter of them to
+// the lowest of the last quarter. Memory that a part holds at one sample and not at the next does
+// not move it (Mesa's software rasterizer keeps two scenes, about 20 MiB apart in the heap, and
+// either may be the one held when a sample is taken); memory that stays (a leak, a cache that keeps
+// growing, fragmentation) lifts it. `span` is the distance between the two quarters' middles.
+struct FloorRise {
+  double rise = 0, span = 0;
+  double per_1000() const { return span > 0 ? 1000 * rise / span : 0; }
+};
+
+FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y) {
   const size_t n = x.size(), quarter = std::max<size_t>(1, n / 4);
-  if (n < 2) return 0;
+  if (n < 2) return {};
   const auto lowest = [&](size_t from) { return *std::min_element(y.begin() + from, y.begin() + from + quarter); };
   const auto middle = [&](size_t from) { return (x[from] + x[from + quarter - 1]) / 2; };
-  const double span = middle(n - quarter) - middle(0);
-  return span > 0 ? 1000 * (lowest(n - quarter) - lowest(0)) / span : 0;
+  return {lowest(n - quarter) - lowest(0), middle(n - quarter) - middle(0)};
 }
+
+// The resident set's jitter after a release, in KiB: with the heap in use flat it still moves by up
+// to 0.2 MiB between samples (partly used heap pages, thread stacks, the renderer's own mappings).
+// A phase's floor must rise by more than this to count as growth at all, so a short phase (100
+// cycles) is not judged by a few pages.
+constexpr double kResidentJitterKib = 256;
 
 // Blocks the tensor block cache has mapped, in use or free, in KiB (0 without the cache): what of
 // the resident set is tensors' memory.
@@ -96,9 +106,11 @@ struct Phase {
   std::vector<double> at, kib, heap_kib, block_kib;
   double seconds = 0;
 
-  // KiB per 1000 operations: of the resident set's floor (the verdict), of the resident set by
-  // least squares, and of the heap in use by least squares.
-  double slope() const { return floor_slope_per_1000(at, kib); }
+  // The resident set's floor (the verdict), and least-squares slopes in KiB per 1000 operations of
+  // the resident set and of the heap in use.
+  FloorRise floor() const { return floor_rise(at, kib); }
+  // Growth: a floor that rose by more than the jitter, and faster than `limit_kib` per 1000.
+  bool grows(double limit_kib) const { return floor().rise > kResidentJitterKib && floor().per_1000() > limit_kib; }
   double fitted_slope() const { return slope_per_1000(at, kib); }
   double heap_slope() const { return slope_per_1000(at, heap_kib); }
   // Runs operation(i) for i = 1 .. warmup + count, and idle() before each sample; false as soon as
@@ -245,16 +257,18 @@ int run_soak(const QString& file, int moves, double limit_kib) {
     return 1;
   }
   bool flat = true;
-  std::cout << "soak of " << bundle.toStdString() << " (limit " << limit_kib << " KiB per 1000 operations)\n";
+  std::cout << "soak of " << bundle.toStdString() << " (limit " << limit_kib << " KiB per 1000 operations, for a floor that rose by more than "
+            << kResidentJitterKib << " KiB)\n";
   for (const Phase* phase : phases) {
-    const double slope = phase->slope();
-    flat = flat && slope <= limit_kib;
+    const FloorRise floor = phase->floor();
+    const bool grows = phase->grows(limit_kib);
+    flat = flat && !grows;
     std::cout << phase->name << ": " << phase->count << " after " << phase->warmup << " to warm up (" << phase->seconds
               << " s), resident " << phase->kib.front() / 1024 << " MiB after warm-up, " << phase->kib.back() / 1024
-              << " MiB at the end, floor slope " << slope << " KiB per 1000 operations (" << phase->at.size() << " samples) "
-              << (slope <= limit_kib ? "ok" : "TOO STEEP") << ", least-squares slope " << phase->fitted_slope()
-              << "; heap in use " << phase->heap_kib.front() / 1024 << " to " << phase->heap_kib.back() / 1024
-              << " MiB, least-squares slope " << phase->heap_slope() << " KiB per 1000\n";
+              << " MiB at the end, floor rose " << floor.rise << " KiB, " << floor.per_1000() << " KiB per 1000 operations ("
+              << phase->at.size() << " samples) " << (grows ? "TOO STEEP" : "ok") << ", least-squares slope "
+              << phase->fitted_slope() << "; heap in use " << phase->heap_kib.front() / 1024 << " to "
+              << phase->heap_kib.back() / 1024 << " MiB, least-squares slope " << phase->heap_slope() << " KiB per 1000\n";
     // The samples themselves: a step, a saturating curve and a steady climb can share one slope.
     std::cout << "  " << phase->name << ", operation: resident MiB / heap in use MiB / tensor blocks MiB:";
     for (size_t k = 0; k < phase->at.size(); ++k)

@@ -30,7 +30,7 @@ const HelpPage& studio_help_page() {
        {"--bench", "BUNDLE", "", "Measure slider-to-screen latency and event-loop blocking for BUNDLE, print, exit"},
        {"--moves", "N", "100", "Slider moves for --bench"},
        {"--soak", "N", "", "After a warm-up, make N slider moves, N/10 ED-node handle drags and N/100 (at least 10) open/close cycles of FILE or the demo model, sample the resident memory once Studio has gone idle and released its free memory, print each phase's slope, exit"},
-       {"--soak-limit", "KIB", "256", "With --soak: the steepest floor slope that passes, in KiB per 1000 operations"},
+       {"--soak-limit", "KIB", "256", "With --soak: the steepest rise of the resident set's floor that passes, in KiB per 1000 operations (a rise within 256 KiB passes)"},
        {"--help", "", "", "Print this help and exit"},
        {"--man", "", "", "Print the man page (roff) and exit"},
        {"--version", "", "", "Print the version and exit"}},
