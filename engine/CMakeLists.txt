@@ -1,8 +1,13 @@
 # libdemea: the engine. Two static parts so that geometry work never waits on LibTorch:
-#   demea_core  meshes, IO, hierarchy, spirals, ED graph, skinning, metrics, datasets, containers
+#   demea_core  src/geometry (meshes, simplification, skinning, metrics), src/template (hierarchy,
+#               ED graph, spirals), src/io (mesh, sequence and tensor files, exporters), src/data
+#               (datasets, generators, importers), src/edit, src/render, src/plugin, and src/core
+#               (evaluation, latent tools, process settings, help pages)
 #   demea_nn    networks, EDL, training, evaluation, bundles (the only code that includes torch)
 # demea_engine (top level) links both plus every declared plugin.
 file(GLOB DEMEA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/data/*.cpp
+                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/template/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/edit/*.cpp
                                             ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp

@@ -16,9 +16,9 @@ add_custom_target(demea_fuzzers)
 # The readers get -O1 and coverage instrumentation (everything else stays at the preset's -O0 with
 # ASan and UBSan, which halves the build): libFuzzer steers by the coverage of these files.
 set(reader_options -O1 -gline-tables-only -fsanitize=fuzzer-no-link)
-set(core_readers tensor_file.cpp template.cpp mesh.cpp mesh_io.cpp mesh_io_ply.cpp mesh_io_text.cpp dataset.cpp
-    dataset_npy.cpp skinned_asset.cpp)
-list(TRANSFORM core_readers PREPEND ${PROJECT_SOURCE_DIR}/engine/src/core/)
+set(core_readers io/tensor_file.cpp template/template.cpp geometry/mesh.cpp io/mesh_io.cpp io/mesh_io_ply.cpp
+    io/mesh_io_text.cpp data/dataset.cpp data/dataset_npy.cpp data/skinned_asset.cpp)
+list(TRANSFORM core_readers PREPEND ${PROJECT_SOURCE_DIR}/engine/src/)
 set_source_files_properties(${core_readers} TARGET_DIRECTORY demea_core PROPERTIES COMPILE_OPTIONS "${reader_options}")
 set_source_files_properties(${PROJECT_SOURCE_DIR}/engine/src/nn/bundle.cpp ${PROJECT_SOURCE_DIR}/engine/src/nn/model.cpp
                             ${PROJECT_SOURCE_DIR}/engine/src/nn/training.cpp

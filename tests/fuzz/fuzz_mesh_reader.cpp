@@ -5,7 +5,7 @@
 // bytes go to the reader directly: load_mesh adds only the file's existence and size checks.
 #include <string_view>
 
-#include "core/mesh_io_formats.hpp"
+#include "io/mesh_io_formats.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -9,10 +9,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/collapse_mesh.hpp"
-#include "core/collapse_queue.hpp"
-#include "core/quadric.hpp"
-#include "core/triangle_tree.hpp"
+#include "geometry/collapse_mesh.hpp"
+#include "geometry/collapse_queue.hpp"
+#include "geometry/quadric.hpp"
+#include "geometry/triangle_tree.hpp"
 #include "demea/error.hpp"
 #include "demea/geometry/apportion.hpp"
 #include "demea/geometry/mesh_topology.hpp"

@@ -1,4 +1,4 @@
-#include "core/collapse_mesh.hpp"
+#include "geometry/collapse_mesh.hpp"
 
 #include <algorithm>
 #include <iterator>

@@ -11,9 +11,9 @@
 #include <utility>
 #include <vector>
 
-#include "core/collapse_mesh.hpp"
-#include "core/collapse_queue.hpp"
-#include "core/quadric.hpp"
+#include "geometry/collapse_mesh.hpp"
+#include "geometry/collapse_queue.hpp"
+#include "geometry/quadric.hpp"
 #include "demea/error.hpp"
 #include "demea/geometry/apportion.hpp"
 #include "demea/geometry/mesh_topology.hpp"

@@ -1,9 +1,9 @@
-#include "core/quadric.hpp"
+#include "geometry/quadric.hpp"
 
 #include <Eigen/Geometry>
 #include <array>
 
-#include "core/collapse_mesh.hpp"
+#include "geometry/collapse_mesh.hpp"
 
 namespace demea::detail {
 

@@ -1,4 +1,4 @@
-#include "core/triangle_tree.hpp"
+#include "geometry/triangle_tree.hpp"
 
 #include <algorithm>
 #include <limits>
