@@ -66,9 +66,10 @@ double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y
 
 // How far the floor of y rose over the samples: from the lowest y of the first quarter of them to
 // the lowest of the last quarter. Memory that a part holds at one sample and not at the next does
-// not move it (Mesa's software rasterizer keeps two scenes, about 20 MiB apart in the heap, and
-// either may be the one held when a sample is taken); memory that stays (a leak, a cache that keeps
-// growing, fragmentation) lifts it. `span` is the distance between the two quarters' middles.
+// not move it (inside Mesa's software rasterizer the heap holds about 20 MiB more or less after a
+// quick frame than after a full-resolution one; the samples wait for the full-resolution frame, and
+// the floor is the second guard); memory that stays (a leak, a cache that keeps growing,
+// fragmentation) lifts it. `span` is the distance between the two quarters' middles.
 struct FloorRise {
   double rise = 0, span = 0;
   double per_1000() const { return span > 0 ? 1000 * rise / span : 0; }
@@ -236,7 +237,10 @@ int run_soak(const QString& file, int moves, double limit_kib) {
   // samples a phase do not add minutes.
   IdleMemoryRelease& release = application->idleMemoryRelease();
   release.setDelay(200);
-  const auto idle = [&release] {
+  // The view first draws its full-resolution frame: after a quick one the renderer holds about
+  // 20 MiB more or less, and a run of samples after quick frames read as a step of that size.
+  const auto idle = [&release, &window] {
+    if (!wait_until([&] { return !window.view()->lastFrameWasQuick(); }, kTimeoutMs)) return false;
     const long long before = release.releases();
     return wait_until([&] { return release.releases() > before; }, kTimeoutMs);
   };
