@@ -119,4 +119,27 @@ TEST_F(FuzzFindings, TemplateIndexTensorsOfTheWrongWidthAreRefused) {
   }
 }
 
+// Eigen assertion (read past a vector in a release build): fuzz_bundle gave template.graph.node_vertex
+// fewer rows than the hierarchy's graph level has vertices, and the two were compared element-wise.
+TEST_F(FuzzFindings, GraphNodesOfAnotherCountThanTheGraphLevelAreRefused) {
+  TemplateOptions options;
+  options.factors = {2, 2, 2, 2};
+  const MeshTemplate t = build_template(demea::testing::icosphere(2), options);
+  TensorFile file;
+  write_template(t, file);
+  file.source = "bad.demea-template";
+  Tensor fewer = file.get("template.graph.node_vertex");
+  const size_t element_bytes = fewer.bytes.size() / static_cast<size_t>(fewer.numel());
+  fewer.shape[0] -= 1;
+  fewer.bytes.resize(static_cast<size_t>(fewer.numel()) * element_bytes);
+  file.put("template.graph.node_vertex", fewer);
+  try {
+    read_template(file);
+    ADD_FAILURE() << "a graph of " << fewer.shape[0] << " nodes on a level of " << fewer.shape[0] + 1 << " was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.demea-template: graph nodes do not match hierarchy level"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace

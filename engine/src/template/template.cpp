@@ -179,7 +179,9 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
   h.exact_level = t.graph_level;
   h.exact_count = t.graph.num_nodes();
   t.hierarchy = build_hierarchy(level_zero, h);
-  if (level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)] != t.graph.node_vertex)
+  const Eigen::VectorXi graph_level_ids = level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)];
+  // Eigen compares vectors of different lengths by asserting, not by answering false.
+  if (graph_level_ids.size() != t.graph.node_vertex.size() || graph_level_ids != t.graph.node_vertex)
     throw Error("template: hierarchy level " + std::to_string(t.graph_level) +
                 " does not consist of exactly the graph nodes");
 
@@ -312,7 +314,9 @@ MeshTemplate read_template(const TensorFile& file) {
   }
 
   t.graph.node_vertex = int_tensor_with_columns(file, "template.graph.node_vertex", 1);
-  if (level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)] != t.graph.node_vertex)
+  const Eigen::VectorXi graph_level_ids = level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)];
+  // Eigen compares vectors of different lengths by asserting, not by answering false.
+  if (graph_level_ids.size() != t.graph.node_vertex.size() || graph_level_ids != t.graph.node_vertex)
     throw Error(src, "graph nodes do not match hierarchy level " + std::to_string(t.graph_level));
   const int nodes = t.graph.num_nodes();
   t.graph.positions.resize(nodes, 3);
