@@ -64,6 +64,12 @@ double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y
   return sxx > 0 ? 1000 * sxy / sxx : 0;
 }
 
+// The resident set's jitter after a release, in KiB: with the heap in use flat it still moves by up
+// to 0.2 MiB between samples (partly used heap pages, thread stacks, the renderer's own mappings).
+// A phase's floor must rise by more than this to count as growth at all, so a short phase (100
+// cycles) is not judged by a few pages.
+constexpr double kResidentJitterKib = 256;
+
 // How far the floor of y rose over the samples: from the lowest y of the first quarter of them to
 // the lowest of the last quarter. Memory that a part holds at one sample and not at the next does
 // not move it (inside Mesa's software rasterizer the heap holds about 20 MiB more or less after a
@@ -73,6 +79,8 @@ double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y
 struct FloorRise {
   double rise = 0, span = 0;
   double per_1000() const { return span > 0 ? 1000 * rise / span : 0; }
+  // Growth: a rise beyond the jitter, and faster than `limit_kib` per 1000.
+  bool grows(double limit_kib) const { return rise > kResidentJitterKib && per_1000() > limit_kib; }
 };
 
 FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y) {
@@ -82,12 +90,6 @@ FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y)
   const auto middle = [&](size_t from) { return (x[from] + x[from + quarter - 1]) / 2; };
   return {lowest(n - quarter) - lowest(0), middle(n - quarter) - middle(0)};
 }
-
-// The resident set's jitter after a release, in KiB: with the heap in use flat it still moves by up
-// to 0.2 MiB between samples (partly used heap pages, thread stacks, the renderer's own mappings).
-// A phase's floor must rise by more than this to count as growth at all, so a short phase (100
-// cycles) is not judged by a few pages.
-constexpr double kResidentJitterKib = 256;
 
 // Blocks the tensor block cache has mapped, in use or free, in KiB (0 without the cache): what of
 // the resident set is tensors' memory.
@@ -110,8 +112,6 @@ struct Phase {
   // The resident set's floor (the verdict), and least-squares slopes in KiB per 1000 operations of
   // the resident set and of the heap in use.
   FloorRise floor() const { return floor_rise(at, kib); }
-  // Growth: a floor that rose by more than the jitter, and faster than `limit_kib` per 1000.
-  bool grows(double limit_kib) const { return floor().rise > kResidentJitterKib && floor().per_1000() > limit_kib; }
   double fitted_slope() const { return slope_per_1000(at, kib); }
   double heap_slope() const { return slope_per_1000(at, heap_kib); }
   // Runs operation(i) for i = 1 .. warmup + count, and idle() before each sample; false as soon as
@@ -265,7 +265,7 @@ int run_soak(const QString& file, int moves, double limit_kib) {
             << kResidentJitterKib << " KiB)\n";
   for (const Phase* phase : phases) {
     const FloorRise floor = phase->floor();
-    const bool grows = phase->grows(limit_kib);
+    const bool grows = floor.grows(limit_kib);
     flat = flat && !grows;
     std::cout << phase->name << ": " << phase->count << " after " << phase->warmup << " to warm up (" << phase->seconds
               << " s), resident " << phase->kib.front() / 1024 << " MiB after warm-up, " << phase->kib.back() / 1024
