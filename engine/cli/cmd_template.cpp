@@ -4,6 +4,7 @@
 
 #include "command.hpp"
 #include "demea/error.hpp"
+#include "demea/fit_floor.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 #include "demea/mesh_io.hpp"
 #include "demea/template.hpp"
@@ -11,12 +12,21 @@
 namespace demea::cli {
 namespace {
 
-const char* kUsage = "template MESH... [--graph-nodes N] [--out FILE] [--json]";
+const char* kUsage =
+    "template MESH... [--graph-nodes N] [--placement even|decimation|grid] [--skinning surface|euclidean] "
+    "[--fit DATASET [--fit-samples N]] [--out FILE] [--json]";
 
 // One mesh: the summary, or (with `report_failure`) a summary of why a loaded mesh cannot serve.
 // Load errors always throw: a file nobody can read has no size to report.
+// What a template is worth before any training: how evenly its nodes cover the mesh, how much
+// skinning weight crosses gaps, and (with a dataset) the fit floor.
+struct Diagnostics {
+  std::string fit_dataset;
+  int fit_samples = 64;
+};
+
 nlohmann::json template_of(const std::string& path, TemplateOptions options, const std::string& out,
-                           bool report_failure, MeshTemplate* built) {
+                           bool report_failure, MeshTemplate* built, const Diagnostics& diagnostics) {
   const auto start = std::chrono::steady_clock::now();
   options.source = path;
   // Loaded as every other command loads it (welded at load), so templates and datasets made from
@@ -39,6 +49,17 @@ nlohmann::json template_of(const std::string& path, TemplateOptions options, con
   nlohmann::json summary = template_summary(t);
   summary["welded_vertices"] = summary["welded_vertices"].get<int>() + stored_vertices - t.mesh.num_vertices();
   summary["mesh"] = path;
+  summary["skinning_leaks"] = skinning_leak_fraction(t.hierarchy.levels[0], t.skinning, t.graph.positions, t.graph.node_vertex);
+  if (!diagnostics.fit_dataset.empty()) {
+    FitFloorOptions fit;
+    fit.samples = diagnostics.fit_samples;
+    const FitFloor floor = fit_floor_on_dataset(t, diagnostics.fit_dataset, fit);
+    summary["fit_floor"] = {{"dataset", diagnostics.fit_dataset}, {"samples", floor.samples},
+                            {"mean_error", floor.mean_error}, {"edge_change_p99", floor.edge_change_p99},
+                            {"normal_deviation_p95_deg", floor.normal_deviation_p95_deg},
+                            {"median_node_rotation_deg", floor.median_node_rotation_deg},
+                            {"median_global_rotation_deg", floor.median_global_rotation_deg}};
+  }
   summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!out.empty()) summary["out"] = out;
   return summary;
@@ -56,9 +77,23 @@ void print_summary(const nlohmann::json& summary, const MeshTemplate& t) {
             << " unreferenced vertices, " << summary["removed_faces"] << " faces removed\n"
             << "  level targets   " << summary["level_targets"].dump() << "\n"
             << "  spiral lengths  " << summary["spiral_lengths"].dump() << "\n"
-            << "  skinning        " << t.skinning.k() << " nodes per vertex, sigma " << t.skinning.sigma << "\n"
+            << "  placement       " << summary["placement"].get<std::string>() << ", coverage: farthest vertex "
+            << summary["coverage"]["farthest"].get<double>() << " node spacings from a node\n"
+            << "  skinning        " << summary["skinning"].get<std::string>() << ", " << t.skinning.k()
+            << " nodes per vertex, sigma " << t.skinning.sigma << ", " << 100.0 * summary["skinning_leaks"].get<double>()
+            << "% of vertices leak weight across gaps\n"
             << "  time            " << summary["seconds"] << " s\n";
+  if (summary.contains("fit_floor")) {
+    const auto& f = summary["fit_floor"];
+    std::cout << "  fit floor       mean error " << f["mean_error"].get<double>() << ", edge-change p99 "
+              << f["edge_change_p99"].get<double>() << ", median node rotation " << f["median_node_rotation_deg"].get<double>()
+              << " deg (" << f["samples"] << " training meshes of " << f["dataset"].get<std::string>() << ")\n";
+  }
   if (summary.contains("out")) std::cout << "  written to      " << summary["out"].get<std::string>() << "\n";
+  if (summary["coverage"]["poor"].get<bool>())
+    std::cerr << "warning: the ED graph covers " << summary["mesh"].get<std::string>() << " poorly: a vertex lies "
+              << summary["coverage"]["farthest"].get<double>() << " node spacings from every node (more than "
+              << GraphCoverage::poor << "); try --placement even or more --graph-nodes\n";
 }
 
 // Several meshes (JSON only) give one line each, a file that fails to load included ({"mesh",
@@ -67,6 +102,11 @@ int run_template(const Args& args) {
   ArgParser parser(args, kUsage);
   TemplateOptions options;
   options.graph_nodes = parser.int_option("--graph-nodes", 0);
+  if (parser.has_option("--placement")) options.placement = parse_node_placement(parser.option("--placement"));
+  options.skinning = parse_skinning_kind(parser.option("--skinning", "surface"));
+  Diagnostics diagnostics;
+  diagnostics.fit_dataset = parser.option("--fit");
+  diagnostics.fit_samples = parser.int_option("--fit-samples", 64);
   const std::string out = parser.option("--out");
   const bool json = parser.flag("--json");
   const auto positional = parser.positionals();
@@ -76,7 +116,7 @@ int run_template(const Args& args) {
 
   MeshTemplate t;
   if (positional.size() == 1) {
-    const nlohmann::json summary = template_of(positional[0], options, out, json, &t);
+    const nlohmann::json summary = template_of(positional[0], options, out, json, &t, diagnostics);
     if (json) std::cout << summary.dump() << std::endl;
     else print_summary(summary, t);
     return summary.contains("error") ? 1 : 0;
@@ -85,7 +125,7 @@ int run_template(const Args& args) {
   for (const std::string& path : positional) {
     nlohmann::json line;
     try {
-      line = template_of(path, options, "", true, &t);
+      line = template_of(path, options, "", true, &t, diagnostics);
     } catch (const Error& e) {
       line = {{"mesh", path}, {"load_error", e.what()}};
     }
@@ -99,6 +139,10 @@ Registrar reg({"template", kUsage, "compute hierarchy, ED graph, spirals and ski
                run_template,
      {{"MESH...", "", "", "Template meshes; several need --json and no --out"}},
      {{"--graph-nodes", "N", "0 (from the hierarchy)", "ED-graph nodes"},
+     {"--placement", "even|decimation|grid", "grid for a grid sheet, else even", "How the ED-graph nodes are placed: farthest-point samples along the surface, the paper's quadric decimation, or a sheet's regular sub-grid"},
+     {"--skinning", "surface|euclidean", "surface", "Skinning weights over distances along the surface, or the paper's straight-line distances"},
+     {"--fit", "DATASET", "", "Also measure the fit floor: the best any decoder could reach with this graph on the dataset's training meshes"},
+     {"--fit-samples", "N", "64", "Training meshes the fit floor uses"},
      {"--out", "FILE", "", "Template file to write"},
      {"--json", "", "", "Print one JSON object instead of text"}},
      "demea template /usr/share/demea/hand/generic-hand-left.glb"});

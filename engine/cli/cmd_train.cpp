@@ -11,7 +11,7 @@ namespace {
 
 const char* kUsage =
     "train --data DIR --template TEMPLATE_OR_MESH --model demea|ca|mca|fca|fced [--variant edl|gl|lp] [--rotation euler|quaternion|6d] "
-    "[--conv spiral|spectral] --latent N [--epochs E] [--threads T] --out FILE.demea [--resume] [--seed S] "
+    "[--conv spiral|spectral] --latent N [--epochs E | --steps S] [--minutes M] [--patience P] [--threads T] --out FILE.demea [--resume] [--seed S] "
     "[--max-samples M] [--batch-size B] [--learning-rate LR] [--device cpu|cuda[:N]] "
     "[--world-size N --rank R --master ADDR:PORT] [--dist-timeout SECONDS]";
 
@@ -41,6 +41,10 @@ int run_train(const Args& args) {
   options.network.conv = parser.option("--conv", "spiral");
   options.network.latent = parser.int_option("--latent", 0);
   options.epochs = parser.int_option("--epochs", 0);
+  options.steps = parser.int_option("--steps", 0);
+  options.minutes = parser.double_option("--minutes", 0.0);
+  options.patience = parser.int_option("--patience", 0);
+  if (options.steps > 0 && options.epochs > 0) throw Error("give --epochs or --steps, not both");
   options.seed = static_cast<unsigned long long>(parser.int_option("--seed", 1));
   options.max_samples = parser.int_option("--max-samples", 0);
   options.batch_size = parser.int_option("--batch-size", 8);
@@ -97,6 +101,9 @@ static Registrar reg({"train", kUsage, "train an autoencoder (DEMEA or a baselin
      {"--conv", "spiral|spectral", "spiral", "Graph convolution"},
      {"--latent", "N", "required", "Latent size"},
      {"--epochs", "E", "0 (the dataset preset, else 50)", "Training epochs"},
+     {"--steps", "S", "0 (use --epochs)", "Optimisation steps instead of epochs (whole epochs: the paper trains the cloth about 120k steps, SynHand5M 340k)"},
+     {"--minutes", "M", "0 (no limit)", "Time budget: no epoch starts that would end after M minutes"},
+     {"--patience", "P", "0 (off)", "Stop once the validation error has not improved for P epochs"},
      {"--out", "FILE.demea", "required", "Bundle to write (with FILE.demea.ckpt and FILE.loss.csv beside it)"},
      {"--resume", "", "", "Continue from FILE.demea.ckpt"},
      {"--seed", "S", "1", "Random seed"},

@@ -2,7 +2,9 @@
 // skinning) on a ~7k-vertex mesh, and of each part on its own, side by side. Goal: under 1 s.
 // Also a 100k-vertex scan (goal: under 15 s on one core, OMP_NUM_THREADS=1) and a 10-part 10k
 // character. peak_rss_MiB is the process's peak so far: run one case alone
-// (--benchmark_filter) to read that case's peak memory.
+// (--benchmark_filter) to read that case's peak memory. The scan and the character run twice, side
+// by side: with the defaults (even placement, surface skinning) and with the paper's rules
+// (decimation, Euclidean skinning); issue 27 allows the defaults 20% more time.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -27,10 +29,20 @@ void BM_TemplateTotal(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(demea::build_template(body()));
 }
 
+// range(0): 0 the defaults, 1 the paper's decimation and Euclidean skinning.
+demea::TemplateOptions options_for(const benchmark::State& state) {
+  demea::TemplateOptions options;
+  if (state.range(0) == 1) {
+    options.placement = demea::NodePlacement::Decimation;
+    options.skinning = demea::SkinningKind::Euclidean;
+  }
+  return options;
+}
+
 void BM_Template100kScan(benchmark::State& state) {
   const demea::TriMesh scan = demea::testing::body_like(100000);
   int nodes = 0;
-  for (auto _ : state) nodes = demea::build_template(scan).graph.num_nodes();
+  for (auto _ : state) nodes = demea::build_template(scan, options_for(state)).graph.num_nodes();
   state.counters["graph_nodes"] = nodes;
   state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
@@ -38,7 +50,7 @@ void BM_Template100kScan(benchmark::State& state) {
 void BM_TemplateCharacter10Parts10k(benchmark::State& state) {
   const demea::TriMesh character = demea::testing::multi_part_character(10, 10000);
   int nodes = 0;
-  for (auto _ : state) nodes = demea::build_template(character).graph.num_nodes();
+  for (auto _ : state) nodes = demea::build_template(character, options_for(state)).graph.num_nodes();
   state.counters["vertices"] = character.num_vertices();
   state.counters["graph_nodes"] = nodes;
   state.counters["peak_rss_MiB"] = peak_rss_mib();
@@ -68,8 +80,8 @@ void BM_Skinning(benchmark::State& state) {
 }
 
 BENCHMARK(BM_TemplateTotal)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_Template100kScan)->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK(BM_TemplateCharacter10Parts10k)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Template100kScan)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_TemplateCharacter10Parts10k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EDGraph431)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Hierarchy)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Spirals)->Unit(benchmark::kMillisecond);

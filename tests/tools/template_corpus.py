@@ -125,13 +125,15 @@ def short(path):
 
 
 def table(rows):
-    out = ["| file | vertices | parts | levels | graph nodes | seconds | result |",
-           "| --- | ---: | ---: | --- | ---: | ---: | --- |"]
+    out = ["| file | vertices | parts | levels | graph nodes | coverage | skinning leaks | seconds | result |",
+           "| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- |"]
     for r in rows:
         result = r["result"] if r["result"] == "ok" else f'{r["result"]}: {r.get("error", "")}'.replace("|", "/")
         levels = " ".join(str(n) for n in r.get("levels", []))
+        coverage = f'{r["coverage"]["farthest"]:.2f}' if "coverage" in r else ""
+        leaks = f'{100.0 * r["skinning_leaks"]:.1f}%' if "skinning_leaks" in r else ""
         out.append(f'| {short(r["mesh"])} | {r.get("vertices", "")} | {r.get("parts", "")} | {levels} | '
-                   f'{r.get("graph_nodes", "")} | {r["seconds"]:.2f} | {result} |')
+                   f'{r.get("graph_nodes", "")} | {coverage} | {leaks} | {r["seconds"]:.2f} | {result} |')
     return "\n".join(out)
 
 

@@ -1,10 +1,20 @@
 #pragma once
 // The embedded deformation graph (supplement S.8).
+#include <string>
 #include <vector>
 
 #include "demea/mesh.hpp"
 
 namespace demea {
+
+// How the graph's nodes are placed. Even: farthest-point samples along the surface of each part
+// (apportioned by area), so every region is covered whatever its curvature; the paper's quadric
+// Decimation leaves flat and evenly curved regions (where every collapse costs the same) to tie
+// breaks and can empty half a sheet. Grid: the regular sub-grid of a rows x cols sheet (the paper's
+// hand-made cloth graph), chosen by the template for a mesh that is such a grid.
+enum class NodePlacement { Even, Decimation, Grid };
+const char* node_placement_name(NodePlacement placement);  // "even", "decimation", "grid"
+NodePlacement parse_node_placement(const std::string& text);  // throws demea::Error naming the choices
 
 struct EDGraph {
   // node_vertex[l] = mesh vertex index of node l, sorted increasingly (so node l is vertex l of
@@ -32,6 +42,23 @@ TriMesh decimate_quadric(const TriMesh& mesh, int target_vertices);
 // components still apart are joined through their closest node pair, so an eye or a shirt follows
 // the body. Vertices in no face never become nodes. Throws demea::Error if node_count is < 4 or
 // more than the vertices in faces.
-EDGraph build_ed_graph(const TriMesh& mesh, int node_count);
+EDGraph build_ed_graph(const TriMesh& mesh, int node_count, NodePlacement placement = NodePlacement::Decimation);
+
+// Even placement (NodePlacement::Even): the same apportioning over parts, each part's nodes its
+// farthest-point samples along the surface; edges join nodes whose surface Voronoi cells share a
+// mesh edge, plus the nearest-node links between parts. Deterministic.
+EDGraph build_even_ed_graph(const TriMesh& mesh, int node_count);
+
+// How evenly the nodes cover the mesh: `farthest` is the largest distance from a surface vertex
+// (in a face of `mesh`) to its nearest node, in units of `spacing`, the median over nodes of the
+// distance to the nearest other node; `beyond` is the share of surface vertices farther than
+// `poor` spacings from every node. Euclidean distances. A graph is poor when farthest > poor.
+struct GraphCoverage {
+  double farthest = 0, spacing = 0, beyond = 0;
+  int farthest_vertex = -1;
+  static constexpr double poor = 2.5;
+  bool is_poor() const { return farthest > poor; }
+};
+GraphCoverage graph_coverage(const TriMesh& mesh, const EDGraph& graph);
 
 }  // namespace demea

@@ -1,6 +1,7 @@
 #pragma once
 // The CoMA mesh hierarchy: repeated vertex-subset quadric edge collapses, with sampling matrices.
 #include <Eigen/SparseCore>
+#include <optional>
 #include <vector>
 
 #include "demea/mesh.hpp"
@@ -68,5 +69,25 @@ Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen:
 // left; only a vertex whose part has vanished on the coarse level uses the whole coarse mesh.
 SparseMatrix upsampling_matrix(const TriMesh& fine, const TriMesh& coarse, const Eigen::VectorXi& kept,
                                const Eigen::VectorXi* fine_part_of = nullptr);
+
+// A mesh that is a regular rows x cols sheet: vertex r * cols + c at row r, column c, two
+// triangles per grid cell (the cloth's canonical mesh).
+struct GridShape {
+  int rows = 0, cols = 0;
+};
+// The grid shape when every face of `mesh` lies in one cell of some rows x cols lattice of its
+// vertex ids (rows, cols >= 4) and there are exactly two faces per cell; nullopt otherwise.
+std::optional<GridShape> detect_grid(const TriMesh& mesh);
+
+// Rows (or columns) per level of the paper's regular cloth hierarchy: first every other line
+// (31 -> 16), then ceil(0.6 n) evenly spread lines (16 -> 10 -> 6 -> 4), so a 31 x 31 sheet gives
+// 961 / 256 / 100 / 36 / 16 as in the paper. `levels` counts level 0.
+std::vector<int> grid_level_lines(int lines, int levels);
+
+// The regular hierarchy of a grid sheet: each level the sub-grid of the lines above (a subset of
+// the finer level's vertices, faces two per cell), down by selection and up by barycentric
+// interpolation on the coarse triangles (upsampling_matrix). Throws demea::Error when the mesh is
+// not that grid or a level would have fewer than 2 lines.
+MeshHierarchy build_grid_hierarchy(const TriMesh& mesh, GridShape shape, int levels);
 
 }  // namespace demea

@@ -1,13 +1,23 @@
 #pragma once
 // Skinning of template vertices to ED-graph nodes (supplement S.2).
+#include <string>
+
 #include "demea/mesh.hpp"
 
 namespace demea {
+
+// How a vertex finds its nodes: the paper's Euclidean nearest nodes, or the nodes nearest along
+// the surface (edge paths, seams joined), which keeps a finger's vertices off the next finger.
+enum class SkinningKind { Euclidean, Surface };
+const char* skinning_kind_name(SkinningKind kind);  // "euclidean", "surface"
+// Throws demea::Error naming the choices for any other text.
+SkinningKind parse_skinning_kind(const std::string& text);
 
 struct Skinning {
   Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> nodes;       // N x k
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> weights;  // N x k
   double sigma = 0.0;
+  SkinningKind kind = SkinningKind::Euclidean;
   int k() const { return static_cast<int>(nodes.cols()); }
 };
 
@@ -25,5 +35,21 @@ int skinning_neighbours_for_level(int graph_level);
 // not move the mesh rigidly (sum w != 1 scales the result towards the origin), and the EDL must
 // reproduce the template exactly for identity parameters.
 Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int k);
+
+// The same weights over distances along the surface of `surface` (the level-0 mesh with seams
+// joined: its faces index only representatives): per vertex the k nodes nearest along the mesh
+// edges, w = exp(-d^2 / (2 sigma^2)) with the Euclidean rule's sigma. Nodes are mesh vertices
+// (`node_vertex`). A seam duplicate copies its representative's row; a vertex no node reaches
+// within the search radius (a loose vertex, a part without a node) falls back to the Euclidean
+// rule. Fewer than k reachable nodes leave the remaining entries at weight 0 on the nearest node.
+// Throws as compute_skinning does.
+Skinning compute_surface_skinning(const TriMesh& surface, const Eigen::VectorXi& representative,
+                                  const Vertices& node_positions, const Eigen::VectorXi& node_vertex, int k);
+
+// Share of the surface vertices (in faces of `surface`) that give more than 5% of their weight to
+// nodes whose path along the surface is over 2.5 times the straight line (or that no path
+// reaches): weight leaking across a gap, such as from one finger to the next.
+double skinning_leak_fraction(const TriMesh& surface, const Skinning& skinning, const Vertices& node_positions,
+                              const Eigen::VectorXi& node_vertex);
 
 }  // namespace demea

@@ -1,6 +1,7 @@
 #pragma once
 // A template: everything precomputed from one canonical mesh that the networks need.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,12 @@ struct TemplateOptions {
   // Spiral length per level; empty means default_spiral_length() of each level.
   std::vector<int> spiral_lengths;
   int spiral_dilation = 1;
+  // Node placement; nullopt chooses: Grid for a mesh that is a regular sheet (detect_grid), else
+  // Even. Grid needs such a mesh and its own hierarchy (the paper's cloth levels).
+  std::optional<NodePlacement> placement;
+  // Surface by default: on the hand the paper's Euclidean weights give 9% of the vertices weight on
+  // nodes of another finger, and the fit floor falls with surface weights (docs/templates.md).
+  SkinningKind skinning = SkinningKind::Surface;
 };
 
 struct MeshTemplate {
@@ -43,6 +50,7 @@ struct MeshTemplate {
   MeshHierarchy hierarchy;
   EDGraph graph;
   int graph_level = 1;              // the hierarchy level whose vertices are exactly the graph nodes
+  NodePlacement placement = NodePlacement::Decimation;  // how the graph was placed (format 2 files: decimation)
   std::vector<Spirals> spirals;     // per level
   std::vector<SparseMatrix> laplacians;  // per level, scaled (L~) for Chebyshev convolutions
   Skinning skinning;

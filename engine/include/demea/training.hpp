@@ -70,6 +70,14 @@ void check_device(const std::string& device);
 struct TrainOptions {
   NetworkConfig network;
   int epochs = 0;           // 0: the preset for the dataset (epoch_preset), else 50
+  // > 0: train for this many optimisation steps instead (whole epochs: the epochs that reach it),
+  // so runs on datasets of other sizes compare at the paper's step counts.
+  long long steps = 0;
+  // > 0: a time budget in minutes for the epochs: no epoch starts that the last one's duration
+  // says would end past it. patience > 0: stop once the validation error has not improved on its
+  // best for that many epochs (a plateau). Either way the bundle holds the last epoch run.
+  double minutes = 0;
+  int patience = 0;
   int batch_size = 8;
   double learning_rate = 1e-4, beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
   unsigned long long seed = 1;

@@ -3,6 +3,9 @@
 
 #include <omp.h>
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -43,6 +46,38 @@ nlohmann::json options_json(const ClothOptions& o) {
           {"max_edge_stretch", o.max_edge_stretch}};
 }
 
+// The flat sheet turned and moved onto the training frames as a whole (Kabsch over the summed
+// cross-covariance of every training frame with the centred sheet): DEMEA's nodes start from the
+// template, and a template whose rows ran the other way started every node near a half turn.
+class TemplateAlignment {
+ public:
+  explicit TemplateAlignment(TriMesh flat) : flat_(std::move(flat)) {}
+  void add(const Vertices& frame) {
+    const Eigen::RowVector3d centre = frame.colwise().mean();
+    covariance_ += flat_.V.transpose() * (frame.rowwise() - centre);
+    centres_ += centre;
+    ++frames_;
+  }
+  TriMesh aligned(double& angle_deg) const {
+    angle_deg = 0;
+    if (frames_ == 0) return flat_;
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance_, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
+    angle_deg = std::acos(std::clamp((R.trace() - 1.0) / 2.0, -1.0, 1.0)) * 180.0 / M_PI;
+    TriMesh mesh = flat_;
+    mesh.V = (flat_.V * R.transpose()).rowwise() + centres_ / static_cast<double>(frames_);
+    return mesh;
+  }
+
+ private:
+  TriMesh flat_;  // centred on the origin
+  Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Zero();
+  Eigen::RowVector3d centres_ = Eigen::RowVector3d::Zero();
+  long long frames_ = 0;
+};
+
 }  // namespace
 
 ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOptions& options,
@@ -63,6 +98,7 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
   ClothReport report;
   nlohmann::json validation_sequences = nlohmann::json::array();
   std::vector<float> xyz(static_cast<size_t>(n) * 3);
+  TemplateAlignment alignment(cloth_template(options.resolution, options.side_m * 1000.0));
 
   // A run whose sequences keep failing the stretch rule would never finish; stop it early.
   constexpr int kMaxSequencesWithoutFrames = 50;
@@ -112,6 +148,7 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
         ++report.test;
       } else {
         train.append(xyz.data());
+        alignment.add(V);
         meta.train_labels.push_back(label);
         ++report.train;
       }
@@ -137,9 +174,12 @@ ClothReport generate_cloth_dataset(const std::string& out_dir, const ClothOption
       {"sequences", report.sequences},
       {"simulated_frames", report.simulated_frames},
       {"rejected_frames", report.rejected_frames}};
+  double template_turn_deg = 0;
+  const TriMesh template_mesh = alignment.aligned(template_turn_deg);
+  meta.provenance["template"] = {{"aligned_to", "training frames (Kabsch over all of them)"}, {"turn_deg", template_turn_deg}};
   train.close();
   test.close();
-  write_dataset_files(out_dir, cloth_template(options.resolution, options.side_m * 1000.0), meta);
+  write_dataset_files(out_dir, template_mesh, meta);
   guard.commit();
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -17,6 +17,16 @@ void require_finite(const Vertices& points, const std::string& what) {
 
 }  // namespace
 
+const char* skinning_kind_name(SkinningKind kind) {
+  return kind == SkinningKind::Surface ? "surface" : "euclidean";
+}
+
+SkinningKind parse_skinning_kind(const std::string& text) {
+  for (SkinningKind kind : {SkinningKind::Euclidean, SkinningKind::Surface})
+    if (text == skinning_kind_name(kind)) return kind;
+  throw Error("skinning", "'" + text + "' is not one of euclidean, surface");
+}
+
 int skinning_neighbours_for_level(int graph_level) {
   if (graph_level == 1) return 6;
   // The paper's level-2 count also on the deeper graph levels of large meshes (its graphs never

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -276,7 +277,13 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   const int world = communicator.world_size(), rank = communicator.rank();
   const bool root = communicator.is_root();
   const std::string name = dataset_name(data);
-  const int epochs = options.epochs > 0 ? options.epochs : (epoch_preset(name) > 0 ? epoch_preset(name) : 50);
+  const long long steps_per_epoch =
+      (static_cast<long long>(train_indices.size()) + options.batch_size * world - 1) / (static_cast<long long>(options.batch_size) * world);
+  if (options.steps < 0 || options.minutes < 0 || options.patience < 0)
+    throw Error("--steps, --minutes and --patience must not be negative");
+  const int epochs = options.steps > 0 ? static_cast<int>((options.steps + steps_per_epoch - 1) / std::max(1LL, steps_per_epoch))
+                     : options.epochs > 0 ? options.epochs
+                                          : (epoch_preset(name) > 0 ? epoch_preset(name) : 50);
 
   nn::BundleContent content;
   content.network = options.network;
@@ -286,6 +293,8 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
                                    {"beta1", options.beta1},      {"beta2", options.beta2},
                                    {"epsilon", options.epsilon},  {"batch_size", options.batch_size * world},
                                    {"epochs", epochs},            {"seed", options.seed},
+                                   {"steps", static_cast<long long>(epochs) * steps_per_epoch},
+                                   {"minutes", options.minutes},  {"patience", options.patience},
                                    {"loss", content.network.variant == "gl" ? "graph_l1" : "per_vertex_l1"},
                                    {"max_samples", options.max_samples}, {"ranks", world}};
   content.info.dataset = {{"dir", std::filesystem::absolute(data_dir).string()},
@@ -357,7 +366,15 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   long long stepped = 0;
   const auto total = static_cast<long long>(epochs) * static_cast<long long>(train_indices.size());
   long long done = static_cast<long long>(first_epoch - 1) * static_cast<long long>(train_indices.size());
+  const auto budget_start = std::chrono::steady_clock::now();
+  double last_epoch_seconds = 0, best_val = std::numeric_limits<double>::infinity();
+  int since_best = 0;
   for (int epoch = first_epoch; epoch <= epochs; ++epoch) {
+    if (options.minutes > 0 && epoch > first_epoch) {
+      const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - budget_start).count();
+      if (communicator.sum(spent + last_epoch_seconds > 60.0 * options.minutes ? 1.0 : 0.0) > 0) break;
+    }
+    if (options.patience > 0 && since_best >= options.patience) break;
     network->train();
     const auto order = nn::epoch_order(train_indices, options.seed, epoch);
     nn::LatentAccumulator latent_stats(content.network.latent);
@@ -387,7 +404,8 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
       if (!progress.update(done, total, status.str())) throw Cancelled();
     }
     loss_sum = communicator.sum(loss_sum);
-    step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_start).count();
+    last_epoch_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_start).count();
+    step_seconds += last_epoch_seconds;
     stepped += static_cast<long long>(order.size());
     report.samples_per_second = static_cast<double>(stepped) / std::max(1e-9, step_seconds);
     latent_stats.reduce_across(communicator);
@@ -398,6 +416,8 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
       val_error = communicator.sum(sum) / std::max(1.0, communicator.sum(static_cast<double>(count)));
     }
     content.info.training_curve.push_back({{"epoch", epoch}, {"train_loss", train_loss}, {"val_error", val_error}});
+    since_best = val_error < best_val ? 0 : since_best + 1;
+    best_val = std::min(best_val, val_error);
     content.latent = latent_stats.stats();
     state.epoch = epoch;
     report.epochs_run += 1;
@@ -411,7 +431,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     make_bundle_file(content, t, network).save(out);
     nn::write_loss_curve(loss_curve_path(out), content.info.training_curve);
   }
-  report.last_epoch = epochs;
+  report.last_epoch = state.epoch > 0 ? state.epoch : epochs;
   if (!root) return report;
 
   // The final bundle: latent statistics with the final weights over the whole training set, and

@@ -14,6 +14,7 @@
 #include "geometry/collapse_mesh.hpp"
 #include "geometry/collapse_queue.hpp"
 #include "geometry/quadric.hpp"
+#include "template/graph_sites.hpp"
 #include "demea/error.hpp"
 #include "demea/geometry/apportion.hpp"
 #include "demea/geometry/mesh_topology.hpp"
@@ -283,6 +284,10 @@ std::vector<int> assign_sites(const Vertices& V, const Vertices& sites) {
   return chosen;
 }
 
+}  // namespace
+
+namespace detail {
+
 // Adds each node's nearest nodes (any part), then joins components that are still apart through
 // their closest node pairs (Kruskal over all pairs), so every part is linked to its neighbours.
 void link_nearest_nodes(const Vertices& positions, std::vector<Edge>& edges) {
@@ -316,9 +321,64 @@ void link_nearest_nodes(const Vertices& positions, std::vector<Edge>& edges) {
   }
 }
 
-}  // namespace
 
-EDGraph build_ed_graph(const TriMesh& mesh, int node_count) {
+EDGraph graph_from_sites(const TriMesh& mesh, const std::vector<int>& vertex_of_site,
+                         const std::vector<std::pair<int, int>>& site_edges, bool link_nearest) {
+  const int nodes = static_cast<int>(vertex_of_site.size());
+  std::vector<int> order(static_cast<size_t>(nodes));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int l, int m) {
+    return vertex_of_site[static_cast<size_t>(l)] < vertex_of_site[static_cast<size_t>(m)];
+  });
+  std::vector<int> rank(static_cast<size_t>(nodes));
+  EDGraph graph;
+  graph.node_vertex.resize(nodes);
+  graph.positions.resize(nodes, 3);
+  for (int l = 0; l < nodes; ++l) {
+    const int site = order[static_cast<size_t>(l)];
+    rank[static_cast<size_t>(site)] = l;
+    graph.node_vertex(l) = vertex_of_site[static_cast<size_t>(site)];
+    graph.positions.row(l) = mesh.V.row(graph.node_vertex(l));
+  }
+
+  std::vector<Edge> edges;
+  edges.reserve(site_edges.size());
+  for (const Edge& e : site_edges) {
+    const int l = rank[static_cast<size_t>(e.first)], m = rank[static_cast<size_t>(e.second)];
+    if (l != m) edges.emplace_back(std::min(l, m), std::max(l, m));
+  }
+  if (link_nearest) link_nearest_nodes(graph.positions, edges);
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  graph.edges.resize(static_cast<Eigen::Index>(edges.size()), 2);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    graph.edges(static_cast<Eigen::Index>(e), 0) = edges[e].first;
+    graph.edges(static_cast<Eigen::Index>(e), 1) = edges[e].second;
+  }
+  return graph;
+}
+
+}  // namespace detail
+
+const char* node_placement_name(NodePlacement placement) {
+  switch (placement) {
+    case NodePlacement::Even: return "even";
+    case NodePlacement::Decimation: return "decimation";
+    case NodePlacement::Grid: return "grid";
+  }
+  return "?";
+}
+
+NodePlacement parse_node_placement(const std::string& text) {
+  for (NodePlacement p : {NodePlacement::Even, NodePlacement::Decimation, NodePlacement::Grid})
+    if (text == node_placement_name(p)) return p;
+  throw Error("node placement '" + text + "' is not one of even, decimation, grid");
+}
+
+EDGraph build_ed_graph(const TriMesh& mesh, int node_count, NodePlacement placement) {
+  if (placement == NodePlacement::Even) return build_even_ed_graph(mesh, node_count);
+  if (placement == NodePlacement::Grid)
+    throw Error("build_ed_graph", "a grid graph comes from the grid hierarchy (build_template), not from a node count");
   validate_mesh(mesh, "build_ed_graph");
   const MeshParts parts = connected_parts(mesh.F, mesh.num_vertices());
   const int surface = std::accumulate(parts.vertices.begin(), parts.vertices.end(), 0);
@@ -349,39 +409,8 @@ EDGraph build_ed_graph(const TriMesh& mesh, int node_count) {
       site_edges.emplace_back(first + decimated_edges(e, 0), first + decimated_edges(e, 1));
   }
 
-  const int nodes = static_cast<int>(vertex_of_site.size());
-  std::vector<int> order(static_cast<size_t>(nodes));
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int l, int m) {
-    return vertex_of_site[static_cast<size_t>(l)] < vertex_of_site[static_cast<size_t>(m)];
-  });
-  std::vector<int> rank(static_cast<size_t>(nodes));
-  EDGraph graph;
-  graph.node_vertex.resize(nodes);
-  graph.positions.resize(nodes, 3);
-  for (int l = 0; l < nodes; ++l) {
-    const int site = order[static_cast<size_t>(l)];
-    rank[static_cast<size_t>(site)] = l;
-    graph.node_vertex(l) = vertex_of_site[static_cast<size_t>(site)];
-    graph.positions.row(l) = mesh.V.row(graph.node_vertex(l));
-  }
-
-  std::vector<Edge> edges;
-  edges.reserve(site_edges.size());
-  for (const Edge& e : site_edges) {
-    const int l = rank[static_cast<size_t>(e.first)], m = rank[static_cast<size_t>(e.second)];
-    edges.emplace_back(std::min(l, m), std::max(l, m));
-  }
   // A single closed part keeps the paper's graph: the decimated mesh's edges alone.
-  if (parts.count > 1 || sampled_without_edges) link_nearest_nodes(graph.positions, edges);
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  graph.edges.resize(static_cast<Eigen::Index>(edges.size()), 2);
-  for (size_t e = 0; e < edges.size(); ++e) {
-    graph.edges(static_cast<Eigen::Index>(e), 0) = edges[e].first;
-    graph.edges(static_cast<Eigen::Index>(e), 1) = edges[e].second;
-  }
-  return graph;
+  return detail::graph_from_sites(mesh, vertex_of_site, site_edges, parts.count > 1 || sampled_without_edges);
 }
 
 }  // namespace demea

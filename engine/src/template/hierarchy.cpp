@@ -27,6 +27,8 @@ using detail::Quadric;
 
 constexpr const char* kWhere = "build_hierarchy";
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Units of the quadric (squared distance per plane); 1e-3 weighs like a bend of about 2 degrees.
+constexpr double kEdgeLengthWeight = 1e-3;
 
 Eigen::Vector3d point(const Vertices& V, int i) { return V.row(i).transpose(); }
 
@@ -128,8 +130,13 @@ class SubsetDecimation {
   // Cost of keeping an endpoint = merged quadric at that endpoint; locked vertices never go.
   void push(int a, int b) {
     const Quadric merged = quadrics_[static_cast<size_t>(a)] + quadrics_[static_cast<size_t>(b)];
-    const double keep_a = is_locked(b) ? kInfinity : merged(point(mesh_.V, a));
-    const double keep_b = is_locked(a) ? kInfinity : merged(point(mesh_.V, b));
+    // A small edge-length term spreads the collapses where the quadrics tie (flat or evenly
+    // curved regions): there the shortest edges go first, which are where the level is still
+    // dense, instead of the lowest vertex ids, which ate flat sheets from one end. Next to a bend
+    // of a few degrees the quadric term already dominates it.
+    const double spread = kEdgeLengthWeight * (point(mesh_.V, a) - point(mesh_.V, b)).squaredNorm();
+    const double keep_a = is_locked(b) ? kInfinity : merged(point(mesh_.V, a)) + spread;
+    const double keep_b = is_locked(a) ? kInfinity : merged(point(mesh_.V, b)) + spread;
     if (keep_a == kInfinity && keep_b == kInfinity) return;
     CollapseCandidate candidate;
     candidate.a = a;

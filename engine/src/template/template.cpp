@@ -161,24 +161,39 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
   }
   if (topology.faces.rows() == 0)
     throw Error(options.source, "has no triangle left after dropping degenerate faces: a template needs a surface");
-  if (options.graph_nodes == 0 && nodes < 4)
-    throw Error(options.source, "has " + std::to_string(surface) +
-                                    " vertices in triangles, too few for a template: the ED graph needs 4 nodes on "
-                                    "level 1, so at least 13 vertices (subdivide the mesh)");
-  if (nodes < 4 || nodes >= sizes[static_cast<size_t>(t.graph_level) - 1])
-    throw Error(options.source, std::to_string(nodes) + " graph nodes do not fit a mesh of " + std::to_string(surface) +
-                                    " vertices in triangles (use --graph-nodes between 4 and " +
-                                    std::to_string(std::max(4, sizes[static_cast<size_t>(t.graph_level) - 1] - 1)) + ")");
-  t.graph = build_ed_graph(level_zero, nodes);
+  const std::optional<GridShape> grid = topology.welded_vertices == 0 ? detect_grid(level_zero) : std::nullopt;
+  t.placement = options.placement.value_or(grid ? NodePlacement::Grid : NodePlacement::Even);
+  if (t.placement == NodePlacement::Grid) {
+    if (!grid) throw Error(options.source, "is not a regular grid sheet, so it cannot take the grid graph (use --placement even)");
+    if (options.graph_nodes != 0)
+      throw Error(options.source, "the grid graph has its own node count (every other line): leave --graph-nodes out or use --placement even");
+    t.graph_level = 1;
+    t.hierarchy = build_grid_hierarchy(level_zero, *grid, static_cast<int>(factors.size()) + 1);
+    const auto& level_one = t.hierarchy.levels[1];
+    const auto edges = unique_edges(level_one.F);
+    t.graph.node_vertex = t.hierarchy.kept[0];
+    t.graph.positions = level_one.V;
+    t.graph.edges = edges;
+  } else {
+    if (options.graph_nodes == 0 && nodes < 4)
+      throw Error(options.source, "has " + std::to_string(surface) +
+                                      " vertices in triangles, too few for a template: the ED graph needs 4 nodes on "
+                                      "level 1, so at least 13 vertices (subdivide the mesh)");
+    if (nodes < 4 || nodes >= sizes[static_cast<size_t>(t.graph_level) - 1])
+      throw Error(options.source, std::to_string(nodes) + " graph nodes do not fit a mesh of " + std::to_string(surface) +
+                                      " vertices in triangles (use --graph-nodes between 4 and " +
+                                      std::to_string(std::max(4, sizes[static_cast<size_t>(t.graph_level) - 1] - 1)) + ")");
+    t.graph = build_ed_graph(level_zero, nodes, t.placement);
 
-  HierarchyOptions h;
-  h.factors = factors;
-  h.representative = topology.representative;
-  h.locked_vertices.assign(t.graph.node_vertex.data(), t.graph.node_vertex.data() + t.graph.node_vertex.size());
-  h.locked_down_to = t.graph_level;
-  h.exact_level = t.graph_level;
-  h.exact_count = t.graph.num_nodes();
-  t.hierarchy = build_hierarchy(level_zero, h);
+    HierarchyOptions h;
+    h.factors = factors;
+    h.representative = topology.representative;
+    h.locked_vertices.assign(t.graph.node_vertex.data(), t.graph.node_vertex.data() + t.graph.node_vertex.size());
+    h.locked_down_to = t.graph_level;
+    h.exact_level = t.graph_level;
+    h.exact_count = t.graph.num_nodes();
+    t.hierarchy = build_hierarchy(level_zero, h);
+  }
   const Eigen::VectorXi graph_level_ids = level_vertex_ids(t.hierarchy)[static_cast<size_t>(t.graph_level)];
   // Eigen compares vectors of different lengths by asserting, not by answering false.
   if (graph_level_ids.size() != t.graph.node_vertex.size() || graph_level_ids != t.graph.node_vertex)
@@ -198,7 +213,10 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
     t.laplacians.push_back(k == 0 ? level_zero_laplacian(level.F, t.representative)
                                   : scaled_laplacian(level.F, level.num_vertices()));
   }
-  t.skinning = compute_skinning(mesh.V, t.graph.positions, skinning_neighbours_for_level(t.graph_level));
+  const int neighbours = skinning_neighbours_for_level(t.graph_level);
+  t.skinning = options.skinning == SkinningKind::Surface
+                   ? compute_surface_skinning(level_zero, t.representative, t.graph.positions, t.graph.node_vertex, neighbours)
+                   : compute_skinning(mesh.V, t.graph.positions, neighbours);
   return t;
 }
 
@@ -224,6 +242,8 @@ void write_template(const MeshTemplate& t, TensorFile& file) {
                                {"levels", t.level_sizes()},
                                {"graph_level", t.graph_level},
                                {"skinning_sigma", t.skinning.sigma},
+                               {"skinning", skinning_kind_name(t.skinning.kind)},
+                               {"placement", node_placement_name(t.placement)},
                                {"spiral_lengths", t.spiral_lengths()},
                                {"level_targets", t.hierarchy.targets},
                                {"hygiene", t.hygiene}};
@@ -243,6 +263,9 @@ MeshTemplate read_template(const TensorFile& file) {
     sizes = meta.at("levels").get<std::vector<int>>();
     t.graph_level = meta.at("graph_level").get<int>();
     t.skinning.sigma = meta.at("skinning_sigma").get<double>();
+    // Files written before these were recorded hold the paper's Euclidean, decimated graphs.
+    t.skinning.kind = parse_skinning_kind(meta.value("skinning", std::string("euclidean")));
+    t.placement = parse_node_placement(meta.value("placement", std::string("decimation")));
   } catch (const std::exception& e) {
     throw Error(src, std::string("template metadata is malformed: ") + e.what());
   }
@@ -363,8 +386,13 @@ nlohmann::json template_summary(const MeshTemplate& t) {
           {"graph_nodes", t.graph.num_nodes()},
           {"graph_edges", t.graph.edges.rows()},
           {"spiral_lengths", t.spiral_lengths()},
+          {"placement", node_placement_name(t.placement)},
+          {"skinning", skinning_kind_name(t.skinning.kind)},
           {"skinning_neighbours", t.skinning.k()},
           {"skinning_sigma", t.skinning.sigma}};
+  const GraphCoverage coverage = graph_coverage(t.hierarchy.levels[0], t.graph);
+  summary["coverage"] = {{"farthest", coverage.farthest}, {"spacing", coverage.spacing}, {"beyond", coverage.beyond},
+                         {"poor", coverage.is_poor()}};
   for (const auto& [key, value] : t.hygiene.items()) summary[key] = value;
   return summary;
 }

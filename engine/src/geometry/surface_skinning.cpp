@@ -1,0 +1,123 @@
+// Skinning weights over distances along the surface, and the leak measure (demea/skinning.hpp).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "demea/error.hpp"
+#include "demea/geometry/surface_graph.hpp"
+#include "demea/skinning.hpp"
+
+namespace demea {
+namespace {
+
+// The k-th nearest node lies about sqrt(k / pi) node spacings away on a surface: the walk goes
+// this many times further, so that k nodes are found wherever the surface allows.
+constexpr double kSearchRadiusFactor = 2.5;
+constexpr double kLeakWeight = 0.05, kLeakDetour = 2.5;
+
+// Median distance from a node to its nearest other node.
+double median_node_spacing(const Vertices& nodes) {
+  const Eigen::Index n = nodes.rows();
+  if (n < 2) return 0.0;
+  std::vector<double> nearest(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  for (Eigen::Index l = 0; l < n; ++l)
+    for (Eigen::Index m = 0; m < n; ++m)
+      if (m != l) nearest[static_cast<size_t>(l)] = std::min(nearest[static_cast<size_t>(l)], (nodes.row(l) - nodes.row(m)).norm());
+  std::nth_element(nearest.begin(), nearest.begin() + n / 2, nearest.end());
+  return nearest[static_cast<size_t>(n / 2)];
+}
+
+double search_radius(const Vertices& nodes, int k) {
+  return kSearchRadiusFactor * std::max(1.0, std::sqrt(static_cast<double>(k) / M_PI)) * median_node_spacing(nodes);
+}
+
+// Per vertex, the nodes reached along the surface within `radius`, (distance, node), unsorted.
+std::vector<std::vector<std::pair<double, int>>> nodes_along_surface(const SurfaceGraph& graph,
+                                                                      const Eigen::VectorXi& node_vertex, double radius) {
+  std::vector<std::vector<std::pair<double, int>>> reached(static_cast<size_t>(graph.num_vertices()));
+  for (Eigen::Index l = 0; l < node_vertex.size(); ++l)
+    visit_within(graph, node_vertex[l], radius, [&](int v, double d) {
+      reached[static_cast<size_t>(v)].emplace_back(d, static_cast<int>(l));
+    });
+  return reached;
+}
+
+std::vector<char> vertices_in_faces(const Faces& F, Eigen::Index vertices) {
+  std::vector<char> in_face(static_cast<size_t>(vertices), 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) in_face[static_cast<size_t>(F(f, c))] = 1;
+  return in_face;
+}
+
+}  // namespace
+
+Skinning compute_surface_skinning(const TriMesh& surface, const Eigen::VectorXi& representative,
+                                  const Vertices& node_positions, const Eigen::VectorXi& node_vertex, int k) {
+  Skinning skinning = compute_skinning(surface.V, node_positions, k);  // validates; the fallback rows
+  skinning.kind = SkinningKind::Surface;
+  k = skinning.k();
+  const int n = surface.num_vertices();
+  if (representative.size() != n || node_vertex.size() != node_positions.rows())
+    throw Error("skinning", "the seam representatives or node vertices do not match the mesh and graph");
+  const double two_sigma_squared = 2.0 * skinning.sigma * skinning.sigma;
+  const SurfaceGraph graph = surface_graph(surface.V, surface.F);
+  auto reached = nodes_along_surface(graph, node_vertex, search_radius(node_positions, k));
+  for (int v = 0; v < n; ++v) {
+    auto& found = reached[static_cast<size_t>(v)];
+    if (found.empty() || two_sigma_squared <= 0.0) continue;  // keeps the Euclidean row
+    const int take = std::min(k, static_cast<int>(found.size()));
+    std::partial_sort(found.begin(), found.begin() + take, found.end());
+    double total = 0.0;
+    for (int j = 0; j < k; ++j) {
+      const auto& [d, node] = found[static_cast<size_t>(std::min(j, take - 1))];
+      const double w = j < take ? std::exp(-d * d / two_sigma_squared) : 0.0;
+      skinning.nodes(v, j) = node;
+      skinning.weights(v, j) = w;
+      total += w;
+    }
+    if (total > 0.0) {
+      skinning.weights.row(v) /= total;
+    } else {
+      skinning.weights.row(v).setZero();
+      skinning.weights(v, 0) = 1.0;
+    }
+  }
+  for (int v = 0; v < n; ++v)
+    if (representative[v] != v) {
+      skinning.nodes.row(v) = skinning.nodes.row(representative[v]);
+      skinning.weights.row(v) = skinning.weights.row(representative[v]);
+    }
+  return skinning;
+}
+
+double skinning_leak_fraction(const TriMesh& surface, const Skinning& skinning, const Vertices& node_positions,
+                              const Eigen::VectorXi& node_vertex) {
+  const int n = surface.num_vertices();
+  if (skinning.nodes.rows() != n || node_vertex.size() != node_positions.rows()) return 0.0;
+  const double radius = search_radius(node_positions, skinning.k());
+  const auto reached = nodes_along_surface(surface_graph(surface.V, surface.F), node_vertex, radius);
+  const std::vector<char> in_face = vertices_in_faces(surface.F, n);
+  long long counted = 0, leaking = 0;
+  for (int v = 0; v < n; ++v) {
+    if (!in_face[static_cast<size_t>(v)]) continue;
+    ++counted;
+    double leaked = 0.0;
+    for (int j = 0; j < skinning.k(); ++j) {
+      const int node = skinning.nodes(v, j);
+      const double straight = (surface.V.row(v) - node_positions.row(node)).norm();
+      double along = std::numeric_limits<double>::infinity();
+      for (const auto& [d, l] : reached[static_cast<size_t>(v)])
+        if (l == node) along = d;
+      // A node out of the walk's reach counts when even the radius is a detour for it.
+      const bool detour = std::isinf(along) ? radius > kLeakDetour * straight : along > kLeakDetour * straight;
+      if (detour) leaked += skinning.weights(v, j);
+    }
+    if (leaked > kLeakWeight) ++leaking;
+  }
+  return counted > 0 ? static_cast<double>(leaking) / static_cast<double>(counted) : 0.0;
+}
+
+}  // namespace demea

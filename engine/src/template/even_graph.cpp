@@ -1,0 +1,88 @@
+// Even node placement and the coverage measure (demea/ed_graph.hpp).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "demea/ed_graph.hpp"
+#include "demea/error.hpp"
+#include "demea/geometry/apportion.hpp"
+#include "demea/geometry/mesh_topology.hpp"
+#include "demea/geometry/point_grid.hpp"
+#include "demea/geometry/surface_graph.hpp"
+#include "template/graph_sites.hpp"
+
+namespace demea {
+
+EDGraph build_even_ed_graph(const TriMesh& mesh, int node_count) {
+  validate_mesh(mesh, "build_ed_graph");
+  const MeshParts parts = connected_parts(mesh.F, mesh.num_vertices());
+  const int surface = std::accumulate(parts.vertices.begin(), parts.vertices.end(), 0);
+  if (node_count < 4 || node_count > surface)
+    throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
+                                      std::to_string(surface) + " (the mesh's vertices in faces)");
+  const std::vector<int> counts = apportion(std::max(node_count, parts.count), part_areas(mesh.V, mesh.F, parts),
+                                            std::vector<int>(static_cast<size_t>(parts.count), 1), parts.vertices);
+  std::vector<std::vector<int>> part_vertices(static_cast<size_t>(parts.count));
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (parts.part_of[v] >= 0) part_vertices[static_cast<size_t>(parts.part_of[v])].push_back(v);
+
+  const SurfaceGraph edges_of_mesh = surface_graph(mesh.V, mesh.F);
+  std::vector<int> vertex_of_site, cell_of(static_cast<size_t>(mesh.num_vertices()), -1), local_cell;
+  for (int p = 0; p < parts.count; ++p) {
+    const int first = static_cast<int>(vertex_of_site.size());
+    const auto& vertices = part_vertices[static_cast<size_t>(p)];
+    for (int v : farthest_point_sites(edges_of_mesh, mesh.V, vertices, counts[static_cast<size_t>(p)], local_cell))
+      vertex_of_site.push_back(v);
+    for (int v : vertices) cell_of[static_cast<size_t>(v)] = first + local_cell[static_cast<size_t>(v)];
+  }
+  // Nodes whose surface Voronoi cells touch are neighbours: the dual of the cells, as the
+  // decimated mesh's edges are for the paper's placement.
+  std::vector<std::pair<int, int>> site_edges;
+  const auto mesh_edges = unique_edges(mesh.F);
+  for (Eigen::Index e = 0; e < mesh_edges.rows(); ++e) {
+    const int a = cell_of[static_cast<size_t>(mesh_edges(e, 0))], b = cell_of[static_cast<size_t>(mesh_edges(e, 1))];
+    if (a != b && a >= 0 && b >= 0) site_edges.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  return detail::graph_from_sites(mesh, vertex_of_site, site_edges, parts.count > 1);
+}
+
+GraphCoverage graph_coverage(const TriMesh& mesh, const EDGraph& graph) {
+  GraphCoverage coverage;
+  const int nodes = graph.num_nodes();
+  if (nodes < 2) return coverage;
+  const PointGrid node_grid(graph.positions);
+  std::vector<double> nearest_other(static_cast<size_t>(nodes));
+  for (int l = 0; l < nodes; ++l) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int m = 0; m < nodes; ++m)
+      if (m != l) best = std::min(best, (graph.positions.row(l) - graph.positions.row(m)).squaredNorm());
+    nearest_other[static_cast<size_t>(l)] = std::sqrt(best);
+  }
+  std::nth_element(nearest_other.begin(), nearest_other.begin() + nodes / 2, nearest_other.end());
+  coverage.spacing = nearest_other[static_cast<size_t>(nodes / 2)];
+  if (!(coverage.spacing > 0)) return coverage;
+  std::vector<char> in_face(static_cast<size_t>(mesh.num_vertices()), 0);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) in_face[static_cast<size_t>(mesh.F(f, k))] = 1;
+  long long surface = 0, beyond = 0;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    if (!in_face[static_cast<size_t>(v)]) continue;
+    double distance = 0;
+    node_grid.nearest(mesh.V.row(v).transpose(), &distance);
+    const double spacings = distance / coverage.spacing;
+    ++surface;
+    if (spacings > GraphCoverage::poor) ++beyond;
+    if (spacings > coverage.farthest) {
+      coverage.farthest = spacings;
+      coverage.farthest_vertex = v;
+    }
+  }
+  coverage.beyond = surface > 0 ? static_cast<double>(beyond) / static_cast<double>(surface) : 0.0;
+  return coverage;
+}
+
+}  // namespace demea

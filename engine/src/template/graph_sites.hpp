@@ -1,0 +1,20 @@
+#pragma once
+// Shared by the graph placements (engine/src/template/ed_graph.cpp, even_graph.cpp).
+#include <utility>
+#include <vector>
+
+#include "demea/ed_graph.hpp"
+
+namespace demea::detail {
+
+// Adds each node's nearest nodes (any part), then joins components that are still apart through
+// their closest node pairs (Kruskal over all pairs), so every part is linked to its neighbours.
+void link_nearest_nodes(const Vertices& positions, std::vector<std::pair<int, int>>& edges);
+
+// The graph whose node l is the l-th smallest of `vertex_of_site` (mesh vertex per site), with
+// the site edges renumbered accordingly (self-loops dropped, duplicates merged) and, with
+// `link_nearest`, the nearest-node links added.
+EDGraph graph_from_sites(const TriMesh& mesh, const std::vector<int>& vertex_of_site,
+                         const std::vector<std::pair<int, int>>& site_edges, bool link_nearest);
+
+}  // namespace demea::detail
