@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -97,25 +98,30 @@ double skinning_leak_fraction(const TriMesh& surface, const Skinning& skinning, 
                               const Eigen::VectorXi& node_vertex) {
   const int n = surface.num_vertices();
   if (skinning.nodes.rows() != n || node_vertex.size() != node_positions.rows()) return 0.0;
-  const double radius = search_radius(node_positions, skinning.k());
-  const auto reached = nodes_along_surface(surface_graph(surface.V, surface.F), node_vertex, radius);
+  const SurfaceGraph graph = surface_graph(surface.V, surface.F);
   const std::vector<char> in_face = vertices_in_faces(surface.F, n);
+  // Per node the vertices it moves, and a walk just long enough to judge every one of them.
+  std::vector<std::vector<std::pair<int, int>>> moved(static_cast<size_t>(node_positions.rows()));  // (vertex, slot)
+  for (int v = 0; v < n; ++v)
+    for (int j = 0; j < skinning.k(); ++j) moved[static_cast<size_t>(skinning.nodes(v, j))].emplace_back(v, j);
+  std::vector<double> leaked(static_cast<size_t>(n), 0.0);
+  std::unordered_map<int, double> along;
+  for (Eigen::Index l = 0; l < node_positions.rows(); ++l) {
+    double farthest = 0.0;
+    for (const auto& [v, j] : moved[static_cast<size_t>(l)]) farthest = std::max(farthest, (surface.V.row(v) - node_positions.row(l)).norm());
+    along.clear();
+    visit_within(graph, node_vertex[l], kLeakDetour * farthest, [&](int v, double d) { along[v] = d; });
+    for (const auto& [v, j] : moved[static_cast<size_t>(l)]) {
+      const double straight = (surface.V.row(v) - node_positions.row(l)).norm();
+      const auto found = along.find(v);
+      if (found == along.end() || found->second > kLeakDetour * straight) leaked[static_cast<size_t>(v)] += skinning.weights(v, j);
+    }
+  }
   long long counted = 0, leaking = 0;
   for (int v = 0; v < n; ++v) {
     if (!in_face[static_cast<size_t>(v)]) continue;
     ++counted;
-    double leaked = 0.0;
-    for (int j = 0; j < skinning.k(); ++j) {
-      const int node = skinning.nodes(v, j);
-      const double straight = (surface.V.row(v) - node_positions.row(node)).norm();
-      double along = std::numeric_limits<double>::infinity();
-      for (const auto& [d, l] : reached[static_cast<size_t>(v)])
-        if (l == node) along = d;
-      // A node out of the walk's reach counts when even the radius is a detour for it.
-      const bool detour = std::isinf(along) ? radius > kLeakDetour * straight : along > kLeakDetour * straight;
-      if (detour) leaked += skinning.weights(v, j);
-    }
-    if (leaked > kLeakWeight) ++leaking;
+    if (leaked[static_cast<size_t>(v)] > kLeakWeight) ++leaking;
   }
   return counted > 0 ? static_cast<double>(leaking) / static_cast<double>(counted) : 0.0;
 }
