@@ -5,13 +5,14 @@
 
 #include "command.hpp"
 #include "demea/error.hpp"
+#include "demea/fit_floor.hpp"
 #include "demea/model.hpp"
 #include "demea/training.hpp"
 
 namespace demea::cli {
 namespace {
 
-const char* kEvalUsage = "eval FILE.demea --data DIR [--json] [--threads T]";
+const char* kEvalUsage = "eval FILE.demea --data DIR [--fit-samples N] [--json] [--threads T]";
 
 int run_eval(const Args& args) {
   ArgParser parser(args, kEvalUsage);
@@ -21,8 +22,10 @@ int run_eval(const Args& args) {
   const auto positional = parser.positionals();
   if (positional.size() != 1 || data.empty()) throw Error("usage: demea " + std::string(kEvalUsage));
   TerminalProgress bar("eval");
+  const int fit_samples = parser.int_option("--fit-samples", 32);
   nlohmann::json result = evaluate_model(positional[0], data, bar.progress());
   bar.finish();
+  if (const auto floor = graph_fit_floor(positional[0], data, fit_samples)) result["fit_floor"] = *floor;
   if (json) {
     std::cout << result.dump() << "\n";
     return 0;
@@ -43,12 +46,30 @@ int run_eval(const Args& args) {
               << units << "; edge-length change p99 " << r["edge_change_p99"].get<double>() << ", max "
               << r["edge_change_max"].get<double>() << "; face-normal angle p95 "
               << r["normal_deviation_p95_deg"].get<double>() << " deg\n";
+  if (result.contains("fit_floor"))
+    std::cout << "  fit floor of its ED graph (the best any decoder could do, " << result["fit_floor"]["samples"]
+              << " training meshes): mean " << result["fit_floor"]["mean_error"].get<double>() << " " << units
+              << ", edge-length change p99 " << result["fit_floor"]["edge_change_p99"].get<double>() << "\n";
   return 0;
 }
+
+}  // namespace
+
+std::optional<nlohmann::json> graph_fit_floor(const std::string& bundle, const std::string& data, int samples) {
+  if (samples <= 0) return std::nullopt;
+  const auto model = Model::load(bundle);
+  if (model->info().model != "demea" && model->info().model != "fced") return std::nullopt;
+  FitFloorOptions options;
+  options.samples = samples;
+  return to_json(fit_floor_on_dataset(model->mesh_template(), data, options));
+}
+
+namespace {
 
 static Registrar eval_reg({"eval", kEvalUsage, "per-vertex error of a bundle on a dataset's test split", run_eval,
      {{"FILE.demea", "", "", "A model bundle"}},
      {{"--data", "DIR", "required", "Dataset folder whose test split is evaluated"},
+     {"--fit-samples", "N", "32 (0: skip)", "Training meshes for the fit floor of a model with an ED graph"},
      {"--json", "", "", "Print one JSON object instead of text"},
      {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"}},
      "demea eval hand-demea-8.demea --data hand10k"});

@@ -54,11 +54,8 @@ nlohmann::json template_of(const std::string& path, TemplateOptions options, con
     FitFloorOptions fit;
     fit.samples = diagnostics.fit_samples;
     const FitFloor floor = fit_floor_on_dataset(t, diagnostics.fit_dataset, fit);
-    summary["fit_floor"] = {{"dataset", diagnostics.fit_dataset}, {"samples", floor.samples},
-                            {"mean_error", floor.mean_error}, {"edge_change_p99", floor.edge_change_p99},
-                            {"normal_deviation_p95_deg", floor.normal_deviation_p95_deg},
-                            {"median_node_rotation_deg", floor.median_node_rotation_deg},
-                            {"median_global_rotation_deg", floor.median_global_rotation_deg}};
+    summary["fit_floor"] = to_json(floor);
+    summary["fit_floor"]["dataset"] = diagnostics.fit_dataset;
   }
   summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!out.empty()) summary["out"] = out;

@@ -2,6 +2,8 @@
 // The fit floor: the best any decoder could do with a template's ED graph and skinning. A DEMEA
 // decoder outputs one rotation and translation per node; here those are fitted to each target mesh
 // directly, so whatever error remains is the graph's and the skinning's, not the network's.
+#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "demea/edit/node_transforms.hpp"
@@ -36,5 +38,9 @@ FitFloor fit_floor(const MeshTemplate& t, const std::vector<Vertices>& targets, 
 
 // Reads up to options.samples training meshes of the dataset in `data_dir`, evenly spread.
 FitFloor fit_floor_on_dataset(const MeshTemplate& t, const std::string& data_dir, const FitFloorOptions& options = {});
+
+// samples, mean_error, edge_change_p99, normal_deviation_p95_deg, median_node_rotation_deg,
+// median_global_rotation_deg: what demea template --fit, eval and compare report.
+nlohmann::json to_json(const FitFloor& floor);
 
 }  // namespace demea

@@ -213,4 +213,13 @@ FitFloor fit_floor_on_dataset(const MeshTemplate& t, const std::string& data_dir
   return fit_floor(t, targets, options);
 }
 
+nlohmann::json to_json(const FitFloor& floor) {
+  return {{"samples", floor.samples},
+          {"mean_error", floor.mean_error},
+          {"edge_change_p99", floor.edge_change_p99},
+          {"normal_deviation_p95_deg", floor.normal_deviation_p95_deg},
+          {"median_node_rotation_deg", floor.median_node_rotation_deg},
+          {"median_global_rotation_deg", floor.median_global_rotation_deg}};
+}
+
 }  // namespace demea

@@ -20,6 +20,7 @@
 #include "demea/atomic_file.hpp"
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
+#include "demea/fit_floor.hpp"
 #include "demea/training.hpp"
 #include "nn/bundle.hpp"
 #include "nn/distributed.hpp"
@@ -253,6 +254,16 @@ int64_t parameter_count(torch::nn::Module& module) {
   return count;
 }
 
+// The fit floor of the model's graph on a few training meshes (demea/fit_floor.hpp), kept beside
+// the test errors it bounds, so that Studio's bundle facts and `bundle inspect` show it.
+nlohmann::json graph_fit_floor(const MeshTemplate& t, const Dataset& data, const std::vector<int64_t>& train_indices) {
+  constexpr size_t kSamples = 16;
+  std::vector<Vertices> targets;
+  const size_t count = std::min(kSamples, train_indices.size());
+  for (size_t i = 0; i < count; ++i) targets.push_back(data.train().sample_vertices(train_indices[i * train_indices.size() / count]));
+  return to_json(fit_floor(t, targets));
+}
+
 }  // namespace
 
 TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_template,
@@ -441,6 +452,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   nlohmann::json test_errors = nn::test_errors(network, data, mesh_template.mesh.F);
   content.info.test_errors = test_errors;
   content.info.test_errors["artifacts"].erase("per_sample");  // demea eval --json has them; the bundle keeps the summary
+  if (content.network.uses_edl()) content.info.test_errors["fit_floor"] = graph_fit_floor(t, data, train_indices);
   make_bundle_file(content, t, network).save(out);
   report.test_errors = test_errors;
   if (report.epochs_run == 0 && !content.info.training_curve.empty()) {
