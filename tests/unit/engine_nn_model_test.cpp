@@ -323,3 +323,31 @@ TEST(Evaluation, ARegionOfTheWholeMeshGivesTheWholeMeshFiguresAndASmallerOneItsO
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Training, StepsBecomeWholeEpochsAndPatienceEndsAPlateau) {
+  TempDir dir;
+  const std::string data = write_dataset(dir, 24);
+  const auto train_samples = static_cast<long long>(Dataset::open(data).training_indices().size());
+  TrainOptions options;
+  options.network = small_config("demea");
+  options.batch_size = 4;
+  const long long per_epoch = (train_samples + 3) / 4;
+  options.steps = 2 * per_epoch + 1;  // reached in the third epoch
+  const auto stepped = train_model(data, small_template(), dir / "steps.demea", options);
+  EXPECT_EQ(stepped.epochs_run, 3);
+  const auto bundle = Model::load(dir / "steps.demea");
+  EXPECT_EQ(bundle->info().hyper_parameters["steps"].get<long long>(), 3 * per_epoch);
+  EXPECT_TRUE(bundle->info().test_errors.contains("fit_floor")) << "a DEMEA bundle carries its graph's fit floor";
+  EXPECT_GE(bundle->info().test_errors["fit_floor"]["mean_error"].get<double>(), 0.0);
+
+  // A learning rate of zero never improves on the first epoch: two more epochs, then it stops.
+  options.steps = 0;
+  options.epochs = 10;
+  options.learning_rate = 0;
+  options.patience = 2;
+  EXPECT_EQ(train_model(data, small_template(), dir / "plateau.demea", options).epochs_run, 3);
+}
+
+}  // namespace

@@ -207,7 +207,9 @@ ImageTrainReport train_image_model(const std::string& out, const ImageTrainOptio
 
   nlohmann::json description = nn::image_encoder_json(b);
   if (!description.contains("training_curve")) description["training_curve"] = nlohmann::json::array();
-  description["autoencoder"] = options.autoencoder;
+  // The file name only: the bundle embeds the autoencoder, and a path would name the folder of the
+  // machine that trained it (the shipped hand-demea-32-d2m named a training checkout).
+  description["autoencoder"] = std::filesystem::path(options.autoencoder).filename().string();
   description["images"] = {{"dir", std::filesystem::absolute(options.images).string()},
                            {"train", train.images.size()}, {"validation", validation.images.size()}, {"test", test.images.size()},
                            {"noise", images.description.value("noise", "none")}};

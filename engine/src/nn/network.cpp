@@ -33,12 +33,6 @@ void GraphStackImpl::add_pool(const SparseMatrix& matrix) {
   steps_.push_back({Step::Pool, static_cast<int>(pools_.size()) - 1, false});
 }
 
-void GraphStackImpl::zero_last_conv() {
-  if (convs_.empty()) return;
-  at::NoGradGuard no_grad;
-  for (auto& parameter : convs_.back()->parameters()) parameter.zero_();
-}
-
 at::Tensor GraphStackImpl::forward(at::Tensor x) {
   for (const auto& step : steps_) {
     x = step.kind == Step::Conv ? convs_[static_cast<size_t>(step.index)]->forward(x)
@@ -110,7 +104,6 @@ AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& con
     encoder_fc_ = register_module("encoder_fc", torch::nn::Linear(in_size, latent));
     const int out = config_.uses_edl() ? static_cast<int>(nodes_) * output_channels_ : in_size;
     decoder_fc_ = register_module("decoder_fc", torch::nn::Linear(latent, out));
-    if (config_.uses_edl()) start_at_identity();
     return;
   }
 
@@ -149,19 +142,6 @@ AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& con
     decoder_->add_conv(t, layer.level, convs_left-- <= 2 ? refine_order : spectral, layer.in,
                        layer.out, layer.elu);
   }
-  if (config_.uses_edl()) start_at_identity();
-}
-
-// The ED outputs start at zero: every node at identity rotation and zero translation, so a new
-// DEMEA decodes the template, as a new CA decodes about the training mean. Random last-layer
-// weights started every node at a random rotation of several degrees (measured: issue 27).
-void AutoencoderImpl::start_at_identity() {
-  if (decoder_) {
-    decoder_->zero_last_conv();
-    return;
-  }
-  at::NoGradGuard no_grad;
-  for (auto& parameter : decoder_fc_->parameters()) parameter.zero_();
 }
 
 at::Tensor AutoencoderImpl::encode(const at::Tensor& vertices) {

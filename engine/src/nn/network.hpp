@@ -35,8 +35,6 @@ class GraphStackImpl : public torch::nn::Module {
   void add_conv(const MeshTemplate& t, int level, int order, int in, int out, bool elu);
   void add_pool(const SparseMatrix& matrix);
   at::Tensor forward(at::Tensor x);
-  // Zeroes the weights and bias of the last convolution, so that the stack starts out at zero.
-  void zero_last_conv();
 
  private:
   std::vector<Step> steps_;
@@ -76,7 +74,6 @@ class AutoencoderImpl : public torch::nn::Module {
  private:
   at::Tensor node_translations(const at::Tensor& raw) const;
   at::Tensor decoder_raw(const at::Tensor& latent);
-  void start_at_identity();
 
   NetworkConfig config_;
   int64_t vertices_ = 0, nodes_ = 0, top_size_ = 0;
