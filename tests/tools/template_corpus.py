@@ -2,7 +2,8 @@
 """`demea template` over every mesh of Debian's assimp-testmodels.
 
 Every file that Assimp loads and that holds at least 300 vertices in triangles must get a
-template, or fail with one line that names the file. Prints the table (file, vertices, parts,
+template, or fail with one line that names the file, and every template's ED graph must cover its
+mesh (coverage within 2.5 node spacings, but for the files of KNOWN_POOR_COVERAGE). Prints the table (file, vertices, parts,
 levels, graph nodes, seconds, result); --table FILE writes it as Markdown; exits 1 when fewer
 than --min-success of the eligible files succeed or a failure's reason is not a one-line error
 naming the file. With --characters, every eligible file with a skin also goes through
@@ -22,6 +23,15 @@ NOT_MESHES = {"png", "jpg", "jpeg", "tga", "bmp", "dds", "gif", "tif", "tiff", "
               "bin", "mtl", "glsl", "vert", "frag", "pdf", "html", "htm", "cfg", "shader", "material", "program",
               "wav", "skin", "mat", "license", "readme", "py", "sh", "gz", "zip"}
 MIN_SURFACE_VERTICES = 300
+# Coverage (farthest vertex from a node, in median node spacings) must stay within 2.5 on every
+# template, but for these files, with the reason measured on them. Both are CAD assemblies of
+# many touching parts: nodes of neighbouring parts lie close in space, so the median spacing is
+# far below the spacing along any one part's surface, which farthest-point sampling bounds.
+COVERAGE_LIMIT = 2.5
+KNOWN_POOR_COVERAGE = {
+    "IFC/AC14-FZK-Haus.ifc": "376 touching parts (walls, slabs, windows) of 4 to 50 vertices each",
+    "glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb": "66 touching engine parts",
+}
 
 
 def corpus_files():
@@ -159,6 +169,8 @@ def main():
     succeeded = [r for r in eligible if r["result"] == "ok"]
     bad_reasons = [r for r in eligible if r["result"] == "failed" and
                    ("\n" in r.get("error", "") or r["mesh"] not in r.get("error", ""))]
+    poor_coverage = [r for r in succeeded if r.get("coverage", {}).get("farthest", 0) > COVERAGE_LIMIT and
+                     short(r["mesh"]) not in KNOWN_POOR_COVERAGE]
     text = table(eligible)
     print(text)
     summary = (f"{len(files)} files, {len(reports) - sum(r['result'] == 'not loaded' for r in reports)} loaded, "
@@ -191,9 +203,12 @@ def main():
         os.replace(tmp, args.table)
     for r in bad_reasons:
         print(f"template_corpus: {short(r['mesh'])}: the reason is not one line naming the file: {r.get('error')!r}")
+    for r in poor_coverage:
+        print(f"template_corpus: {short(r['mesh'])}: the ED graph leaves a vertex {r['coverage']['farthest']:.2f} "
+              f"node spacings from every node (limit {COVERAGE_LIMIT})")
     for r in failed_characters:
         print(f"template_corpus: demea character failed on {short(r['mesh'])}: {r.get('error')}")
-    if len(succeeded) < args.min_success * len(eligible) or bad_reasons or failed_characters:
+    if len(succeeded) < args.min_success * len(eligible) or bad_reasons or failed_characters or poor_coverage:
         sys.exit(1)
 
 

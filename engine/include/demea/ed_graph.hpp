@@ -7,8 +7,8 @@
 
 namespace demea {
 
-// How the graph's nodes are placed. Even: farthest-point samples along the surface of each part
-// (apportioned by area), so every region is covered whatever its curvature; the paper's quadric
+// How the graph's nodes are placed. Even: farthest-point samples along the surface, over all parts
+// at once, so every region is covered whatever its curvature or shape; the paper's quadric
 // Decimation leaves flat and evenly curved regions (where every collapse costs the same) to tie
 // breaks and can empty half a sheet. Grid: the regular sub-grid of a rows x cols sheet (the paper's
 // hand-made cloth graph), chosen by the template for a mesh that is such a grid.
@@ -44,9 +44,11 @@ TriMesh decimate_quadric(const TriMesh& mesh, int target_vertices);
 // more than the vertices in faces.
 EDGraph build_ed_graph(const TriMesh& mesh, int node_count, NodePlacement placement = NodePlacement::Decimation);
 
-// Even placement (NodePlacement::Even): the same apportioning over parts, each part's nodes its
-// farthest-point samples along the surface; edges join nodes whose surface Voronoi cells share a
-// mesh edge, plus the nearest-node links between parts. Deterministic.
+// Even placement (NodePlacement::Even): farthest-point samples along the surface over all parts
+// at once (every part gets a node first, then each node goes to the vertex farthest from all
+// nodes), so the coverage radius is about even over parts of any shape; edges join nodes whose
+// surface Voronoi cells share a mesh edge, plus the nearest-node links between parts.
+// Deterministic. Throws demea::Error as build_ed_graph does.
 EDGraph build_even_ed_graph(const TriMesh& mesh, int node_count);
 
 // How evenly the nodes cover the mesh: `farthest` is the largest distance from a surface vertex

@@ -9,7 +9,6 @@
 
 #include "demea/ed_graph.hpp"
 #include "demea/error.hpp"
-#include "demea/geometry/apportion.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 #include "demea/geometry/point_grid.hpp"
 #include "demea/geometry/surface_graph.hpp"
@@ -24,21 +23,17 @@ EDGraph build_even_ed_graph(const TriMesh& mesh, int node_count) {
   if (node_count < 4 || node_count > surface)
     throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
                                       std::to_string(surface) + " (the mesh's vertices in faces)");
-  const std::vector<int> counts = apportion(std::max(node_count, parts.count), part_areas(mesh.V, mesh.F, parts),
-                                            std::vector<int>(static_cast<size_t>(parts.count), 1), parts.vertices);
-  std::vector<std::vector<int>> part_vertices(static_cast<size_t>(parts.count));
+  // One farthest-point sampling over every part at once: a part no node reaches yet is infinitely
+  // far, so each part gets its first node before any gets a second, and then each node goes where
+  // the coverage is worst. Shares by area (the paper's rule) left long thin parts, such as rods
+  // of a CAD model, with vertices 10 node spacings from every node.
+  std::vector<int> surface_vertices;
   for (int v = 0; v < mesh.num_vertices(); ++v)
-    if (parts.part_of[v] >= 0) part_vertices[static_cast<size_t>(parts.part_of[v])].push_back(v);
-
+    if (parts.part_of[v] >= 0) surface_vertices.push_back(v);
   const SurfaceGraph edges_of_mesh = surface_graph(mesh.V, mesh.F);
-  std::vector<int> vertex_of_site, cell_of(static_cast<size_t>(mesh.num_vertices()), -1), local_cell;
-  for (int p = 0; p < parts.count; ++p) {
-    const int first = static_cast<int>(vertex_of_site.size());
-    const auto& vertices = part_vertices[static_cast<size_t>(p)];
-    for (int v : farthest_point_sites(edges_of_mesh, mesh.V, vertices, counts[static_cast<size_t>(p)], local_cell))
-      vertex_of_site.push_back(v);
-    for (int v : vertices) cell_of[static_cast<size_t>(v)] = first + local_cell[static_cast<size_t>(v)];
-  }
+  std::vector<int> cell_of;
+  const std::vector<int> vertex_of_site =
+      farthest_point_sites(edges_of_mesh, mesh.V, surface_vertices, std::max(node_count, parts.count), cell_of);
   // Nodes whose surface Voronoi cells touch are neighbours: the dual of the cells, as the
   // decimated mesh's edges are for the paper's placement.
   std::vector<std::pair<int, int>> site_edges;

@@ -391,7 +391,8 @@ nlohmann::json template_summary(const MeshTemplate& t) {
           {"skinning_neighbours", t.skinning.k()},
           {"skinning_sigma", t.skinning.sigma}};
   const GraphCoverage coverage = graph_coverage(t.hierarchy.levels[0], t.graph);
-  summary["coverage"] = {{"farthest", coverage.farthest}, {"spacing", coverage.spacing}, {"beyond", coverage.beyond},
+  summary["coverage"] = {{"farthest", coverage.farthest}, {"farthest_vertex", coverage.farthest_vertex},
+                         {"spacing", coverage.spacing}, {"beyond", coverage.beyond},
                          {"poor", coverage.is_poor()}};
   for (const auto& [key, value] : t.hygiene.items()) summary[key] = value;
   return summary;

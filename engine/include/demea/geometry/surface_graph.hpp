@@ -24,10 +24,10 @@ SurfaceGraph surface_graph(const Vertices& V, const Faces& F);
 void visit_within(const SurfaceGraph& graph, int source, double radius,
                   const std::function<void(int, double)>& visit);
 
-// Farthest-point sampling by surface distance over `vertices` (the vertices of one connected
-// part): the first site is the vertex farthest from the one nearest the part's centroid, every
-// next site the vertex farthest along the surface from all sites so far (ties: the lower vertex
-// index). Incremental Dijkstra, so each site only re-walks its own Voronoi cell.
+// Farthest-point sampling by surface distance over `vertices` (one part or several): the first
+// site is the vertex farthest from the one nearest their centroid, every next site the vertex
+// farthest along the surface from all sites so far, where a vertex no site reaches counts as
+// infinitely far (ties: the earlier in `vertices`). Incremental Dijkstra, so each site only re-walks its own Voronoi cell.
 // Returns `count` distinct vertex ids (count <= vertices.size()); `site_of[v]` (resized to the
 // graph's vertex count, -1 outside `vertices`) receives the index of v's nearest site, so that
 // sites whose cells share a mesh edge are neighbours. Throws demea::Error for count < 1.
