@@ -48,6 +48,9 @@ if(DEMEA_BUILD_GUI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gui/CMakeLists.txt)
   add_subdirectory(gui)
 endif()
 
+# The skinned-asset suite writes second files of a rig with Assimp's own exporter.
+target_link_libraries(core_skinned_asset_test PRIVATE assimp::assimp)
+
 # The DFaust importer test writes its input with the HDF5 C API.
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(core_dataset_import_test PRIVATE hdf5::hdf5)

@@ -2,6 +2,7 @@
 // (same post-processing, depth-first node order, node transforms, weld tolerance), so its vertex
 // numbering matches load_mesh(path); skin weights follow the weld.
 #include <assimp/postprocess.h>
+#include <assimp/metadata.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
@@ -232,6 +233,15 @@ AnimationClip sample_clip(const aiAnimation& animation, const std::vector<Joint>
   return clip;
 }
 
+// Up as the file states it: Assimp hands FBX's GlobalSettings over as UpAxis (0 x, 1 y, 2 z) and
+// UpAxisSign scene metadata, and moves no vertex for it.
+std::optional<UpDirection> stated_up(const aiScene& scene) {
+  int32_t axis = -1, sign = 1;
+  if (scene.mMetaData == nullptr || !scene.mMetaData->Get("UpAxis", axis) || axis < 0 || axis > 2) return std::nullopt;
+  scene.mMetaData->Get("UpAxisSign", sign);
+  return UpDirection{axis, sign < 0 ? -1 : 1};
+}
+
 class AssimpSkinnedSource : public SkinnedAssetSource {
  public:
   std::string name() const override { return "assimp"; }
@@ -268,6 +278,8 @@ class AssimpSkinnedSource : public SkinnedAssetSource {
     asset.weights = weld_weights(collected, remap, asset.rest.num_vertices(), asset.joints, path);
     asset.source_to_rest = remap;
     asset.source_faces = collected.mesh.F;
+    asset.up = stated_up(*scene);
+    if (asset.up) asset.up_source = "file metadata";
     for (unsigned a = 0; a < scene->mNumAnimations; ++a)
       asset.clips.push_back(sample_clip(*scene->mAnimations[a], asset.joints, nodes, node_of_joint));
     return asset;

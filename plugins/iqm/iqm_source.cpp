@@ -312,6 +312,8 @@ class IqmSource : public SkinnedAssetSource {
     asset.joints = read_joints(reader, h, text);
     if (h.num_meshes > 0) read_mesh(reader, h, asset);
     read_animations(reader, h, text, asset);
+    asset.up = UpDirection{2, 1};
+    asset.up_source = "IQM convention";
     if (h.num_meshes == 0 && asset.clips.empty()) reader.fail("has neither meshes nor animations");
     return asset;
   }

@@ -1,9 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
 #include <Eigen/Geometry>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <memory>
 
 #include "demea/error.hpp"
 #include "demea/mesh_io.hpp"
@@ -189,6 +195,114 @@ TEST(SkinnedAsset, SourceVerticesKeepTheFilesSeamDuplicatesClosedInEveryPose) {
   // The hand's GLB has no seam duplicates: its map is the identity order of 1159 vertices.
   const SkinnedAsset hand = load_skinned_asset(kHand);
   EXPECT_EQ(with_source_vertices(hand).rest.num_vertices(), hand.source_to_rest.size());
+}
+
+// A copy of an asset written by Assimp's own glTF exporter (another file with the same skeleton,
+// as animation downloads are): without its animations, or with `rename` renamed ("" keeps all).
+std::string export_copy(const std::string& source, const std::string& name, bool animations, const std::string& rename = "") {
+  Assimp::Importer importer;
+  importer.ReadFile(source, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  std::unique_ptr<aiScene> scene(importer.GetOrphanedScene());
+  if (!scene) return "";
+  const unsigned animation_count = scene->mNumAnimations;
+  if (!animations) scene->mNumAnimations = 0;  // hidden from the exporter; restored below so the scene frees them
+  if (!rename.empty()) {
+    if (aiNode* node = scene->mRootNode->FindNode(rename.c_str())) node->mName = aiString(rename + "_renamed");
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+      for (unsigned b = 0; b < scene->mMeshes[m]->mNumBones; ++b)
+        if (scene->mMeshes[m]->mBones[b]->mName == aiString(rename)) scene->mMeshes[m]->mBones[b]->mName = aiString(rename + "_renamed");
+    for (unsigned a = 0; a < scene->mNumAnimations; ++a)
+      for (unsigned c = 0; c < scene->mAnimations[a]->mNumChannels; ++c)
+        if (scene->mAnimations[a]->mChannels[c]->mNodeName == aiString(rename))
+          scene->mAnimations[a]->mChannels[c]->mNodeName = aiString(rename + "_renamed");
+  }
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  Assimp::Exporter exporter;
+  const bool written = exporter.Export(scene.get(), "glb2", path) == AI_SUCCESS;
+  scene->mNumAnimations = animation_count;
+  return written ? path : "";
+}
+
+TEST(SkinnedAsset, ClipsOfASecondFileLandOnTheRig) {
+  const std::string bcn = "/usr/share/assimp/models/X/BCN_Epileptic.X";
+  if (!std::filesystem::exists(bcn)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const std::string rig_path = export_copy(bcn, "demea_clips_rig.glb", false);
+  const std::string clips_path = export_copy(bcn, "demea_clips_dance.glb", true);
+  ASSERT_FALSE(rig_path.empty() || clips_path.empty()) << "Assimp could not write the copies";
+  const SkinnedAsset rig = load_skinned_asset(rig_path), dancer = load_skinned_asset(clips_path);
+  ASSERT_TRUE(rig.clips.empty());
+  ASSERT_EQ(dancer.clips.size(), 1u);
+  const std::vector<AnimationClip> clips = load_clips_onto(rig, clips_path);
+  ASSERT_EQ(clips.size(), 1u);
+  EXPECT_EQ(clips[0].name, "demea_clips_dance/" + dancer.clips[0].name);
+  ASSERT_EQ(clips[0].frames.size(), dancer.clips[0].frames.size());
+  EXPECT_EQ(std::count(clips[0].animated.begin(), clips[0].animated.end(), true),
+            std::count(dancer.clips[0].animated.begin(), dancer.clips[0].animated.end(), true));
+  // Each frame poses the rig as the clip's own file poses its mesh.
+  const Vertices& rest = rig.rest.V;
+  const double diagonal = (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).norm();
+  double moved = 0;
+  for (size_t f = 0; f < clips[0].frames.size(); f += 9) {
+    const Vertices on_rig = linear_blend_skinning(rig, clips[0].frames[f]);
+    const Vertices own = linear_blend_skinning(dancer, dancer.clips[0].frames[f]);
+    ASSERT_LT((on_rig - own).cwiseAbs().maxCoeff(), 1e-4 * diagonal) << "frame " << f;
+    moved = std::max(moved, (on_rig - rest).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(moved, 0.05 * diagonal);  // the dance moves the character
+  std::filesystem::remove(rig_path);
+  std::filesystem::remove(clips_path);
+}
+
+TEST(SkinnedAsset, ClipsOfAnotherSkeletonGetOneLineNamingTheFileAndTheJoints) {
+  const std::string bcn = "/usr/share/assimp/models/X/BCN_Epileptic.X";
+  const std::string fbx = "/usr/share/assimp/models/FBX/animation_with_skeleton.fbx";
+  if (!std::filesystem::exists(bcn) || !std::filesystem::exists(fbx)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const SkinnedAsset rig = load_skinned_asset(bcn);
+  const std::string jawless = export_copy(bcn, "demea_clips_jawless.glb", true, "B_Jaw");
+  ASSERT_FALSE(jawless.empty());
+  const auto message_of = [&](const std::string& path) {
+    try {
+      load_clips_onto(rig, path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string renamed = message_of(jawless);
+  EXPECT_EQ(renamed.rfind(jawless, 0), 0u) << renamed;
+  EXPECT_NE(renamed.find("do not match the rig of BCN_Epileptic.X"), std::string::npos) << renamed;
+  EXPECT_NE(renamed.find("not in the rig: B_Jaw_renamed"), std::string::npos) << renamed;
+  EXPECT_EQ(renamed.find('\n'), std::string::npos) << renamed;
+  const std::string other = message_of(fbx);
+  EXPECT_EQ(other.rfind(fbx, 0), 0u) << other;
+  EXPECT_NE(other.find("no joint name in common"), std::string::npos) << other;
+  EXPECT_EQ(other.find('\n'), std::string::npos) << other;
+  std::filesystem::remove(jawless);
+}
+
+TEST(SkinnedAsset, UpAxisComesFromTheFileElseFromTheRestPose) {
+  const std::string fbx = "/usr/share/assimp/models/FBX/animation_with_skeleton.fbx";
+  const std::string iqm = "/usr/share/assimp/models/IQM/mrfixit.iqm";
+  if (!std::filesystem::exists(fbx)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const SkinnedAsset stated = load_skinned_asset(fbx);
+  ASSERT_TRUE(stated.up.has_value());
+  EXPECT_EQ(stated.up_source, "file metadata");
+  EXPECT_EQ(load_skinned_asset(kHand).up, std::nullopt);  // glTF states nothing (Y is its convention)
+  // A standing figure mirrored in x, arms (x) spread wider than it is tall: up is its height.
+  Vertices figure(6, 3);
+  figure << -2.5, 1.5, 0, 2.5, 1.5, 0, 0, 2.0, 0.1, 0, 0, -0.1, -0.3, 0, 0, 0.3, 0, 0;
+  EXPECT_EQ(detect_up_direction(figure), (UpDirection{1, 1}));
+  figure.col(1).swap(figure.col(2));
+  EXPECT_EQ(detect_up_direction(figure), (UpDirection{2, 1}));
+  figure.col(0).swap(figure.col(1));  // arms along y now, up still z (mrfixit's frame)
+  EXPECT_EQ(detect_up_direction(figure), (UpDirection{2, 1}));
+  EXPECT_EQ(to_string(UpDirection{2, -1}), "-Z");
+  EXPECT_EQ(up_direction_from_string("-Z"), (UpDirection{2, -1}));
+  EXPECT_EQ(up_direction_from_string("y"), (UpDirection{1, 1}));
+  EXPECT_THROW(up_direction_from_string("up"), Error);
+  if (std::filesystem::exists(iqm)) {
+    EXPECT_EQ(detect_up_direction(load_skinned_asset(iqm).rest.V), (UpDirection{2, 1}));
+  }
 }
 
 // A plugin source registered later is tried before the built-in Assimp source.

@@ -5,14 +5,22 @@
 #include <Eigen/Geometry>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "demea/mesh.hpp"
+#include "demea/up_direction.hpp"
 
 namespace demea {
 
 using Affine = Eigen::Transform<double, 3, Eigen::Affine>;
+
+// A joint's range of motion: rotation angles (radians) about its local X, Y and Z axes, relative
+// to its rest pose (local = rest_local * Rx(x) Ry(y) Rz(z)), lower <= upper.
+struct RotationLimits {
+  Eigen::Vector3d lower = Eigen::Vector3d::Zero(), upper = Eigen::Vector3d::Zero();
+};
 
 struct Joint {
   std::string name;
@@ -42,6 +50,13 @@ struct SkinnedAsset {
   // welded into, and the triangles over them. Empty where the source welds nothing.
   Eigen::VectorXi source_to_rest;
   Faces source_faces;
+  // Per joint its range of motion where the source gives one (none of Assimp's formats hand them
+  // over); empty, or one entry per joint.
+  std::vector<std::optional<RotationLimits>> joint_limits;
+  // Up in mesh space where the file or its format's convention says, and who said it ("file
+  // metadata", "IQM convention"); empty where nothing says (detect_up_direction then guesses).
+  std::optional<UpDirection> up;
+  std::string up_source;
 };
 
 // The asset with the file's own vertices (source_to_rest) instead of the welded ones: each keeps
@@ -78,6 +93,18 @@ std::vector<int> vertices_dominated_by(const SkinnedAsset& asset, const std::vec
 // Name parts of the joints at a body rig's extremities (hands, fingers, feet, toes) in the naming
 // of Red Eclipse, Mixamo, Blender's Rigify and most game rigs.
 const std::vector<std::string>& extremity_joint_name_parts();
+
+// The clips of `from` (another file's rig, e.g. an animation downloaded for the same skeleton) on
+// `rig`, joints matched by name (exactly, else without an exporter's namespace such as
+// "mixamorig:"). A matched joint makes the same turn relative to its rest pose:
+// local = rig rest_local * from rest_local^-1 * from frame; rig joints that `from` lacks stay at
+// rest. Clip names become "<file stem>/<clip name>". Throws demea::Error(from.source, ...) in one
+// line when `from` has no clips, shares no joint name with the rig, or animates joints the rig
+// lacks or that hang under another parent there (naming them).
+std::vector<AnimationClip> clips_on_rig(const SkinnedAsset& rig, const SkinnedAsset& from);
+
+// clips_on_rig(rig, load_skinned_asset(path)): the file needs a skinned mesh to be read.
+std::vector<AnimationClip> load_clips_onto(const SkinnedAsset& rig, const std::string& path);
 
 class SkinnedAssetSource {
  public:

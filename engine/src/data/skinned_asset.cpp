@@ -108,6 +108,8 @@ SkinnedAsset reparent_joints(const SkinnedAsset& asset, const std::vector<int>& 
     joint.rest_local = parent < 0 ? global[old] : global[size_t(parent)].inverse() * global[old];
     result.joints[k] = joint;
   }
+  if (asset.joint_limits.size() == count)
+    for (size_t k = 0; k < count; ++k) result.joint_limits[k] = asset.joint_limits[size_t(order[k])];
   for (auto& list : result.weights) {
     for (auto& entry : list) entry.first = new_index[size_t(entry.first)];
     std::sort(list.begin(), list.end());

@@ -1,0 +1,28 @@
+#pragma once
+// Which way is up in an asset's own coordinates: a signed coordinate axis, as files state it
+// (Assimp's UpAxis/UpAxisSign metadata, a format's convention) or as the rest pose shows it.
+#include <string>
+
+#include "demea/mesh.hpp"
+
+namespace demea {
+
+struct UpDirection {
+  int axis = 1;  // 0 x, 1 y, 2 z
+  int sign = 1;  // +1 or -1
+  bool operator==(const UpDirection& other) const { return axis == other.axis && sign == other.sign; }
+  bool operator!=(const UpDirection& other) const { return !(*this == other); }
+};
+
+std::string to_string(UpDirection up);  // "+Y", "-Z"
+// "+Y", "-z", "Z" (no sign: positive); throws demea::Error quoting `text` for anything else.
+UpDirection up_direction_from_string(const std::string& text);
+
+// The up direction of a standing character's rest pose, positive (no format we know points up
+// along a negative axis). A T-pose's arm span can be longer than its height, so the axis closest
+// to the normal of its mirror plane (detect_mirror_plane: left-right) is no candidate; of the other
+// two, up is the one with the longer extent (a character is taller than deep). Without a mirror
+// plane, the axis of the longest extent. Throws demea::Error for no vertices.
+UpDirection detect_up_direction(const Vertices& rest);
+
+}  // namespace demea
