@@ -174,9 +174,10 @@ TEST(Autoencoder, GraphLossVariantTrainsOnNodes) {
 
 // --- bundles ---------------------------------------------------------------------------------
 
-std::string write_bundle(const TempDir& dir, const NetworkConfig& c) {
+std::string write_bundle(const TempDir& dir, const NetworkConfig& c, const BundleInfo& info = {}) {
   auto net = make_network(c);
   nn::BundleContent content;
+  content.info = info;
   content.network = c;
   content.info.units = "m";
   content.normalisation = {small_template().mesh.V, 0.5};
@@ -211,6 +212,41 @@ TEST(Bundle, RoundTripDecodesIdentically) {
   const auto encoded = model->encode(shape(1));
   EXPECT_EQ(encoded.size(), 4u);
   EXPECT_EQ(model->deformed_nodes(z).rows(), small_template().graph.num_nodes());
+}
+
+TEST(Bundle, UpAxisRoundTripsFromTheInfoOrTheDatasetElseReadsAsPlusY) {
+  TempDir dir;
+  const auto c = small_config("demea");
+  BundleInfo stated;
+  stated.up = {2, 1};
+  stated.up_origin = "IQM convention";
+  const auto model = Model::load(write_bundle(dir, c, stated));
+  EXPECT_EQ(model->info().up, (UpDirection{2, 1}));
+  EXPECT_EQ(model->info().up_origin, "IQM convention");
+
+  // What a posed dataset records reaches the bundle through the trainer's copy of its provenance.
+  BundleInfo from_dataset;
+  from_dataset.dataset = {{"provenance", {{"up_axis", "-X"}, {"up_axis_origin", "file metadata"}}}};
+  const std::string path = write_bundle(dir, c, from_dataset);
+  EXPECT_EQ(TensorFile::load(path).metadata["up_axis"]["direction"], "-X");
+  EXPECT_EQ(Model::load(path)->info().up, (UpDirection{0, -1}));
+  EXPECT_EQ(Model::load(path)->info().up_origin, "file metadata");
+
+  // A bundle written before up axes were recorded.
+  TensorFile older = TensorFile::load(write_bundle(dir, c));
+  EXPECT_EQ(older.metadata["up_axis"]["origin"], "not recorded");
+  older.metadata.erase("up_axis");
+  older.save(path);
+  EXPECT_EQ(Model::load(path)->info().up, (UpDirection{1, 1}));
+  older.metadata["up_axis"] = {{"direction", "sideways"}};
+  older.save(path);
+  try {
+    Model::load(path);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("up_axis"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sideways"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Bundle, RejectsNewerVersionTruncationAndNonFiniteWeights) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "demea/template.hpp"
+#include "demea/up_direction.hpp"
 
 namespace demea {
 
@@ -22,6 +23,11 @@ struct BundleInfo {
   std::string conv;     // "spiral" or "spectral"
   int latent = 0;
   std::string units;    // dataset units: "m", "cm", "mm"
+  // Up in the model's coordinates and who said so ("file metadata", "IQM convention", "detected
+  // from the rest pose"). Set where the dataset records it (posed datasets do); older bundles and
+  // other datasets read as +Y with up_origin "not recorded".
+  UpDirection up;
+  std::string up_origin;
   nlohmann::json architecture, hyper_parameters, normalisation, dataset, test_errors;
   nlohmann::json training_curve;  // [{"epoch":1,"train_loss":..,"val_error":..}, ...]
   // Image-to-mesh bundles (demea/reconstruct/image_to_mesh.hpp): the image encoder's backbone,

@@ -71,6 +71,27 @@ T json_field(const nlohmann::json& j, const char* key, const std::string& source
   }
 }
 
+// The bundle's "up_axis" metadata: BundleInfo's when it has an origin, else what the dataset's
+// provenance recorded (the trainer copies it in), else +Y.
+nlohmann::json up_axis_metadata(const BundleInfo& info) {
+  if (!info.up_origin.empty()) return {{"direction", to_string(info.up)}, {"origin", info.up_origin}};
+  const nlohmann::json provenance = info.dataset.is_object() ? info.dataset.value("provenance", nlohmann::json::object())
+                                                              : nlohmann::json::object();
+  if (provenance.contains("up_axis") && provenance["up_axis"].is_string())
+    return {{"direction", provenance["up_axis"]}, {"origin", provenance.value("up_axis_origin", "dataset provenance")}};
+  return {{"direction", "+Y"}, {"origin", "not recorded"}};
+}
+
+void read_up_axis(const nlohmann::json& metadata, const std::string& source, BundleInfo& info) {
+  const nlohmann::json up = metadata.contains("up_axis") ? metadata.at("up_axis") : up_axis_metadata(info);
+  try {
+    info.up = up_direction_from_string(json_field<std::string>(up, "direction", source));
+  } catch (const Error& e) {
+    throw Error(source, std::string("metadata up_axis: ") + e.what());
+  }
+  info.up_origin = up.value("origin", "not recorded");
+}
+
 }  // namespace
 
 TensorFile make_bundle_file(const BundleContent& content, const MeshTemplate& t, const Autoencoder& network) {
@@ -87,6 +108,7 @@ TensorFile make_bundle_file(const BundleContent& content, const MeshTemplate& t,
   m["conv"] = content.network.conv;
   m["latent"] = content.network.latent;
   m["units"] = info.units;
+  m["up_axis"] = up_axis_metadata(info);
   m["architecture"] = content.network.to_json();
   m["hyper_parameters"] = info.hyper_parameters;
   m["normalisation"] = {{"kind", "per_vertex_mean_global_std"}, {"scale", content.normalisation.scale}};
@@ -126,6 +148,7 @@ LoadedBundle read_bundle_file(const TensorFile& file) {
     c.info.test_errors = m.value("test_errors", nlohmann::json::object());
     c.info.training_curve = m.value("training_curve", nlohmann::json::array());
     c.info.image_encoder = m.value("image_encoder", nlohmann::json());
+    read_up_axis(m, source, c.info);
     c.normalisation.scale = json_field<double>(c.info.normalisation, "scale", source);
     if (!(c.normalisation.scale > 0) || !std::isfinite(c.normalisation.scale))
       throw Error(source, "normalisation scale must be a positive number");
