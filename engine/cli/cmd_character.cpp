@@ -2,18 +2,53 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "command.hpp"
 #include "demea/character.hpp"
 #include "demea/error.hpp"
+#include "demea/pose_space.hpp"
 #include "demea/training.hpp"
 
 namespace demea::cli {
 namespace {
 
 const char* kUsage =
-    "character ASSET --out MODEL.demea [--poses N] [--latent 8|32] [--epochs E] [--model demea|ca|mca|fca|fced] "
-    "[--units m|cm|mm] [--scale S] [--seed S] [--no-clips] [--threads T] [--resume] [--json]";
+    "character ASSET --out MODEL.demea [--poses N] [--pose-space clips|random|limits|correlated|symmetric] "
+    "[--clips FILE]... [--latent N] [--epochs E] [--model demea|ca|mca|fca|fced] [--units m|cm|mm] [--scale S] "
+    "[--seed S] [--no-clips] [--threads T] [--resume] [--json]";
+
+// "correlated (automatic: 0 clip frames, fewer than 100; 9 limb chains, 8 factors)"
+std::string pose_space_line(const nlohmann::json& poses) {
+  std::string line = poses.value("pose_space", "?") + " (" + poses.value("pose_space_reason", "");
+  const nlohmann::json summary = poses.value("pose_space_summary", nlohmann::json::object());
+  std::string details;
+  for (const auto& [key, value] : summary.items())
+    details += (details.empty() ? "" : ", ") + key + " " + (value.is_string() ? value.get<std::string>() : value.dump());
+  if (!details.empty()) line += "; " + details;
+  return line + "), " + std::to_string(poses.value("samples", 0)) + " poses, " +
+         std::to_string(poses.value("clip_frames", 0)) + " of them clip frames";
+}
+
+std::string latent_line(const CharacterReport& report) {
+  if (!report.latent_choice) return std::to_string(report.latent) + " (--latent)";
+  const LatentChoice& c = *report.latent_choice;
+  std::ostringstream line;
+  line << c.latent << " (chosen: " << c.components << " principal components explain " << std::setprecision(3)
+       << 100 * c.share << "% of the vertex variance of " << c.samples << " training poses; " << c.latent
+       << " explain " << std::setprecision(4) << 100 * c.explained << "%)";
+  return line.str();
+}
+
+nlohmann::json latent_json(const CharacterReport& report) {
+  nlohmann::json j = {{"size", report.latent}, {"chosen", report.latent_choice.has_value()}};
+  if (report.latent_choice)
+    j.update({{"components", report.latent_choice->components},
+              {"share", report.latent_choice->share},
+              {"explained", report.latent_choice->explained},
+              {"samples", report.latent_choice->samples}});
+  return j;
+}
 
 int run_character(const Args& args) {
   ArgParser parser(args, kUsage);
@@ -24,15 +59,18 @@ int run_character(const Args& args) {
   options.units = parser.option("--units", "m");
   options.seed = static_cast<uint64_t>(parser.int_option("--seed", 0));
   options.use_clips = !parser.flag("--no-clips");
+  if (parser.has_option("--pose-space")) options.pose_space = pose_space_from_string(parser.option("--pose-space"));
+  options.clip_files = parser.options("--clips");
   options.resume = parser.flag("--resume");
   options.training.network.model = parser.option("--model", "demea");
-  options.training.network.latent = parser.int_option("--latent", 8);
+  options.training.network.latent = parser.int_option("--latent", 0);
   options.training.epochs = parser.int_option("--epochs", 0);
   const int threads = parser.int_option("--threads", 0);
   const bool json = parser.flag("--json");
   const auto positional = parser.positionals();
   if (positional.size() != 1 || out.empty()) throw Error("expects one asset and --out; usage: demea " + std::string(kUsage));
   if (options.training.epochs < 0) throw Error("--epochs must be positive");
+  if (parser.has_option("--latent") && options.training.network.latent < 1) throw Error("--latent must be at least 1");
   if (!options.training.network.uses_edl()) options.training.network.variant.clear();
   set_compute_threads(threads);
 
@@ -51,6 +89,8 @@ int run_character(const Args& args) {
                                 {"bundle", out},
                                 {"work_dir", report.work_dir},
                                 {"template", report.template_summary},
+                                {"poses", report.poses},
+                                {"latent", latent_json(report)},
                                 {"epochs_run", report.training.epochs_run},
                                 {"final_train_loss", report.training.final_train_loss},
                                 {"test_errors", e},
@@ -62,6 +102,10 @@ int run_character(const Args& args) {
   }
   const nlohmann::json& t = report.template_summary;
   std::cout << std::setprecision(6) << "wrote " << out << "\n"
+            << "  poses      " << pose_space_line(report.poses) << "\n"
+            << "  up axis    " << report.poses.value("up_axis", "?") << " (" << report.poses.value("up_axis_origin", "")
+            << ")\n"
+            << "  latent     " << latent_line(report) << "\n"
             << "  template   " << t["vertices"] << " vertices, " << t["parts"] << " parts, levels "
             << t["levels"].dump() << ", " << t["graph_nodes"] << " graph nodes\n"
             << "  training   " << report.training.epochs_run << " epochs run, final loss " << report.training.final_train_loss
@@ -75,18 +119,25 @@ int run_character(const Args& args) {
 Registrar reg({"character", kUsage, "pose a rigged asset, build its template, train and evaluate a model", run_character,
      {{"ASSET", "", "", "A rigged asset (glTF, FBX, IQM, ... with a skeleton and skin weights)"}},
      {{"--out", "MODEL.demea", "required", "Bundle to write; its work folder (dataset, template) is MODEL.demea.work"},
-     {"--poses", "N", "2000", "Poses to generate (clip frames first, then random poses)"},
-     {"--latent", "N", "8", "Latent size"},
+     {"--poses", "N", "2000", "Poses to generate (clip frames first, then drawn poses); with clips at most this many frames"},
+     {"--pose-space", "clips|random|limits|correlated|symmetric",
+      "clips with at least 300 clip frames, else correlated",
+      "Which poses: the clips' frames only; independent +-30 degree boxes per joint; the joints' own limits; a few "
+      "factors driving whole limb chains; left and right joints mirrored"},
+     {"--clips", "FILE", "", "Animation clips of another file with the same skeleton (joints matched by name); repeatable"},
+     {"--latent", "N", "chosen from the poses (8, 16, 32 or 64)",
+      "Latent size; by default the principal components that explain 99% of the training poses' vertex variance, "
+      "rounded up"},
      {"--epochs", "E", "0 (the dataset preset, else 50)", "Training epochs"},
      {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
      {"--units", "m|cm|mm", "m", "Units of the asset"},
-     {"--scale", "S", "1.0", "Scale of the random joint rotations"},
+     {"--scale", "S", "1.0", "Scale of the drawn joint rotations (+-30 degrees x S)"},
      {"--seed", "S", "0", "Random seed of the poses"},
-     {"--no-clips", "", "", "Random poses only, ignore the asset's animation clips"},
+     {"--no-clips", "", "", "Drawn poses only, ignore the asset's animation clips"},
      {"--resume", "", "", "Reuse a matching dataset and template in the work folder and resume training"},
      {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"},
      {"--json", "", "", "Print one JSON object instead of text"}},
-     "demea character robot.glb --out robot.demea --poses 2000 --latent 8"});
+     "demea character robot.glb --out robot.demea --clips robot-walk.glb --pose-space clips"});
 
 }  // namespace
 }  // namespace demea::cli

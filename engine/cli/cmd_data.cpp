@@ -105,20 +105,30 @@ int run_hand(const Args& raw) {
   return 0;
 }
 
+const char* kPoseUsage =
+    "data pose ASSET --count N --out DIR [--pose-space clips|random|limits|correlated|symmetric] [--clips FILE]... "
+    "[--no-clips] [--scale S] [--seed S] [--test-fraction 0.1] [--units m|cm|mm]";
+
 int run_pose(const Args& raw) {
-  ArgParser args(raw, "data pose ASSET --count N --out DIR [--scale S] [--seed S] [--test-fraction 0.1] [--units m|cm|mm]");
+  ArgParser args(raw, kPoseUsage);
   PoseDatasetOptions options;
   options.count = args.int_option("--count", 1000);
   options.scale = args.double_option("--scale", 1.0);
   options.test_fraction = args.double_option("--test-fraction", 0.1);
   options.seed = seed_option(args);
   options.units = args.option("--units", "m");
+  options.use_clips = !args.flag("--no-clips");
+  if (args.has_option("--pose-space")) options.space = pose_space_from_string(args.option("--pose-space"));
+  options.clip_files = args.options("--clips");
   const std::string out = required_out(args);
   const auto positional = args.positionals();
   if (positional.size() != 1) throw Error("usage: demea " + args.usage());
   TerminalProgress bar("poses");
   generate_pose_dataset(positional[0], out, options, bar.progress());
-  bar.finish("written to " + out);
+  const nlohmann::json provenance = Dataset::open(out).meta().provenance;
+  bar.finish("written to " + out + ": pose space " + provenance.value("pose_space", "?") + " (" +
+             provenance.value("pose_space_reason", "") + "), " + std::to_string(provenance.value("clip_frames", 0)) +
+             " clip frames, up " + provenance.value("up_axis", "?") + " (" + provenance.value("up_axis_origin", "") + ")");
   return 0;
 }
 
@@ -153,13 +163,17 @@ const Registrar hand_command({"data hand",
      {"--test-fraction", "F", "0.1", "Share of samples in the test split"},
      {"--asset", "GLB", "the shipped WebXR generic left hand", "Rigged hand asset"}},
      "demea data hand --count 10000 --seed 1 --out hand10k"});
-const Registrar pose_command({"data pose",
-                              "data pose ASSET --count N --out DIR [--scale S] [--seed S] [--test-fraction 0.1] [--units m|cm|mm]",
-                              "random poses (+-30 deg x S per joint axis) of any skinned asset", run_pose,
+const Registrar pose_command({"data pose", kPoseUsage,
+                              "poses of any skinned asset: its clips, or drawn from a pose space", run_pose,
      {{"ASSET", "", "", "Any rigged asset"}},
-     {{"--count", "N", "1000", "Poses to generate"},
+     {{"--count", "N", "1000", "Poses to generate (with clips: at most this many frames)"},
+     {"--pose-space", "clips|random|limits|correlated|symmetric", "clips with at least 300 clip frames, else correlated",
+      "Which poses: the clips' frames only; independent boxes per joint; the joints' own limits; a few factors "
+      "driving whole limb chains; left and right joints mirrored"},
+     {"--clips", "FILE", "", "Animation clips of another file with the same skeleton (joints matched by name); repeatable"},
+     {"--no-clips", "", "", "Drawn poses only, ignore the asset's animation clips"},
      {"--out", "DIR", "required", "Dataset folder to write"},
-     {"--scale", "S", "1.0", "Scale of the random rotations (+-30 degrees x S per joint axis)"},
+     {"--scale", "S", "1.0", "Scale of the drawn rotations (+-30 degrees x S per joint axis)"},
      {"--seed", "S", "0", "Random seed"},
      {"--test-fraction", "F", "0.1", "Share of samples in the test split"},
      {"--units", "m|cm|mm", "m", "Units of the asset"}},

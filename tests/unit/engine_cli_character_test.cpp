@@ -8,11 +8,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "cli_run.hpp"
+#include "demea/dataset.hpp"
+#include "demea/model.hpp"
+#include "demea/skinned_asset.hpp"
 #include "demea/template.hpp"
 #include "demea/training.hpp"
 
@@ -35,6 +39,18 @@ TEST(CliCharacter, RiggedAssetBecomesAnEvaluatedBundle) {
   EXPECT_GT(j["template"]["parts"].get<int>(), 1);
   EXPECT_EQ(j["test_errors"]["samples"], 6);  // 10% of 60 poses
   EXPECT_GT(j["test_errors"]["mean"].get<double>(), 0.0);
+  // 100 clip frames are too few to replay alone: they join poses of the correlated space.
+  EXPECT_EQ(j["poses"]["pose_space"], "correlated") << j["poses"].dump();
+  EXPECT_EQ(j["poses"]["pose_space_requested"], "automatic");
+  EXPECT_GT(j["poses"]["clip_frames"].get<int>(), 0);
+  EXPECT_TRUE(j["latent"]["chosen"].get<bool>());
+  const int latent = j["latent"]["size"].get<int>();
+  EXPECT_TRUE(latent == 8 || latent == 16 || latent == 32 || latent == 64) << latent;
+  EXPECT_GE(j["latent"]["explained"].get<double>(), j["latent"]["components"].get<int>() <= 64 ? 0.99 : 0.0);
+  const auto model = demea::Model::load(out);
+  EXPECT_EQ(model->latent_size(), latent);
+  EXPECT_EQ(model->info().up, (demea::UpDirection{1, 1}));  // Y-up, detected: .X files state nothing
+  EXPECT_EQ(model->info().up_origin, "detected from the rest pose");
   // The bundle's template keeps the posed dataset's vertex order and count.
   EXPECT_EQ(demea::load_template(out).mesh.num_vertices(), j["template"]["vertices"].get<int>());
 
@@ -72,6 +88,56 @@ TEST(CliCharacter, ResumesAfterSigkill) {
   EXPECT_LE(j["epochs_run"].get<int>(), 1);  // at most the second epoch was left
   EXPECT_TRUE(fs::exists(out));
   fs::remove_all(out + ".work");
+}
+
+TEST(CliCharacter, PoseSpacesAreChosenByNameAndRecorded) {
+  const auto unknown = run_cli(std::string("character ") + kRiggedAsset + " --out " + temp_path("x.demea") +
+                               " --pose-space gaussian");
+  EXPECT_NE(unknown.exit_code, 0);
+  EXPECT_NE(unknown.err.find("unknown pose space 'gaussian' (choose clips, random, limits, correlated or symmetric)"),
+            std::string::npos)
+      << unknown.err;
+  // BCN_Epileptic.X has no joint limits, and names its sides _Left/_Right.
+  const std::string dir = temp_path("bcn-poses");
+  const auto limits = run_cli(std::string("data pose ") + kRiggedAsset + " --count 20 --out " + dir + " --pose-space limits");
+  ASSERT_EQ(limits.exit_code, 0) << limits.err;
+  auto provenance = demea::Dataset::open(dir).meta().provenance;
+  EXPECT_EQ(provenance["pose_space"], "limits");
+  EXPECT_EQ(provenance["pose_space_summary"]["joints_with_limits"], 0);
+  EXPECT_NE(provenance["pose_space_summary"]["fallback"].get<std::string>().find("have no limits"), std::string::npos);
+  const auto symmetric = run_cli(std::string("data pose ") + kRiggedAsset + " --count 20 --out " + dir + " --pose-space symmetric");
+  ASSERT_EQ(symmetric.exit_code, 0) << symmetric.err;
+  provenance = demea::Dataset::open(dir).meta().provenance;
+  EXPECT_GE(provenance["pose_space_summary"]["pairs"].get<int>(), 10) << provenance.dump();
+  const auto clips = run_cli(std::string("data pose ") + kRiggedAsset + " --count 500 --out " + dir + " --pose-space clips");
+  ASSERT_EQ(clips.exit_code, 0) << clips.err;
+  provenance = demea::Dataset::open(dir).meta().provenance;
+  const size_t frames = demea::load_skinned_asset(kRiggedAsset).clips.at(0).frames.size();
+  EXPECT_EQ(provenance["samples"], frames);  // every frame of the dance, no more
+  EXPECT_EQ(demea::Dataset::open(dir).test().samples(), std::llround(0.1 * double(frames)));
+  const auto none = run_cli(std::string("data pose ") + kRiggedAsset + " --count 20 --out " + dir + " --pose-space clips --no-clips");
+  EXPECT_NE(none.exit_code, 0);
+  fs::remove_all(dir);
+}
+
+TEST(CliCharacter, ClipsOfAnotherSkeletonGetOneLineNamingTheFile) {
+  const std::string other = "/usr/share/assimp/models/FBX/animation_with_skeleton.fbx";
+  const auto r = run_cli(std::string("data pose ") + kRiggedAsset + " --count 20 --out " + temp_path("mismatch") +
+                         " --clips " + other);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(other), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("do not match the rig of BCN_Epileptic.X"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST(CliCharacter, AnIqmCharacterIsRecordedZUp) {
+  const std::string iqm = "/usr/share/assimp/models/IQM/mrfixit.iqm", dir = temp_path("mrfixit-poses");
+  const auto r = run_cli("data pose " + iqm + " --count 20 --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto provenance = demea::Dataset::open(dir).meta().provenance;
+  EXPECT_EQ(provenance["up_axis"], "+Z");
+  EXPECT_EQ(provenance["up_axis_origin"], "IQM convention");
+  fs::remove_all(dir);
 }
 
 TEST(CliCharacter, AssetWithoutARigGetsOneLineNamingIt) {

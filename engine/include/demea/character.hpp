@@ -4,8 +4,12 @@
 // (File > New model from character) run this same function.
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "demea/latent_choice.hpp"
+#include "demea/pose_space.hpp"
 #include "demea/progress.hpp"
 #include "demea/training.hpp"
 
@@ -18,10 +22,14 @@ struct CharacterOptions {
   int poses = 2000;                  // samples in all (train + test)
   double test_fraction = 0.1;
   double pose_scale = 1.0;           // times the +-30 degree box per joint axis
-  bool use_clips = true;             // the asset's animation frames join the random poses
+  bool use_clips = true;             // the asset's animation frames join the drawn poses
+  std::optional<PoseSpace> pose_space;  // empty: automatic (default_pose_space in generators.hpp)
+  std::vector<std::string> clip_files;  // more clips for the rig (load_clips_onto)
   std::string units = "m";           // the asset's units, recorded in the bundle
   uint64_t seed = 0;
-  TrainOptions training;             // model, latent, epochs (0: 50), batch size, seed
+  // Model, latent (0 or less: chosen from the pose data, choose_latent_size), epochs (0: 50),
+  // batch size, seed.
+  TrainOptions training;
   bool resume = false;               // reuse a finished dataset and template, continue training
 };
 
@@ -31,6 +39,11 @@ struct CharacterReport {
   nlohmann::json template_summary;
   TrainReport training;
   bool reused_dataset = false, reused_template = false;
+  // The dataset's pose space as its provenance records it: pose_space, pose_space_requested,
+  // pose_space_reason, pose_space_summary, clip_frames, samples, up_axis, up_axis_origin.
+  nlohmann::json poses;
+  int latent = 0;                            // the latent trained
+  std::optional<LatentChoice> latent_choice;  // set when it was chosen from the pose data
 };
 
 // Where the intermediate files of `out` live: OUT.work/ (data/, template.demea-template).

@@ -3,10 +3,12 @@
 // for its seed (same options -> byte-identical files), reports progress and stops with Cancelled.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "demea/mesh.hpp"
+#include "demea/pose_space.hpp"
 #include "demea/progress.hpp"
 #include "demea/skinned_asset.hpp"
 
@@ -105,15 +107,31 @@ struct PoseDatasetOptions {
   bool use_clips = false;        // the asset's own animation frames first (see below)
   // The file's own vertices (with_source_vertices: seam duplicates kept), not the welded ones.
   bool source_vertices = false;
+  // Empty: automatic (default_pose_space). See demea/pose_space.hpp for each space.
+  std::optional<PoseSpace> space;
+  std::vector<std::string> clip_files;  // more clips for the rig, read with load_clips_onto
+  int correlated_factors = 8;
 };
 
-// Random poses of any skinned asset: each joint with a parent gets a local rotation
-// Rx(a) Ry(b) Rz(c), a, b, c uniform in +-max_degrees * scale; roots stay fixed. None of the
-// formats Assimp reads hands joint limits over, so the limit is this one box for every joint.
-// With use_clips, the frames of the asset's animation clips come first (all of them, or an even
-// spread of them when they are more than half the training samples), labelled with the clip name.
-// Same split rule as the hand dataset (the last samples, random poses, are the test set); the
-// template is the skinned rest mesh.
+// Clip frames (the asset's and those of its clip files) from which the automatic pose space
+// replays clips rather than drawing poses. A judgement: 300 frames are 10 s at 30 fps, a few
+// clips; fewer and a model learns little beyond one or two motions, so they join drawn poses.
+// (assimp-testmodels: BCN_Epileptic.X has 100 frames, Testwuson.X 138.)
+constexpr int64_t kEnoughClipFrames = 300;
+
+// The automatic choice: clips when use_clips and there are at least kEnoughClipFrames frames,
+// else correlated. `reason` (may be null) says why in a few words for the summary.
+PoseSpace default_pose_space(int64_t clip_frames, bool use_clips, std::string* reason = nullptr);
+
+// Poses of any skinned asset in a pose space (demea/pose_space.hpp), labelled with the clip's name
+// or the pose space's. Generative spaces: with use_clips, the frames of the animation clips come
+// first (all of them, or an even spread of them when they are more than half the training
+// samples), then poses drawn by PoseSampler; the test split is the last samples (drawn poses).
+// The clips space: only clip frames (an even spread of `count` of them when there are more), and
+// an even spread of them is the test split; throws demea::Error naming the asset when there are
+// fewer than 10 frames. Same split rule as the hand dataset otherwise; the template is the skinned
+// rest mesh. The provenance records the pose space (requested and used, with the sampler's
+// summary), the clip files and the asset's up direction (stated by the file, else detected).
 void generate_pose_dataset(const std::string& asset_path, const std::string& out_dir,
                            const PoseDatasetOptions& options, const Progress& progress = {});
 

@@ -5,6 +5,7 @@
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/generators.hpp"
+#include "demea/latent_choice.hpp"
 #include "demea/template.hpp"
 
 namespace demea {
@@ -16,18 +17,38 @@ Progress progress_for(const std::function<Progress(CharacterStage)>& stage_progr
   return stage_progress ? stage_progress(stage) : Progress{};
 }
 
+std::vector<std::string> file_names(const std::vector<std::string>& paths) {
+  std::vector<std::string> names;
+  for (const auto& path : paths) names.push_back(fs::path(path).filename().string());
+  return names;
+}
+
 // A dataset from an earlier run serves again only when it was made from the same options.
 bool dataset_matches(const std::string& dir, const PoseDatasetOptions& pose, const std::string& asset) {
   if (!fs::exists(fs::path(dir) / "meta.json")) return false;
   try {
     const nlohmann::json p = Dataset::open(dir).meta().provenance;
+    const std::string requested = pose.space ? to_string(*pose.space) : "automatic";
     return p.value("asset", "") == fs::path(asset).filename().string() && p.value("seed", uint64_t{0}) == pose.seed &&
            p.value("count", int64_t{0}) == pose.count && p.value("max_degrees", 0.0) == pose.max_degrees * pose.scale &&
            p.value("test_fraction", 0.0) == pose.test_fraction && p.value("use_clips", false) == pose.use_clips &&
-           p.value("source_vertices", false) == pose.source_vertices;
+           p.value("source_vertices", false) == pose.source_vertices &&
+           p.value("pose_space_requested", "") == requested &&
+           p.value("correlated_factors", 0) == pose.correlated_factors &&
+           p.value("clip_files", std::vector<std::string>{}) == file_names(pose.clip_files);
   } catch (const Error&) {
     return false;  // unreadable: make it again
+  } catch (const nlohmann::json::exception&) {
+    return false;  // written by another version: make it again
   }
+}
+
+nlohmann::json pose_report(const nlohmann::json& provenance) {
+  nlohmann::json report = nlohmann::json::object();
+  for (const char* key : {"pose_space", "pose_space_requested", "pose_space_reason", "pose_space_summary", "clip_frames",
+                          "clip_files", "samples", "up_axis", "up_axis_origin"})
+    if (provenance.contains(key)) report[key] = provenance[key];
+  return report;
 }
 
 }  // namespace
@@ -61,6 +82,8 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   pose.seed = options.seed;
   pose.units = options.units;
   pose.use_clips = options.use_clips;
+  pose.space = options.pose_space;
+  pose.clip_files = options.clip_files;
   pose.source_vertices = true;  // the model, and every export, keep the asset's vertex count
   report.reused_dataset = options.resume && dataset_matches(data_dir, pose, asset);
   if (!report.reused_dataset) {
@@ -71,6 +94,8 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   const nlohmann::json check = check_dataset(data_dir, progress_for(stage_progress, CharacterStage::Check));
   if (!check.value("ok", false))
     throw Error(data_dir, "the posed dataset of " + asset + " does not pass its check: " + check["errors"].dump());
+  const Dataset data = Dataset::open(data_dir);
+  report.poses = pose_report(data.meta().provenance);
 
   MeshTemplate mesh_template;
   if (options.resume && fs::exists(template_path) && fs::last_write_time(template_path) >= fs::last_write_time(fs::path(data_dir) / "template.ply")) {
@@ -81,7 +106,7 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
     if (!progress.update(0, 1, "hierarchy, ED graph, spirals")) throw Cancelled();
     TemplateOptions template_options;
     template_options.source = asset;
-    mesh_template = build_template(Dataset::open(data_dir).template_mesh(), template_options);
+    mesh_template = build_template(data.template_mesh(), template_options);
     save_template(template_path, mesh_template);
     progress.update(1, 1);
   }
@@ -91,6 +116,11 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   training.template_source = template_path;
   training.resume = options.resume;
   if (training.epochs == 0) training.epochs = 50;  // the paper's DFaust and CoMA epochs
+  if (training.network.latent <= 0) {
+    report.latent_choice = choose_latent_size(data);
+    training.network.latent = report.latent_choice->latent;
+  }
+  report.latent = training.network.latent;
   report.training = train_model(data_dir, mesh_template, out, training, progress_for(stage_progress, CharacterStage::Training));
   return report;
 }

@@ -110,6 +110,7 @@ QWidget* NewCharacterModelDialog::buildFormPage() {
   form->addRow(tr("&Poses:"), poses_);
   latent_ = new QComboBox(page);
   latent_->setObjectName("characterLatent");
+  latent_->addItem(tr("From the poses"), 0);  // demea::choose_latent_size: 99% of the variance
   latent_->addItem("8", 8);
   latent_->addItem("32", 32);
   form->addRow(tr("&Latent size:"), latent_);
