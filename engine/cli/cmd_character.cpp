@@ -1,4 +1,5 @@
 // demea character ASSET --out MODEL.demea: a rigged asset to a trained, evaluated bundle.
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -91,6 +92,7 @@ int run_character(const Args& args) {
                                 {"template", report.template_summary},
                                 {"poses", report.poses},
                                 {"latent", latent_json(report)},
+                                {"rest_diagonal", report.rest_diagonal},
                                 {"epochs_run", report.training.epochs_run},
                                 {"final_train_loss", report.training.final_train_loss},
                                 {"test_errors", e},
@@ -110,8 +112,13 @@ int run_character(const Args& args) {
             << t["levels"].dump() << ", " << t["graph_nodes"] << " graph nodes\n"
             << "  training   " << report.training.epochs_run << " epochs run, final loss " << report.training.final_train_loss
             << "\n"
-            << "  test error mean " << e.value("mean", 0.0) << " " << e.value("units", "") << ", median "
+            << "  test error mean " << e.value("mean", 0.0) << " " << e.value("units", "") << " ("
+            << std::setprecision(3) << 100 * e.value("mean", 0.0) / std::max(report.rest_diagonal, 1e-300)
+            << "% of the rest pose's diagonal), median " << std::setprecision(6)
             << e.value("median", 0.0) << ", max " << e.value("max", 0.0) << " (" << e.value("samples", 0) << " poses)\n"
+            << "  artifacts  edge-change p99 " << std::setprecision(3)
+            << e.value("artifacts", nlohmann::json::object()).value("edge_change_p99", 0.0) << ", normal deviation p95 "
+            << e.value("artifacts", nlohmann::json::object()).value("normal_deviation_p95_deg", 0.0) << " deg\n"
             << "  dataset and template in " << report.work_dir << "\n";
   return 0;
 }

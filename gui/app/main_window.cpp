@@ -136,6 +136,7 @@ bool MainWindow::openMesh(const QString& path) {
   document_path_ = path;
   resetImageView();
   heatmap_->clearReference();
+  view_->setOrientation(UpDirection{}, UpDirection{2, 1});
   view_->setMesh(mesh_);
   view_->setGhost(mesh_);
   graph_action_->setChecked(false);
@@ -175,6 +176,8 @@ bool MainWindow::openBundle(const QString& path) {
   resetImageView();
   heatmap_->clearReference();
   heatmap_->setUnits(QString::fromStdString(session->info().units));
+  // A Z-up character stands rather than lies on its side, and faces the front view.
+  view_->setOrientation(session->info().up, detect_front_direction(t.mesh.V, session->info().up));
   view_->setMesh(TriMesh{session->decode(session->meanLatent()), t.mesh.F});
   view_->setGhost(t.mesh);
   if (session->hasGraph()) view_->setGraph(session->deformedNodes(session->meanLatent()), t.graph.edges);

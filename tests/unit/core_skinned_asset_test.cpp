@@ -292,10 +292,13 @@ TEST(SkinnedAsset, UpAxisComesFromTheFileElseFromTheRestPose) {
   Vertices figure(6, 3);
   figure << -2.5, 1.5, 0, 2.5, 1.5, 0, 0, 2.0, 0.1, 0, 0, -0.1, -0.3, 0, 0, 0.3, 0, 0;
   EXPECT_EQ(detect_up_direction(figure), (UpDirection{1, 1}));
+  EXPECT_EQ(detect_front_direction(figure, {1, 1}), (UpDirection{2, 1}));   // glTF's front view
   figure.col(1).swap(figure.col(2));
   EXPECT_EQ(detect_up_direction(figure), (UpDirection{2, 1}));
+  EXPECT_EQ(detect_front_direction(figure, {2, 1}), (UpDirection{1, -1}));  // Blender's
   figure.col(0).swap(figure.col(1));  // arms along y now, up still z (mrfixit's frame)
   EXPECT_EQ(detect_up_direction(figure), (UpDirection{2, 1}));
+  EXPECT_EQ(detect_front_direction(figure, {2, 1}), (UpDirection{0, 1}));   // Quake's
   EXPECT_EQ(to_string(UpDirection{2, -1}), "-Z");
   EXPECT_EQ(up_direction_from_string("-Z"), (UpDirection{2, -1}));
   EXPECT_EQ(up_direction_from_string("y"), (UpDirection{1, 1}));

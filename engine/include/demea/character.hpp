@@ -43,6 +43,7 @@ struct CharacterReport {
   // pose_space_reason, pose_space_summary, clip_frames, samples, up_axis, up_axis_origin.
   nlohmann::json poses;
   int latent = 0;                            // the latent trained
+  double rest_diagonal = 0;                  // of the rest pose's bounding box, for relative errors
   std::optional<LatentChoice> latent_choice;  // set when it was chosen from the pose data
 };
 

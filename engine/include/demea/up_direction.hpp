@@ -25,4 +25,11 @@ UpDirection up_direction_from_string(const std::string& text);
 // plane, the axis of the longest extent. Throws demea::Error for no vertices.
 UpDirection detect_up_direction(const Vertices& rest);
 
+// The way a character standing along `up` faces, for a front view: the axis that is neither up
+// nor left-right (the mirror plane's normal), pointing the way each convention faces: +Z (Y up:
+// glTF, Maya), -Y (Z up, arms along x: Blender, FBX from Max), +X (Z up, arms along y: Quake,
+// IQM). Without a mirror plane, the convention's default for `up`: +Z for Y up, -Y for Z up,
+// +Z for X up. Throws demea::Error for no vertices.
+UpDirection detect_front_direction(const Vertices& rest, UpDirection up);
+
 }  // namespace demea

@@ -23,17 +23,36 @@ UpDirection up_direction_from_string(const std::string& text) {
   return {letter - 'X', sign};
 }
 
+namespace {
+
+// The coordinate axis closest to the normal of the points' mirror plane (left-right), -1 if none.
+int lateral_axis(const Vertices& points) {
+  const auto mirror = detect_mirror_plane(points);
+  if (!mirror) return -1;
+  Eigen::Index lateral = 0;
+  mirror->plane.normal.cwiseAbs().maxCoeff(&lateral);
+  return int(lateral);
+}
+
+UpDirection facing(int axis) { return {axis, axis == 1 ? -1 : 1}; }
+
+}  // namespace
+
 UpDirection detect_up_direction(const Vertices& rest) {
   if (rest.rows() == 0) throw Error("detect_up_direction: no vertices");
   Eigen::RowVector3d extent = rest.colwise().maxCoeff() - rest.colwise().minCoeff();
-  if (const auto mirror = detect_mirror_plane(rest)) {
-    Eigen::Index lateral = 0;
-    mirror->plane.normal.cwiseAbs().maxCoeff(&lateral);
-    extent(lateral) = -1;
-  }
+  const int lateral = lateral_axis(rest);
+  if (lateral >= 0) extent(lateral) = -1;
   Eigen::Index up = 1;
   extent.maxCoeff(&up);
   return {int(up), 1};
+}
+
+UpDirection detect_front_direction(const Vertices& rest, UpDirection up) {
+  if (rest.rows() == 0) throw Error("detect_front_direction: no vertices");
+  const int lateral = lateral_axis(rest);
+  if (lateral < 0 || lateral == up.axis) return up.axis == 2 ? UpDirection{1, -1} : UpDirection{2, 1};
+  return facing(3 - up.axis - lateral);
 }
 
 }  // namespace demea

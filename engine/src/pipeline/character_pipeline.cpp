@@ -96,6 +96,8 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
     throw Error(data_dir, "the posed dataset of " + asset + " does not pass its check: " + check["errors"].dump());
   const Dataset data = Dataset::open(data_dir);
   report.poses = pose_report(data.meta().provenance);
+  const Vertices& rest = data.template_mesh().V;
+  report.rest_diagonal = (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).norm();
 
   MeshTemplate mesh_template;
   if (options.resume && fs::exists(template_path) && fs::last_write_time(template_path) >= fs::last_write_time(fs::path(data_dir) / "template.ply")) {

@@ -236,6 +236,8 @@ void ComparisonWindow::rebuildGrid() {
     Entry& entry = *entries_[static_cast<size_t>(i)];
     entry.view = new MeshView(grid_host_);
     entry.view->setObjectName(QString("comparisonView%1").arg(i));
+    const UpDirection up = entry.session->info().up;
+    entry.view->setOrientation(up, detect_front_direction(entry.session->meshTemplate().mesh.V, up));
     entry.view->setMesh(TriMesh{entry.session->decode(entry.session->meanLatent()), entry.session->meshTemplate().mesh.F});
     entry.view->setCaption(QString("%1  %2").arg(entry.session->displayName(),
                                                  QFileInfo(QString::fromStdString(entry.session->path())).fileName()));

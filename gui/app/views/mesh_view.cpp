@@ -382,14 +382,37 @@ void MeshView::shareCameraWith(MeshView* other) {
   update();
 }
 
+namespace {
+
+struct ViewAxes {
+  Eigen::Vector3d up, front, side;  // side = up x front: the character's left, +X for glTF's frame
+};
+
+Eigen::Vector3d unit(UpDirection direction) { return Eigen::Vector3d::Unit(direction.axis) * direction.sign; }
+
+ViewAxes view_axes(UpDirection up, UpDirection front) {
+  ViewAxes axes;
+  axes.up = unit(up);
+  axes.front = front.axis == up.axis ? unit(UpDirection{(up.axis + 1) % 3, 1}) : unit(front);
+  axes.side = axes.up.cross(axes.front);
+  return axes;
+}
+
+}  // namespace
+
 void MeshView::setCameraPreset(CameraPreset preset) {
   vtkCamera* cam = camera();
   cam->SetFocalPoint(0, 0, 0);
+  const ViewAxes axes = view_axes(up_, front_);
+  const auto place = [cam](const Eigen::Vector3d& position, const Eigen::Vector3d& view_up) {
+    cam->SetPosition(position.x(), position.y(), position.z());
+    cam->SetViewUp(view_up.x(), view_up.y(), view_up.z());
+  };
   switch (preset) {
-    case CameraPreset::Front: cam->SetPosition(0, 0, 1); cam->SetViewUp(0, 1, 0); break;
-    case CameraPreset::Side: cam->SetPosition(1, 0, 0); cam->SetViewUp(0, 1, 0); break;
-    case CameraPreset::Top: cam->SetPosition(0, 1, 0); cam->SetViewUp(0, 0, -1); break;
-    case CameraPreset::Iso: cam->SetPosition(1, 0.8, 1); cam->SetViewUp(0, 1, 0); break;
+    case CameraPreset::Front: place(axes.front, axes.up); break;
+    case CameraPreset::Side: place(axes.side, axes.up); break;
+    case CameraPreset::Top: place(axes.up, -axes.front); break;
+    case CameraPreset::Iso: place(axes.side + 0.8 * axes.up + axes.front, axes.up); break;
   }
   renderer_->ResetCamera();
   cam->Zoom(1.15);
@@ -402,13 +425,15 @@ void MeshView::resetCamera() { setCameraPreset(CameraPreset::Front); }
 void MeshView::frameTightly() {
   resetCamera();
   if (!vertex_count_ || width() <= 0 || height() <= 0) return;
-  const Eigen::RowVector3d extent = positions_.colwise().maxCoeff() - positions_.colwise().minCoeff();
-  if (!(extent.x() > 0) || !(extent.y() > 0)) return;
+  const Eigen::Vector3d extent = (positions_.colwise().maxCoeff() - positions_.colwise().minCoeff()).transpose();
+  const ViewAxes axes = view_axes(up_, front_);
+  const double tall = extent.dot(axes.up.cwiseAbs()), wide = extent.dot(axes.side.cwiseAbs());
+  if (!(tall > 0) || !(wide > 0)) return;
   vtkCamera* cam = camera();
-  // The front view looks down -z with y up: the box's x/y extents against the visible plane.
+  // The front view: the box's extents across and up against the visible plane.
   const double visible_height = 2 * cam->GetDistance() * std::tan(0.5 * cam->GetViewAngle() * M_PI / 180);
   const double aspect = static_cast<double>(width()) / height(), margin = 1.25;  // room for the caption
-  cam->Zoom(std::min(visible_height / (margin * extent.y()), visible_height * aspect / (margin * extent.x())));
+  cam->Zoom(std::min(visible_height / (margin * tall), visible_height * aspect / (margin * wide)));
   renderer_->ResetCameraClippingRange();
   update();
 }

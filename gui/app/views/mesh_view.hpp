@@ -14,6 +14,7 @@
 
 #include "views/color_maps.hpp"
 #include "demea/mesh.hpp"
+#include "demea/up_direction.hpp"
 #include "views/edit_overlay.hpp"
 #include "vtk_gl_widget.hpp"
 
@@ -76,6 +77,14 @@ class MeshView : public VtkGlWidget {
   // Graph nodes whose centre projects into `rect` (logical pixels).
   std::vector<int> nodesInRect(const QRect& rect) const;
 
+  // Which way is up in the shown meshes (a model's BundleInfo::up; +Y for plain meshes) and the
+  // way they face (detect_front_direction): the camera presets keep up up, and Front looks at
+  // the front. Takes effect at the next preset or reset (setMesh resets).
+  void setOrientation(UpDirection up, UpDirection front) {
+    up_ = up;
+    front_ = front;
+  }
+  UpDirection upDirection() const { return up_; }
   void setCameraPreset(CameraPreset preset);
   void resetCamera();
   // Front view zoomed so the mesh's box fills the viewport (VTK's reset fits the bounding sphere,
@@ -124,6 +133,7 @@ class MeshView : public VtkGlWidget {
   vtkSmartPointer<vtkTextActor> caption_;
   vtkSmartPointer<vtkCellPicker> picker_;
   Vertices positions_;
+  UpDirection up_, front_{2, 1};
   Faces faces_;
   Vertices graph_nodes_;
   int vertex_count_ = 0;
