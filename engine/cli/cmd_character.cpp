@@ -1,5 +1,6 @@
 // demea character ASSET --out MODEL.demea: a rigged asset to a trained, evaluated bundle.
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -16,8 +17,13 @@ namespace {
 
 const char* kUsage =
     "character ASSET --out MODEL.demea [--poses N] [--pose-space clips|random|limits|correlated|symmetric] "
-    "[--clips FILE]... [--latent N] [--epochs E] [--model demea|ca|mca|fca|fced] [--units m|cm|mm] [--scale S] "
+    "[--clips FILE]... [--latent N] [--minutes M] [--patience P] [--epochs E] [--model demea|ca|mca|fca|fced] "
+    "[--units m|cm|mm] [--scale S] "
     "[--seed S] [--no-clips] [--threads T] [--resume] [--json]";
+
+// The issue's laptop budget (issue 28); the patience ends a run on a plateau before it.
+constexpr double kDefaultMinutes = 15;
+constexpr int kDefaultPatience = 10;
 
 // "correlated (automatic: 0 clip frames, fewer than 100; 9 limb chains, 8 factors)"
 std::string pose_space_line(const nlohmann::json& poses) {
@@ -38,6 +44,28 @@ std::string latent_line(const CharacterReport& report) {
   line << c.latent << " (chosen: " << c.components << " principal components explain " << std::setprecision(3)
        << 100 * c.share << "% of the vertex variance of " << c.samples << " training poses; " << c.latent
        << " explain " << std::setprecision(4) << 100 * c.explained << "%)";
+  return line.str();
+}
+
+std::string training_line(const CharacterReport& report, const TrainOptions& training) {
+  std::ostringstream line;
+  line << report.training.epochs_run << " epochs run (last " << report.training.last_epoch << "; ";
+  if (training.epochs > 0) line << "at most " << training.epochs << ", ";
+  if (training.minutes > 0) line << "budget " << std::setprecision(3) << training.minutes << " min";
+  else line << "no budget";
+  line << ", patience " << training.patience << "), final loss " << std::setprecision(4)
+       << report.training.final_train_loss << ", validation error " << report.training.final_val_error;
+  return line.str();
+}
+
+// The graph's own error on a few training meshes, below which no decoder gets (demea/fit_floor.hpp).
+std::string fit_floor_line(const nlohmann::json& f, double diagonal) {
+  if (!f.is_object()) return "";
+  std::ostringstream line;
+  line << "  fit floor  mean " << std::setprecision(4) << f.value("mean_error", 0.0) << " ("
+       << std::setprecision(3) << 100 * f.value("mean_error", 0.0) / std::max(diagonal, 1e-300)
+       << "% of the diagonal), edge-change p99 " << f.value("edge_change_p99", 0.0) << " (" << f.value("samples", 0)
+       << " training poses)\n";
   return line.str();
 }
 
@@ -66,11 +94,15 @@ int run_character(const Args& args) {
   options.training.network.model = parser.option("--model", "demea");
   options.training.network.latent = parser.int_option("--latent", 0);
   options.training.epochs = parser.int_option("--epochs", 0);
+  options.training.minutes = parser.double_option("--minutes", kDefaultMinutes);
+  options.training.patience = parser.int_option("--patience", kDefaultPatience);
   const int threads = parser.int_option("--threads", 0);
   const bool json = parser.flag("--json");
   const auto positional = parser.positionals();
   if (positional.size() != 1 || out.empty()) throw Error("expects one asset and --out; usage: demea " + std::string(kUsage));
   if (options.training.epochs < 0) throw Error("--epochs must be positive");
+  if (!(options.training.minutes >= 0) || options.training.patience < 0)
+    throw Error("--minutes and --patience must not be negative");
   if (parser.has_option("--latent") && options.training.network.latent < 1) throw Error("--latent must be at least 1");
   if (!options.training.network.uses_edl()) options.training.network.variant.clear();
   set_compute_threads(threads);
@@ -93,6 +125,7 @@ int run_character(const Args& args) {
                                 {"poses", report.poses},
                                 {"latent", latent_json(report)},
                                 {"rest_diagonal", report.rest_diagonal},
+                                {"fit_floor", report.fit_floor},
                                 {"epochs_run", report.training.epochs_run},
                                 {"final_train_loss", report.training.final_train_loss},
                                 {"test_errors", e},
@@ -110,8 +143,7 @@ int run_character(const Args& args) {
             << "  latent     " << latent_line(report) << "\n"
             << "  template   " << t["vertices"] << " vertices, " << t["parts"] << " parts, levels "
             << t["levels"].dump() << ", " << t["graph_nodes"] << " graph nodes\n"
-            << "  training   " << report.training.epochs_run << " epochs run, final loss " << report.training.final_train_loss
-            << "\n"
+            << "  training   " << training_line(report, options.training) << "\n"
             << "  test error mean " << e.value("mean", 0.0) << " " << e.value("units", "") << " ("
             << std::setprecision(3) << 100 * e.value("mean", 0.0) / std::max(report.rest_diagonal, 1e-300)
             << "% of the rest pose's diagonal), median " << std::setprecision(6)
@@ -119,6 +151,7 @@ int run_character(const Args& args) {
             << "  artifacts  edge-change p99 " << std::setprecision(3)
             << e.value("artifacts", nlohmann::json::object()).value("edge_change_p99", 0.0) << ", normal deviation p95 "
             << e.value("artifacts", nlohmann::json::object()).value("normal_deviation_p95_deg", 0.0) << " deg\n"
+            << fit_floor_line(report.fit_floor, report.rest_diagonal)
             << "  dataset and template in " << report.work_dir << "\n";
   return 0;
 }
@@ -135,7 +168,9 @@ Registrar reg({"character", kUsage, "pose a rigged asset, build its template, tr
      {"--latent", "N", "chosen from the poses (8, 16, 32 or 64)",
       "Latent size; by default the principal components that explain 99% of the training poses' vertex variance, "
       "rounded up"},
-     {"--epochs", "E", "0 (the dataset preset, else 50)", "Training epochs"},
+     {"--minutes", "M", "15", "Training time budget: no epoch starts that would end after M minutes (0: none)"},
+     {"--patience", "P", "10", "Stop once the validation error has not improved for P epochs (0: off)"},
+     {"--epochs", "E", "0 (until the plateau or the budget; 50 without either)", "Training epochs at most"},
      {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
      {"--units", "m|cm|mm", "m", "Units of the asset"},
      {"--scale", "S", "1.0", "Scale of the drawn joint rotations (+-30 degrees x S)"},

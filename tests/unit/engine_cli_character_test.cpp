@@ -90,6 +90,21 @@ TEST(CliCharacter, ResumesAfterSigkill) {
   fs::remove_all(out + ".work");
 }
 
+TEST(CliCharacter, WithoutEpochsTrainingEndsWithTheBudget) {
+  const std::string out = temp_path("budget.demea");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = run_cli(std::string("character ") + kRiggedAsset + " --out " + out +
+                         " --poses 60 --minutes 0.05 --patience 0 --threads 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  // Without the 3 s budget the cap of 10000 epochs would run for many minutes.
+  EXPECT_GE(j["epochs_run"].get<int>(), 1);
+  EXPECT_LT(j["epochs_run"].get<int>(), 1000);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(120));
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove_all(out + ".work");
+}
+
 TEST(CliCharacter, PoseSpacesAreChosenByNameAndRecorded) {
   const auto unknown = run_cli(std::string("character ") + kRiggedAsset + " --out " + temp_path("x.demea") +
                                " --pose-space gaussian");

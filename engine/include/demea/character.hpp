@@ -27,11 +27,16 @@ struct CharacterOptions {
   std::vector<std::string> clip_files;  // more clips for the rig (load_clips_onto)
   std::string units = "m";           // the asset's units, recorded in the bundle
   uint64_t seed = 0;
-  // Model, latent (0 or less: chosen from the pose data, choose_latent_size), epochs (0: 50),
+  // Model, latent (0 or less: chosen from the pose data, choose_latent_size), epochs (0: 50, or
+  // with a time budget or patience kPlateauEpochCap, so that they decide), minutes, patience,
   // batch size, seed.
   TrainOptions training;
   bool resume = false;               // reuse a finished dataset and template, continue training
 };
+
+// Epochs at most when a time budget or a plateau is to end training (epochs 0 with minutes or
+// patience): only a bound, so that a run without either still ends.
+constexpr int kPlateauEpochCap = 10000;
 
 struct CharacterReport {
   std::string bundle;
@@ -44,6 +49,7 @@ struct CharacterReport {
   nlohmann::json poses;
   int latent = 0;                            // the latent trained
   double rest_diagonal = 0;                  // of the rest pose's bounding box, for relative errors
+  nlohmann::json fit_floor;                  // the bundle's test_errors.fit_floor (EDL models), or null
   std::optional<LatentChoice> latent_choice;  // set when it was chosen from the pose data
 };
 

@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -7,6 +10,7 @@
 #include "demea/generators.hpp"
 #include "demea/latent_choice.hpp"
 #include "demea/template.hpp"
+#include "demea/tensor_file.hpp"
 
 namespace demea {
 namespace {
@@ -41,6 +45,20 @@ bool dataset_matches(const std::string& dir, const PoseDatasetOptions& pose, con
   } catch (const nlohmann::json::exception&) {
     return false;  // written by another version: make it again
   }
+}
+
+// Training that a time budget ends reports the share of the budget spent (in seconds), not of
+// the epoch cap, so that the bar and its ETA mean something.
+Progress budget_progress(const Progress& inner, double minutes) {
+  Progress progress;
+  progress.cancel = inner.cancel;
+  const auto start = std::chrono::steady_clock::now();
+  const long long budget = std::max(1LL, static_cast<long long>(std::llround(minutes * 60)));
+  progress.report = [inner, start, budget](long long, long long, const std::string& status) {
+    const auto spent = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::steady_clock::now() - start).count();
+    return inner.update(std::min<long long>(spent, budget), budget, status);
+  };
+  return progress;
 }
 
 nlohmann::json pose_report(const nlohmann::json& provenance) {
@@ -117,13 +135,19 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   TrainOptions training = options.training;
   training.template_source = template_path;
   training.resume = options.resume;
-  if (training.epochs == 0) training.epochs = 50;  // the paper's DFaust and CoMA epochs
+  if (training.epochs == 0)  // the paper's DFaust and CoMA epochs, unless a budget or plateau ends it
+    training.epochs = training.minutes > 0 || training.patience > 0 ? kPlateauEpochCap : 50;
   if (training.network.latent <= 0) {
     report.latent_choice = choose_latent_size(data);
     training.network.latent = report.latent_choice->latent;
   }
   report.latent = training.network.latent;
-  report.training = train_model(data_dir, mesh_template, out, training, progress_for(stage_progress, CharacterStage::Training));
+  const Progress training_progress = progress_for(stage_progress, CharacterStage::Training);
+  const bool budgeted = training.epochs == kPlateauEpochCap && training.minutes > 0;
+  report.training = train_model(data_dir, mesh_template, out, training,
+                                budgeted ? budget_progress(training_progress, training.minutes) : training_progress);
+  const nlohmann::json written = TensorFile::load(out).metadata.value("test_errors", nlohmann::json::object());
+  report.fit_floor = written.value("fit_floor", nlohmann::json());
   return report;
 }
 
