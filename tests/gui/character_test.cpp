@@ -101,7 +101,7 @@ class CharacterTest : public QObject {
     QCOMPARE(request.options.poses, 2000);
     QCOMPARE(request.options.training.epochs, 50);
     QCOMPARE(request.options.training.network.model, std::string("demea"));
-    QCOMPARE(request.options.training.network.latent, 8);
+    QCOMPARE(request.options.training.network.latent, 0);  // chosen from the poses
     QCOMPARE(request.options.units, std::string("m"));
   }
 
