@@ -17,7 +17,8 @@
 namespace demea {
 
 // Raised whenever an interface below changes in a way that breaks compiled plugins.
-constexpr int kPluginInterfaceVersion = 2;  // 2: ExportMesh declares its axis and unit
+// 2: ExportMesh declares its axis and unit; 3: SkinnedAsset carries joint limits and the up axis.
+constexpr int kPluginInterfaceVersion = 3;
 
 // A mesh in the file's frame, ready to serialise: positions rotated and scaled, unit normals in
 // the same frame, faces CCW into V, in the asset's own vertex order.
