@@ -53,7 +53,8 @@ std::string training_line(const CharacterReport& report, const TrainOptions& tra
   if (training.epochs > 0) line << "at most " << training.epochs << ", ";
   if (training.minutes > 0) line << "budget " << std::setprecision(3) << training.minutes << " min";
   else line << "no budget";
-  line << ", patience " << training.patience << "), final loss " << std::setprecision(4)
+  line << ", patience " << training.patience << "; stopped by " << stop_reason_name(report.training.stop_reason)
+       << "), final loss " << std::setprecision(4)
        << report.training.final_train_loss << ", validation error " << report.training.final_val_error;
   return line.str();
 }

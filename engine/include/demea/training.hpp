@@ -92,8 +92,14 @@ struct TrainOptions {
 // hand 30, coma 50, cloth 300; 0 when none matches.
 int epoch_preset(const std::string& dataset_name);
 
+// Why training ended: all its epochs (or steps) ran, the time budget would have run out, or the
+// validation error reached a plateau (TrainOptions::minutes, patience).
+enum class StopReason { Epochs, Budget, Plateau };
+const char* stop_reason_name(StopReason reason);  // "epochs", "budget", "plateau"
+
 struct TrainReport {
   int epochs_run = 0, last_epoch = 0;
+  StopReason stop_reason = StopReason::Epochs;
   // Training samples per second over all ranks, measured over the optimisation steps of the
   // epochs run (not the validation, evaluation or file writes).
   double samples_per_second = 0;

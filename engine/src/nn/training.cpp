@@ -125,6 +125,15 @@ NetworkConfig NetworkConfig::from_json(const nlohmann::json& j, const std::strin
   return c;
 }
 
+const char* stop_reason_name(StopReason reason) {
+  switch (reason) {
+    case StopReason::Epochs: return "epochs";
+    case StopReason::Budget: return "budget";
+    case StopReason::Plateau: return "plateau";
+  }
+  return "?";
+}
+
 int epoch_preset(const std::string& dataset_name) {
   std::string name = dataset_name;
   std::transform(name.begin(), name.end(), name.begin(), [](unsigned char ch) { return std::tolower(ch); });
@@ -383,9 +392,15 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   for (int epoch = first_epoch; epoch <= epochs; ++epoch) {
     if (options.minutes > 0 && epoch > first_epoch) {
       const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - budget_start).count();
-      if (communicator.sum(spent + last_epoch_seconds > 60.0 * options.minutes ? 1.0 : 0.0) > 0) break;
+      if (communicator.sum(spent + last_epoch_seconds > 60.0 * options.minutes ? 1.0 : 0.0) > 0) {
+        report.stop_reason = StopReason::Budget;
+        break;
+      }
     }
-    if (options.patience > 0 && since_best >= options.patience) break;
+    if (options.patience > 0 && since_best >= options.patience) {
+      report.stop_reason = StopReason::Plateau;
+      break;
+    }
     network->train();
     const auto order = nn::epoch_order(train_indices, options.seed, epoch);
     nn::LatentAccumulator latent_stats(content.network.latent);
@@ -452,7 +467,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   nlohmann::json test_errors = nn::test_errors(network, data, mesh_template.mesh.F);
   content.info.test_errors = test_errors;
   content.info.test_errors["artifacts"].erase("per_sample");  // demea eval --json has them; the bundle keeps the summary
-  if (content.network.uses_edl()) content.info.test_errors["fit_floor"] = graph_fit_floor(t, data, train_indices);
+  if (content.network.uses_edl()) test_errors["fit_floor"] = content.info.test_errors["fit_floor"] = graph_fit_floor(t, data, train_indices);
   make_bundle_file(content, t, network).save(out);
   report.test_errors = test_errors;
   if (report.epochs_run == 0 && !content.info.training_curve.empty()) {
