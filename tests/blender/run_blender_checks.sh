@@ -22,7 +22,7 @@ run --out "$work/anim.pc2"
 run --out "$work/cache.mdd" --fps 24
 run --up z --out "$work/reference"  # the decoder's frames as OBJ, in the caches' default Z-up axes
 character=/usr/share/assimp/models/X/BCN_Epileptic.X  # 3014 vertices, 382 of them seam duplicates
-"$demea" character "$character" --out "$work/bcn.demea" --poses 40 --epochs 1 >/dev/null
+"$demea" character "$character" --out "$work/bcn.demea" --poses 40 --epochs 1 --latent 8 >/dev/null
 pose=(--latent 1,-1,0.5,0,0,2,0,-1)
 "$demea" export "$work/bcn.demea" "${pose[@]}" --up z --out "$work/bcn-blender-frame.obj"  # Z up, metres
 for format in fbx dae; do
