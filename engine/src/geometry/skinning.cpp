@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "demea/error.hpp"
+#include "geometry/skinning_rows.hpp"
 
 namespace demea {
 namespace {
@@ -62,21 +63,11 @@ Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int
       }
       // Pairs compare by distance, then by node index: ties go to the smaller index.
       std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
-      double total = 0.0;
       for (int j = 0; j < k; ++j) {
         skinning.nodes(v, j) = candidates[j].second;
-        const double w = two_sigma_squared > 0.0 ? std::exp(-candidates[j].first / two_sigma_squared) : 0.0;
-        skinning.weights(v, j) = w;
-        total += w;
+        skinning.weights(v, j) = two_sigma_squared > 0.0 ? std::exp(-candidates[j].first / two_sigma_squared) : 0.0;
       }
-      if (total > 0.0) {
-        skinning.weights.row(v) /= total;
-      } else {
-        // Every weight underflowed (vertex far from all nodes, or a zero-size mesh): the nearest
-        // node alone moves the vertex, which keeps the blend rigid.
-        skinning.weights.row(v).setZero();
-        skinning.weights(v, 0) = 1.0;
-      }
+      detail::normalise_weights(skinning, v);
     }
   }
   return skinning;

@@ -10,6 +10,7 @@
 #include "demea/error.hpp"
 #include "demea/geometry/surface_graph.hpp"
 #include "demea/skinning.hpp"
+#include "geometry/skinning_rows.hpp"
 
 namespace demea {
 namespace {
@@ -71,20 +72,12 @@ Skinning compute_surface_skinning(const TriMesh& surface, const Eigen::VectorXi&
     if (found.empty() || two_sigma_squared <= 0.0) continue;  // keeps the Euclidean row
     const int take = std::min(k, static_cast<int>(found.size()));
     std::partial_sort(found.begin(), found.begin() + take, found.end());
-    double total = 0.0;
     for (int j = 0; j < k; ++j) {
       const auto& [d, node] = found[static_cast<size_t>(std::min(j, take - 1))];
-      const double w = j < take ? std::exp(-d * d / two_sigma_squared) : 0.0;
       skinning.nodes(v, j) = node;
-      skinning.weights(v, j) = w;
-      total += w;
+      skinning.weights(v, j) = j < take ? std::exp(-d * d / two_sigma_squared) : 0.0;
     }
-    if (total > 0.0) {
-      skinning.weights.row(v) /= total;
-    } else {
-      skinning.weights.row(v).setZero();
-      skinning.weights(v, 0) = 1.0;
-    }
+    detail::normalise_weights(skinning, v);
   }
   for (int v = 0; v < n; ++v)
     if (representative[v] != v) {

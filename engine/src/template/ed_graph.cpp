@@ -288,6 +288,16 @@ std::vector<int> assign_sites(const Vertices& V, const Vertices& sites) {
 
 namespace detail {
 
+MeshParts parts_for_nodes(const TriMesh& mesh, int node_count) {
+  validate_mesh(mesh, "build_ed_graph");
+  MeshParts parts = connected_parts(mesh.F, mesh.num_vertices());
+  const int surface = std::accumulate(parts.vertices.begin(), parts.vertices.end(), 0);
+  if (node_count < 4 || node_count > surface)
+    throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
+                                      std::to_string(surface) + " (the mesh's vertices in faces)");
+  return parts;
+}
+
 // Adds each node's nearest nodes (any part), then joins components that are still apart through
 // their closest node pairs (Kruskal over all pairs), so every part is linked to its neighbours.
 void link_nearest_nodes(const Vertices& positions, std::vector<Edge>& edges) {
@@ -379,12 +389,7 @@ EDGraph build_ed_graph(const TriMesh& mesh, int node_count, NodePlacement placem
   if (placement == NodePlacement::Even) return build_even_ed_graph(mesh, node_count);
   if (placement == NodePlacement::Grid)
     throw Error("build_ed_graph", "a grid graph comes from the grid hierarchy (build_template), not from a node count");
-  validate_mesh(mesh, "build_ed_graph");
-  const MeshParts parts = connected_parts(mesh.F, mesh.num_vertices());
-  const int surface = std::accumulate(parts.vertices.begin(), parts.vertices.end(), 0);
-  if (node_count < 4 || node_count > surface)
-    throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
-                                      std::to_string(surface) + " (the mesh's vertices in faces)");
+  const MeshParts parts = detail::parts_for_nodes(mesh, node_count);
   const std::vector<int> counts = apportion(std::max(node_count, parts.count), part_areas(mesh.V, mesh.F, parts),
                                             std::vector<int>(static_cast<size_t>(parts.count), 1), parts.vertices);
 

@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,12 +16,7 @@
 namespace demea {
 
 EDGraph build_even_ed_graph(const TriMesh& mesh, int node_count) {
-  validate_mesh(mesh, "build_ed_graph");
-  const MeshParts parts = connected_parts(mesh.F, mesh.num_vertices());
-  const int surface = std::accumulate(parts.vertices.begin(), parts.vertices.end(), 0);
-  if (node_count < 4 || node_count > surface)
-    throw Error("build_ed_graph", "node count " + std::to_string(node_count) + " is not in 4.." +
-                                      std::to_string(surface) + " (the mesh's vertices in faces)");
+  const MeshParts parts = detail::parts_for_nodes(mesh, node_count);
   // One farthest-point sampling over every part at once: a part no node reaches yet is infinitely
   // far, so each part gets its first node before any gets a second, and then each node goes where
   // the coverage is worst. Shares by area (the paper's rule) left long thin parts, such as rods

@@ -4,8 +4,13 @@
 #include <vector>
 
 #include "demea/ed_graph.hpp"
+#include "demea/geometry/mesh_topology.hpp"
 
 namespace demea::detail {
+
+// The mesh's connected parts, after checking that `node_count` is in 4..(vertices in faces);
+// throws demea::Error otherwise.
+MeshParts parts_for_nodes(const TriMesh& mesh, int node_count);
 
 // Adds each node's nearest nodes (any part), then joins components that are still apart through
 // their closest node pairs (Kruskal over all pairs), so every part is linked to its neighbours.
