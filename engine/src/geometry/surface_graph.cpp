@@ -121,8 +121,8 @@ std::vector<int> farthest_point_sites(const SurfaceGraph& graph, const Vertices&
   std::vector<int> sites;
   sites.reserve(static_cast<size_t>(count));
   for (int next = first; static_cast<int>(sites.size()) < count; next = farthest()) {
-    // A part the edges do not connect (several pieces sharing one part id) still gets every
-    // piece sampled: unreached vertices are infinitely far and come first.
+    // Vertices no site reaches yet (another part) are infinitely far, so every part gets a site
+    // before any part gets a second.
     grow(next, static_cast<int>(sites.size()));
     sites.push_back(next);
   }
