@@ -18,7 +18,7 @@ namespace {
 const char* kUsage =
     "character ASSET --out MODEL.demea [--poses N] [--pose-space clips|random|limits|correlated|symmetric] "
     "[--clips FILE]... [--latent N] [--minutes M] [--patience P] [--epochs E] [--model demea|ca|mca|fca|fced] "
-    "[--units m|cm|mm] [--scale S] "
+    "[--units m|cm|mm] [--scale S] [--max-stretch S] "
     "[--seed S] [--no-clips] [--threads T] [--resume] [--json]";
 
 // The issue's laptop budget (issue 28); the patience ends a run on a plateau before it.
@@ -35,6 +35,18 @@ std::string pose_space_line(const nlohmann::json& poses) {
   if (!details.empty()) line += "; " + details;
   return line + "), " + std::to_string(poses.value("samples", 0)) + " poses, " +
          std::to_string(poses.value("clip_frames", 0)) + " of them clip frames";
+}
+
+// "within 0.25: 1845 of 1899 drawn poses eased (median share 0.64); 49 joints with a short reach"
+std::string skin_line(const nlohmann::json& poses) {
+  const nlohmann::json limit = poses.value("skin_stretch_limit", nlohmann::json::object());
+  if (limit.empty()) return "as drawn (no stretch limit)";
+  std::ostringstream line;
+  line << std::setprecision(3) << "stretch within " << poses.value("max_skin_stretch", 0.0) << ": "
+       << limit.value("eased_poses", 0) << " of " << limit.value("drawn_poses", 0) << " drawn poses eased (median share "
+       << limit.value("median_ease", 1.0) << "), " << limit.value("joints_with_short_reach", 0)
+       << " joints with a short reach";
+  return line.str();
 }
 
 std::string latent_line(const CharacterReport& report) {
@@ -86,6 +98,7 @@ int run_character(const Args& args) {
   const std::string out = parser.option("--out");
   options.poses = parser.int_option("--poses", 2000);
   options.pose_scale = parser.double_option("--scale", 1.0);
+  options.max_skin_stretch = parser.double_option("--max-stretch", 0.25);
   options.units = parser.option("--units", "m");
   options.seed = static_cast<uint64_t>(parser.int_option("--seed", 0));
   options.use_clips = !parser.flag("--no-clips");
@@ -139,6 +152,7 @@ int run_character(const Args& args) {
   const nlohmann::json& t = report.template_summary;
   std::cout << std::setprecision(6) << "wrote " << out << "\n"
             << "  poses      " << pose_space_line(report.poses) << "\n"
+            << "  skin       " << skin_line(report.poses) << "\n"
             << "  up axis    " << report.poses.value("up_axis", "?") << " (" << report.poses.value("up_axis_origin", "")
             << ")\n"
             << "  latent     " << latent_line(report) << "\n"
@@ -175,6 +189,7 @@ Registrar reg({"character", kUsage, "pose a rigged asset, build its template, tr
      {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
      {"--units", "m|cm|mm", "m", "Units of the asset"},
      {"--scale", "S", "1.0", "Scale of the drawn joint rotations (+-30 degrees x S)"},
+     {"--max-stretch", "S", "0.25", kMaxStretchHelp},
      {"--seed", "S", "0", "Random seed of the poses"},
      {"--no-clips", "", "", "Drawn poses only, ignore the asset's animation clips"},
      {"--resume", "", "", "Reuse a matching dataset and template in the work folder and resume training"},

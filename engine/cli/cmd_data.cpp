@@ -107,13 +107,14 @@ int run_hand(const Args& raw) {
 
 const char* kPoseUsage =
     "data pose ASSET --count N --out DIR [--pose-space clips|random|limits|correlated|symmetric] [--clips FILE]... "
-    "[--no-clips] [--scale S] [--seed S] [--test-fraction 0.1] [--units m|cm|mm]";
+    "[--no-clips] [--scale S] [--max-stretch S] [--seed S] [--test-fraction 0.1] [--units m|cm|mm]";
 
 int run_pose(const Args& raw) {
   ArgParser args(raw, kPoseUsage);
   PoseDatasetOptions options;
   options.count = args.int_option("--count", 1000);
   options.scale = args.double_option("--scale", 1.0);
+  options.max_skin_stretch = args.double_option("--max-stretch", 0.25);
   options.test_fraction = args.double_option("--test-fraction", 0.1);
   options.seed = seed_option(args);
   options.units = args.option("--units", "m");
@@ -174,6 +175,7 @@ const Registrar pose_command({"data pose", kPoseUsage,
      {"--no-clips", "", "", "Drawn poses only, ignore the asset's animation clips"},
      {"--out", "DIR", "required", "Dataset folder to write"},
      {"--scale", "S", "1.0", "Scale of the drawn rotations (+-30 degrees x S per joint axis)"},
+     {"--max-stretch", "S", "0.25", kMaxStretchHelp},
      {"--seed", "S", "0", "Random seed"},
      {"--test-fraction", "F", "0.1", "Share of samples in the test split"},
      {"--units", "m|cm|mm", "m", "Units of the asset"}},

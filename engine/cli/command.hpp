@@ -64,4 +64,9 @@ std::vector<float> parse_float_list(const std::string& option, const std::string
 // dataset, as JSON; nullopt for a model without an ED graph (CA, MCA, FCA) or samples <= 0.
 std::optional<nlohmann::json> graph_fit_floor(const std::string& bundle, const std::string& data, int samples);
 
+// The --max-stretch help of `data pose` and `character` (PoseDatasetOptions::max_skin_stretch).
+inline constexpr const char* kMaxStretchHelp =
+    "Drawn poses whose skin stretches more than S (99th percentile of the edges' relative length change) are eased "
+    "toward the rest pose until it does not; 0: as drawn";
+
 }  // namespace demea::cli

@@ -7,6 +7,7 @@
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/generators.hpp"
+#include "demea/metrics.hpp"
 
 namespace {
 
@@ -173,6 +174,43 @@ TEST(PoseGenerator, RandomPosesOfASkinnedAssetStayBoundedByTheScale) {
   const Dataset posed = Dataset::open(dir.string());
   EXPECT_GT((posed.train().sample_vertices(3) - rest).cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_TRUE(check_dataset(dir.string())["ok"].get<bool>());
+  fs::remove_all(dir);
+}
+
+// The skin stretch of every drawn pose: the 99th percentile of its edges' relative length change.
+std::vector<double> drawn_skin_stretch(const Dataset& dataset) {
+  std::vector<double> stretch;
+  for (const auto* split : {&dataset.train(), &dataset.test()})
+    for (int64_t i = 0; i < split->samples(); ++i) {
+      const Eigen::VectorXd change =
+          edge_length_distortion(split->sample_vertices(i), dataset.template_mesh().V, dataset.template_mesh().F);
+      stretch.push_back(quantile({change.data(), change.data() + change.size()}, 0.99));
+    }
+  return stretch;
+}
+
+TEST(PoseGenerator, DrawnPosesKeepTheSkinWithinTheStretchLimit) {
+  const std::string fbx = "/usr/share/assimp/models/FBX/animation_with_skeleton.fbx";
+  if (!fs::exists(fbx)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const fs::path dir = fs::temp_directory_path() / "demea_pose_stretch";
+  fs::remove_all(dir);
+  PoseDatasetOptions options;
+  options.count = 40;
+  options.scale = 2;
+  options.max_skin_stretch = 0;  // as drawn: this rig's skin tears
+  generate_pose_dataset(fbx, dir.string(), options);
+  const std::vector<double> free = drawn_skin_stretch(Dataset::open(dir.string()));
+  EXPECT_GT(*std::max_element(free.begin(), free.end()), 0.5);
+  options.max_skin_stretch = 0.25;
+  generate_pose_dataset(fbx, dir.string(), options);
+  const Dataset limited = Dataset::open(dir.string());
+  const std::vector<double> within = drawn_skin_stretch(limited);
+  EXPECT_LE(*std::max_element(within.begin(), within.end()), 0.25 + 1e-6);
+  // Eased, not frozen: the poses still move well away from rest.
+  EXPECT_GT(*std::max_element(within.begin(), within.end()), 0.1);
+  const auto& summary = limited.meta().provenance.at("skin_stretch_limit");
+  EXPECT_GT(summary.at("eased_poses").get<int>(), 0) << summary.dump();
+  EXPECT_GT(summary.at("joints_with_short_reach").get<int>(), 0) << summary.dump();
   fs::remove_all(dir);
 }
 

@@ -187,6 +187,31 @@ TEST(PoseSpace, RandomIsTheIndependentBoxOfEveryJoint) {
   EXPECT_TRUE(a[0].isApprox(figure.joints[0].rest_local, 0));  // the root stays
 }
 
+TEST(PoseSpace, EasedPosesScaleEachAxisAngleOfTheTurn) {
+  const SkinnedAsset figure = stick_figure();
+  std::vector<Affine> rest;
+  for (const auto& joint : figure.joints) rest.push_back(joint.rest_local);
+  const auto euler = [](double a, double b, double c) {
+    return Eigen::Matrix3d(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(b, Eigen::Vector3d::UnitY()) *
+                           Eigen::AngleAxisd(c, Eigen::Vector3d::UnitZ()));
+  };
+  const int shoulder = joint_named(figure, "RightArm");  // a flipped frame: the turn is local
+  std::vector<Affine> pose = rest;
+  pose[size_t(shoulder)] = rest[size_t(shoulder)] * Affine(euler(0.4, -0.3, 0.5));
+  std::vector<Eigen::Vector3d> shares(rest.size(), Eigen::Vector3d::Ones());
+  std::vector<Affine> eased = eased_pose(rest, pose, shares);
+  for (size_t j = 0; j < rest.size(); ++j) EXPECT_TRUE(eased[j].isApprox(pose[j], 1e-12)) << j;
+  shares[size_t(shoulder)] = Eigen::Vector3d(0.5, 1.0, 0.0);
+  eased = eased_pose(rest, pose, shares);
+  EXPECT_TRUE(turn_of(figure, eased, shoulder).isApprox(euler(0.2, -0.3, 0.0), 1e-12));
+  EXPECT_TRUE(eased[size_t(shoulder)].translation().isApprox(rest[size_t(shoulder)].translation(), 1e-12));
+  shares.assign(rest.size(), Eigen::Vector3d::Zero());
+  eased = eased_pose(rest, pose, shares);
+  EXPECT_TRUE(eased[size_t(shoulder)].isApprox(rest[size_t(shoulder)], 1e-12));
+  shares.pop_back();
+  EXPECT_THROW(eased_pose(rest, pose, shares), Error);
+}
+
 TEST(LatentChoice, VarianceInKKnownDirectionsPicksK) {
   std::mt19937 random(5);
   std::normal_distribution<double> normal;

@@ -22,6 +22,7 @@ struct CharacterOptions {
   int poses = 2000;                  // samples in all (train + test)
   double test_fraction = 0.1;
   double pose_scale = 1.0;           // times the +-30 degree box per joint axis
+  double max_skin_stretch = 0.25;    // drawn poses eased toward rest beyond it (PoseDatasetOptions)
   bool use_clips = true;             // the asset's animation frames join the drawn poses
   std::optional<PoseSpace> pose_space;  // empty: automatic (default_pose_space in generators.hpp)
   std::vector<std::string> clip_files;  // more clips for the rig (load_clips_onto)

@@ -50,6 +50,13 @@ struct PoseSamplerOptions {
   uint64_t seed = 0;           // the correlated space's mixing of factors into chains
 };
 
+// `pose` (local joint transforms, each rest_local times a rotation, as PoseSampler draws them)
+// eased toward `rest`: joint j's rotation relative to its rest, as angles (a, b, c) of
+// Rx(a) Ry(b) Rz(c) (|b| < 90 degrees), becomes Rx(s.x a) Ry(s.y b) Rz(s.z c) with s = shares[j]
+// (0: at rest, 1: as in `pose`). Throws demea::Error when the sizes differ.
+std::vector<Affine> eased_pose(const std::vector<Affine>& rest, const std::vector<Affine>& pose,
+                               const std::vector<Eigen::Vector3d>& shares);
+
 // Local joint transforms (one per joint, replacing rest_local) drawn from a generative pose space
 // of one asset. Roots stay at rest. Deterministic: sample(seed, index) is the same pose on every
 // platform.

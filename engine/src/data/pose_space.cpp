@@ -200,6 +200,22 @@ void PoseSampler::prepare_symmetric() {
               {"mirror_normal", {rounded(normal.x()), rounded(normal.y()), rounded(normal.z())}}};
 }
 
+std::vector<Affine> eased_pose(const std::vector<Affine>& rest, const std::vector<Affine>& pose,
+                               const std::vector<Eigen::Vector3d>& shares) {
+  if (rest.size() != pose.size() || rest.size() != shares.size())
+    throw Error("eased_pose: " + std::to_string(pose.size()) + " joint transforms and " + std::to_string(shares.size()) +
+                " shares for " + std::to_string(rest.size()) + " joints");
+  std::vector<Affine> eased = rest;
+  for (size_t j = 0; j < rest.size(); ++j) {
+    const Eigen::Matrix3d turn = rotation_part(Affine(Eigen::Matrix3d(rest[j].linear().inverse() * pose[j].linear())));
+    // R = Rx(a) Ry(b) Rz(c): R(0,2) = sin b, and a and c from the rest of the first row and last column.
+    const double b = std::asin(std::clamp(turn(0, 2), -1.0, 1.0));
+    const double a = std::atan2(-turn(1, 2), turn(2, 2)), c = std::atan2(-turn(0, 1), turn(0, 0));
+    eased[j] = rest[j] * euler_xyz(shares[j].x() * a, shares[j].y() * b, shares[j].z() * c);
+  }
+  return eased;
+}
+
 std::vector<Affine> PoseSampler::sample(uint64_t seed, uint64_t index) const {
   switch (space_) {
     case PoseSpace::correlated: return correlated(seed, index);

@@ -39,6 +39,7 @@ bool dataset_matches(const std::string& dir, const PoseDatasetOptions& pose, con
            p.value("source_vertices", false) == pose.source_vertices &&
            p.value("pose_space_requested", "") == requested &&
            p.value("correlated_factors", 0) == pose.correlated_factors &&
+           p.value("max_skin_stretch", -1.0) == pose.max_skin_stretch &&
            p.value("clip_files", std::vector<std::string>{}) == file_names(pose.clip_files);
   } catch (const Error&) {
     return false;  // unreadable: make it again
@@ -64,7 +65,8 @@ Progress budget_progress(const Progress& inner, double minutes) {
 nlohmann::json pose_report(const nlohmann::json& provenance) {
   nlohmann::json report = nlohmann::json::object();
   for (const char* key : {"pose_space", "pose_space_requested", "pose_space_reason", "pose_space_summary", "clip_frames",
-                          "clip_files", "samples", "up_axis", "up_axis_origin"})
+                          "clip_files", "samples", "up_axis", "up_axis_origin", "max_skin_stretch",
+                          "skin_stretch_limit"})
     if (provenance.contains(key)) report[key] = provenance[key];
   return report;
 }
@@ -96,6 +98,7 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   PoseDatasetOptions pose;
   pose.count = options.poses;
   pose.scale = options.pose_scale;
+  pose.max_skin_stretch = options.max_skin_stretch;
   pose.test_fraction = options.test_fraction;
   pose.seed = options.seed;
   pose.units = options.units;
