@@ -76,6 +76,53 @@ struct SelfTest {
   }
 };
 
+#if DEMEA_STUDIO_WITH_MODEL
+void send_drag(QWidget* view, const QPoint& from, const QPoint& to) {
+  const auto send = [&](QEvent::Type type, const QPoint& at, Qt::MouseButtons buttons) {
+    QMouseEvent event(type, QPointF(at), view->mapToGlobal(QPointF(at)), type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton,
+                      buttons, Qt::NoModifier);
+    QApplication::sendEvent(view, &event);
+  };
+  send(QEvent::MouseButtonPress, from, Qt::LeftButton);
+  for (int k = 1; k <= 8; ++k) {
+    send(QEvent::MouseMove, from + (to - from) * k / 8, Qt::LeftButton);
+    settle(20);
+  }
+  send(QEvent::MouseButtonRelease, to, Qt::NoButton);
+}
+
+// The ED node drawn farthest from the view's centre (a hand or a foot of a character, a fingertip
+// of the hand) dragged up by a sixth of the view, solved by the chosen solver, then the handles
+// cleared.
+void drag_an_extremity(SelfTest& t) {
+  MainWindow& window = t.window;
+  MeshView* view = window.view();
+  EditController* edit = window.editController();
+  if (!edit || !edit->active()) return;
+  view->setHandleMode(true);
+  wait_until([&] { return !edit->busy(); }, 10000);
+  settle(200);
+  const QRect inside = view->rect().adjusted(20, 20, -20, -20);
+  int node = -1, farthest = -1;
+  for (int l = 0; l < view->graphNodes().rows(); ++l) {
+    const QPoint at = view->nodeScreenPosition(l);
+    const int distance = (at - view->rect().center()).manhattanLength();
+    if (inside.contains(at) && distance > farthest) node = l, farthest = distance;
+  }
+  t.check(node >= 0, "an ED node on screen to drag");
+  if (node < 0) return;
+  const Vertices before = view->positions();
+  const QPoint from = view->nodeScreenPosition(node);
+  send_drag(view, from, from - QPoint(0, view->height() / 6));
+  t.check(wait_until([&] { return !edit->busy(); }, 60000) && (view->positions() - before).norm() > 0,
+          "a drag on an ED node moves the mesh");
+  t.shot("02-drag");
+  edit->clearHandles();
+  wait_until([&] { return !edit->busy(); }, 10000);
+  view->setHandleMode(false);
+}
+#endif
+
 }  // namespace
 
 #if DEMEA_STUDIO_WITH_MODEL
@@ -135,8 +182,14 @@ int run_selftest(const QString& out_dir, const QString& file, const QString& dat
     latent->randomSample();
     wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
     t.shot("02-latent");
+    latent->randomSample();
+    wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
+    t.shot("02-latent-second");
     latent->resetAll();
     wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
+#if DEMEA_STUDIO_WITH_MODEL
+    drag_an_extremity(t);
+#endif
   }
 
   HeatmapPanel* heatmap = window.heatmapPanel();
