@@ -146,25 +146,30 @@ def main():
                 report = train_pair(args.demea, asset, work, args.minutes, args.threads)
                 result_file.write_text(json.dumps(report))
         rows.append(row(asset, info, report))
-    header = [
-        "# Characters: `demea character` on assets nobody here made",
-        "",
+    intro = (
         "Made by `python3 tests/tools/character_table.py --demea BUILD/engine/cli/demea --work DIR "
         f"--minutes {args.minutes:g} --threads {args.threads}` on {time.strftime('%Y-%m-%d')}: every asset of Debian's "
         "`assimp-testmodels` that `demea data pose` reads as skinned, and the shipped hand. Each row is the default "
         f"command (its pose space, latent and stretch limit) with a budget of {args.minutes:g} minutes, then CA "
         "trained with the same budget and latent on the same dataset and split. Errors are on the held-out poses, as "
-        "a share of the rest pose's bounding-box diagonal. Goal: mean at most 1.5% and edge-change p99 at most 0.35.",
-        "",
+        "a share of the rest pose's bounding-box diagonal. Goal: mean at most 1.5% and edge-change p99 at most 0.35.")
+    table = "\n".join([
+        intro, "",
         "| asset | vertices | pose space | latent | minutes | DEMEA mean | edge p99 | normal p95 (deg) "
         "| fit floor mean / edge p99 | CA mean / edge p99 | goal |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    text = "\n".join(header + [r for r in rows if r]) + "\n"
-    tmp = pathlib.Path(args.out + ".tmp")
+        "|---|---|---|---|---|---|---|---|---|---|---|"] + [r for r in rows if r])
+    # Only the part between the markers is the script's: the rest of the page is prose.
+    out = pathlib.Path(args.out)
+    begin, end = "<!-- character_table.py: begin -->", "<!-- character_table.py: end -->"
+    page = out.read_text() if out.exists() else f"# Characters\n\n{begin}\n{end}\n"
+    if begin not in page or end not in page:
+        page += f"\n{begin}\n{end}\n"
+    head, rest = page.split(begin, 1)
+    text = head + begin + "\n" + table + "\n" + end + rest.split(end, 1)[1]
+    tmp = out.with_name(out.name + ".tmp")
     tmp.write_text(text)
-    tmp.replace(args.out)
-    print(text)
+    tmp.replace(out)
+    print(table)
 
 
 if __name__ == "__main__":
