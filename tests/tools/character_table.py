@@ -48,7 +48,7 @@ def probe(demea, asset, work):
     """The asset's pose dataset summary, or None where it has no skin."""
     out = work / "probe"
     subprocess.run(["rm", "-rf", str(out)])
-    if run([demea, "data", "pose", asset, "--count", "4", "--out", str(out)]).returncode != 0:
+    if run([demea, "data", "pose", asset, "--count", "20", "--out", str(out)]).returncode != 0:
         return None
     meta = json.loads((out / "meta.json").read_text())
     header = open(out / "template.ply", "rb").read(400).decode("latin-1")

@@ -7,6 +7,7 @@
 #include "demea/dataset.hpp"
 #include "demea/error.hpp"
 #include "demea/generators.hpp"
+#include "demea/mesh_io.hpp"
 #include "demea/metrics.hpp"
 
 namespace {
@@ -211,6 +212,21 @@ TEST(PoseGenerator, DrawnPosesKeepTheSkinWithinTheStretchLimit) {
   const auto& summary = limited.meta().provenance.at("skin_stretch_limit");
   EXPECT_GT(summary.at("eased_poses").get<int>(), 0) << summary.dump();
   EXPECT_GT(summary.at("joints_with_short_reach").get<int>(), 0) << summary.dump();
+  fs::remove_all(dir);
+}
+
+TEST(PoseGenerator, TheTemplateFileReadsBackWithTheSamplesVertexCount) {
+  // Bound in another posture than its rest pose: two vertices meet at rest, and load_mesh welds them.
+  const std::string x = "/usr/share/assimp/models/X/BCN_Epileptic.X";
+  if (!fs::exists(x)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const fs::path dir = fs::temp_directory_path() / "demea_pose_weld";
+  fs::remove_all(dir);
+  PoseDatasetOptions options;
+  options.count = 4;
+  generate_pose_dataset(x, dir.string(), options);
+  const Dataset dataset = Dataset::open(dir.string());
+  EXPECT_EQ(load_mesh((dir / "template.ply").string()).num_vertices(), dataset.template_mesh().num_vertices());
+  EXPECT_EQ(dataset.train().vertices(), dataset.template_mesh().num_vertices());
   fs::remove_all(dir);
 }
 

@@ -1,5 +1,6 @@
 #include "dataset_generated.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -25,7 +26,10 @@ double RandomStream::uniform(double lo, double hi) {
 
 int64_t test_count_for(int64_t count, double fraction) {
   if (!(fraction >= 0 && fraction < 1)) throw Error("--test-fraction must be in [0, 1)");
-  return static_cast<int64_t>(std::llround(double(count) * fraction));
+  // At least one test sample when there is a test split at all: `data pose --count 4` left none,
+  // and reading the empty test.npy back failed.
+  const int64_t rounded = static_cast<int64_t>(std::llround(double(count) * fraction));
+  return fraction > 0 && count > 1 ? std::max<int64_t>(rounded, 1) : rounded;
 }
 
 DatasetFilesGuard::DatasetFilesGuard(const std::string& dir) : dir_(dir) {

@@ -48,7 +48,7 @@ class DatasetFilesGuard {
   std::vector<std::string> new_files_;
 };
 
-// round(count * fraction), checked: fraction in [0, 1).
+// round(count * fraction), at least 1 when fraction > 0 and count > 1; checked: fraction in [0, 1).
 int64_t test_count_for(int64_t count, double fraction);
 
 }  // namespace demea::detail

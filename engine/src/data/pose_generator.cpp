@@ -7,6 +7,7 @@
 #include "dataset_generated.hpp"
 #include "demea/error.hpp"
 #include "demea/generators.hpp"
+#include "demea/mesh_io.hpp"
 #include "demea/metrics.hpp"
 
 namespace demea {
@@ -55,6 +56,31 @@ std::vector<Affine> clip_pose(const SkinnedAsset& asset, const std::vector<Affin
 
 void write_xyz(const Vertices& V, float* xyz) {
   for (Eigen::Index k = 0; k < V.size(); ++k) xyz[k] = static_cast<float>(V.data()[k]);
+}
+
+// The asset with the vertices merged that load_mesh would weld once posed at rest. Assimp welds in
+// the bind pose; a file bound in another posture can bring two vertices together at rest
+// (BCN_Epileptic.X: one pair), and then the dataset's template.ply, read back by `demea train
+// --template` or `demea template --fit`, had one vertex fewer than the samples.
+SkinnedAsset welded_at_rest(const SkinnedAsset& asset, const Vertices& at_rest) {
+  const double diagonal = (at_rest.colwise().maxCoeff() - at_rest.colwise().minCoeff()).norm();
+  Eigen::VectorXi remap;
+  const TriMesh welded = weld_vertices(TriMesh{at_rest, asset.rest.F}, LoadOptions().weld_tolerance * diagonal, &remap);
+  if (welded.num_vertices() == asset.rest.num_vertices()) return asset;
+  SkinnedAsset out = asset;
+  out.rest.V.resize(welded.num_vertices(), 3);
+  out.rest.F = welded.F;
+  out.weights.assign(size_t(welded.num_vertices()), {});
+  std::vector<bool> seen(size_t(welded.num_vertices()), false);
+  for (Eigen::Index v = 0; v < remap.size(); ++v) {
+    const int into = remap[v];
+    if (seen[size_t(into)]) continue;  // the first vertex of a weld keeps its position and weights
+    seen[size_t(into)] = true;
+    out.rest.V.row(into) = asset.rest.V.row(v);
+    out.weights[size_t(into)] = asset.weights[size_t(v)];
+  }
+  for (Eigen::Index i = 0; i < out.source_to_rest.size(); ++i) out.source_to_rest[i] = remap[out.source_to_rest[i]];
+  return out;
 }
 
 SkinnedAsset load_with_clip_files(const std::string& asset_path, const PoseDatasetOptions& options) {
@@ -260,7 +286,10 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
                            const PoseDatasetOptions& options, const Progress& progress) {
   if (!(options.scale >= 0) || !(options.max_degrees >= 0)) throw Error("--scale must be a non-negative number");
   if (!(options.max_skin_stretch >= 0)) throw Error("--max-stretch must be a non-negative number");
-  const SkinnedAsset asset = load_with_clip_files(asset_path, options);
+  SkinnedAsset asset = load_with_clip_files(asset_path, options);
+  std::vector<Affine> rest;
+  for (const auto& joint : asset.joints) rest.push_back(joint.rest_local);
+  if (!options.source_vertices) asset = welded_at_rest(asset, linear_blend_skinning(asset, rest));
   std::vector<ClipFrame> clip_frames = options.use_clips ? all_clip_frames(asset) : std::vector<ClipFrame>{};
   std::string reason;
   const PoseSpace space = resolved_space(options, int64_t(clip_frames.size()), asset_path, &reason);
@@ -285,8 +314,6 @@ void generate_pose_dataset(const std::string& asset_path, const std::string& out
     clip_frames = even_spread(clip_frames, (count - test_count) / 2);
   }
 
-  std::vector<Affine> rest;
-  for (const auto& joint : asset.joints) rest.push_back(joint.rest_local);
   // Some files bind the skin in another posture than their node rest pose: the template is the
   // skinned rest pose, so that scale 0 reproduces it exactly.
   TriMesh template_mesh = asset.rest;
