@@ -102,7 +102,7 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME "demea-studio")
 set(CPACK_DEBIAN_RUNTIME_DESCRIPTION
     "Deep mesh autoencoders with an embedded deformation layer: CLI and desktop tool\n"
     "The demea command line trains and evaluates mesh autoencoders; DEMEA Studio explores,\n"
-    "compares and edits their latent spaces. Ships demo models of a body character, a hand and a cloth.")
+    "compares and edits their latent spaces. Ships demo models of a body character, a hand, a face and a cloth.")
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME "demea-studio-dev")
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION "libdevel")
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev (>= 3.4), nlohmann-json3-dev (>= 3)")

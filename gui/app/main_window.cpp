@@ -438,8 +438,9 @@ void MainWindow::updateFacts() {
 
 namespace {
 // The shipped bundles Studio offers first, in this order: the body character to pose, then the
-// hand, the smallest demo. Any other shipped bundle follows by name.
-const char* const kOfferedModels[] = {"body-demea-32.demea", "hand-demea-8.demea"};
+// hand, the smallest demo, then the face with its expressions. Any other shipped bundle follows by
+// name.
+const char* const kOfferedModels[] = {"body-demea-32.demea", "hand-demea-8.demea", "face-demea-8.demea"};
 
 QString shipped_models_dir() {
   try {

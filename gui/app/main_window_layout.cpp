@@ -217,6 +217,7 @@ void MainWindow::buildActions() {
     const QString name = QFileInfo(path).completeBaseName();
     const QString label = name.startsWith("body-demea") ? tr("%1: a character to pose (drag its ED nodes)").arg(name)
                           : name == "hand-demea-8"      ? tr("%1: the smallest demo").arg(name)
+                          : name == "face-demea-8"      ? tr("%1: a face with expressions").arg(name)
                                                         : name;
     demos->addAction(label, this, [this, path] { openFile(path); })->setToolTip(path);
   }
