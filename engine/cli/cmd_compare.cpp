@@ -43,7 +43,7 @@ int run_compare(const Args& args) {
         << " bundle |\n|---|---|---|---|---|---|---|---|---|---|---|---|" << (extremities ? "---|---|---|" : "") << "---|\n";
   for (const auto& path : bundles) {
     const auto model = Model::load(path);
-    const nlohmann::json e = evaluate_model(path, data);
+    const nlohmann::json e = evaluate_bundle(path, data, fit_samples);
     units = e["units"].get<std::string>();
     table << "| " << method_name(model->info()) << " | " << model->latent_size() << " | " << e["mean"].get<double>()
           << " | " << e["std"].get<double>() << " | " << e["median"].get<double>() << " | " << e["max"].get<double>()
@@ -51,8 +51,8 @@ int run_compare(const Args& args) {
           << " | " << e["artifacts"]["edge_change_max"].get<double>() << " | "
           << e["artifacts"]["normal_deviation_p95_deg"].get<double>() << " | ";
     // The graph's floor: how much of the gap to a perfect reconstruction the graph itself leaves.
-    if (const auto floor = graph_fit_floor(path, data, fit_samples))
-      table << (*floor)["mean_error"].get<double>() << " | " << (*floor)["edge_change_p99"].get<double>() << " | ";
+    if (e.contains("fit_floor"))
+      table << e["fit_floor"]["mean_error"].get<double>() << " | " << e["fit_floor"]["edge_change_p99"].get<double>() << " | ";
     else
       table << "- | - | ";
     if (extremities) {

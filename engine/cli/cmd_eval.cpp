@@ -5,7 +5,6 @@
 
 #include "command.hpp"
 #include "demea/error.hpp"
-#include "demea/fit_floor.hpp"
 #include "demea/model.hpp"
 #include "demea/training.hpp"
 
@@ -19,13 +18,12 @@ int run_eval(const Args& args) {
   const std::string data = parser.option("--data");
   const bool json = parser.flag("--json");
   set_compute_threads(parser.int_option("--threads", 0));
+  const int fit_samples = parser.int_option("--fit-samples", 32);  // before positionals(), which rejects what is left
   const auto positional = parser.positionals();
   if (positional.size() != 1 || data.empty()) throw Error("usage: demea " + std::string(kEvalUsage));
   TerminalProgress bar("eval");
-  const int fit_samples = parser.int_option("--fit-samples", 32);
-  nlohmann::json result = evaluate_model(positional[0], data, bar.progress());
+  const nlohmann::json result = evaluate_bundle(positional[0], data, fit_samples, bar.progress());
   bar.finish();
-  if (const auto floor = graph_fit_floor(positional[0], data, fit_samples)) result["fit_floor"] = *floor;
   if (json) {
     std::cout << result.dump() << "\n";
     return 0;
@@ -52,19 +50,6 @@ int run_eval(const Args& args) {
               << ", edge-length change p99 " << result["fit_floor"]["edge_change_p99"].get<double>() << "\n";
   return 0;
 }
-
-}  // namespace
-
-std::optional<nlohmann::json> graph_fit_floor(const std::string& bundle, const std::string& data, int samples) {
-  if (samples <= 0) return std::nullopt;
-  const auto model = Model::load(bundle);
-  if (model->info().model != "demea" && model->info().model != "fced") return std::nullopt;
-  FitFloorOptions options;
-  options.samples = samples;
-  return to_json(fit_floor_on_dataset(model->mesh_template(), data, options));
-}
-
-namespace {
 
 static Registrar eval_reg({"eval", kEvalUsage, "per-vertex error of a bundle on a dataset's test split", run_eval,
      {{"FILE.demea", "", "", "A model bundle"}},

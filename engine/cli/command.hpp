@@ -3,7 +3,6 @@
 // its own cmd_*.cpp so that adding one touches no other file.
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,9 +58,5 @@ class ArgParser {
 
 // "v1,v2,..." -> numbers; throws demea::Error naming `option` and the item that is not a number.
 std::vector<float> parse_float_list(const std::string& option, const std::string& text);
-
-// The fit floor (demea/fit_floor.hpp) of a bundle's ED graph on `samples` training meshes of the
-// dataset, as JSON; nullopt for a model without an ED graph (CA, MCA, FCA) or samples <= 0.
-std::optional<nlohmann::json> graph_fit_floor(const std::string& bundle, const std::string& data, int samples);
 
 }  // namespace demea::cli

@@ -4,16 +4,6 @@
 #include "demea/model.hpp"
 
 namespace demea::cli {
-namespace {
-
-AnimationEncoding parse_encoding(const std::string& text) {
-  if (text == "auto") return AnimationEncoding::Auto;
-  if (text == "targets") return AnimationEncoding::MorphTargets;
-  if (text == "baked") return AnimationEncoding::BakedKeyframes;
-  throw Error("--encoding must be auto, targets or baked, not '" + text + "'");
-}
-
-}  // namespace
 
 ExportArgs::ExportArgs(ArgParser& parser, bool with_animation) : scale_(parser.option("--scale")) {
   const std::string up = parser.option("--up");
@@ -21,7 +11,7 @@ ExportArgs::ExportArgs(ArgParser& parser, bool with_animation) : scale_(parser.o
   if (with_animation) {
     options_.frames_per_second = parser.double_option("--fps", 30);
     if (!(options_.frames_per_second > 0)) throw Error("--fps must be positive");
-    options_.encoding = parse_encoding(parser.option("--encoding", "auto"));
+    options_.encoding = parse_animation_encoding("--encoding", parser.option("--encoding", "auto"));
     options_.max_morph_targets = parser.int_option("--max-targets", kDefaultMaxMorphTargets);
     if (options_.max_morph_targets < 1) throw Error("--max-targets must be at least 1");
   }

@@ -124,6 +124,12 @@ std::string loss_curve_path(const std::string& bundle_path);
 nlohmann::json evaluate_model(const std::string& bundle_path, const std::string& data_dir,
                               const Progress& progress = {});
 
+// What `demea eval --json` prints: evaluate_model, plus "fit_floor" (demea/fit_floor.hpp, to_json)
+// of the bundle's ED graph on `fit_samples` training meshes for a model with an ED graph (DEMEA,
+// FCED) when fit_samples > 0. The CLI's eval and compare and the Python module's evaluate use it.
+nlohmann::json evaluate_bundle(const std::string& bundle_path, const std::string& data_dir, int fit_samples,
+                               const Progress& progress = {});
+
 // Intra-op threads for LibTorch; <= 0 means the number of cores.
 void set_compute_threads(int threads);
 int compute_threads();

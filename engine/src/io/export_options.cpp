@@ -16,6 +16,13 @@ UpAxis parse_up_axis(const std::string& option, const std::string& text) {
 
 const char* up_axis_name(UpAxis up) { return up == UpAxis::Y ? "y" : "z"; }
 
+AnimationEncoding parse_animation_encoding(const std::string& option, const std::string& text) {
+  if (text == "auto") return AnimationEncoding::Auto;
+  if (text == "targets") return AnimationEncoding::MorphTargets;
+  if (text == "baked") return AnimationEncoding::BakedKeyframes;
+  throw Error(option + " must be auto, targets or baked, not '" + text + "'");
+}
+
 double parse_export_scale(const std::string& option, const std::string& text, const std::string& data_units) {
   if (text == "m" || text == "cm" || text == "mm") return units_to_metres(data_units) / units_to_metres(text);
   double value = 0;

@@ -10,7 +10,9 @@
 
 #include "demea/atomic_file.hpp"
 #include "demea/error.hpp"
+#include "demea/fit_floor.hpp"
 #include "demea/metrics.hpp"
+#include "demea/model.hpp"
 #include "demea/training.hpp"
 #include "nn/distributed.hpp"
 
@@ -331,6 +333,18 @@ nlohmann::json evaluate_model(const std::string& bundle_path, const std::string&
                               " vertices, the model's template " +
                               std::to_string(bundle.mesh_template.mesh.num_vertices()));
   return nn::test_errors(bundle.network, data, bundle.mesh_template.mesh.F, progress);
+}
+
+nlohmann::json evaluate_bundle(const std::string& bundle_path, const std::string& data_dir, int fit_samples,
+                               const Progress& progress) {
+  nlohmann::json result = evaluate_model(bundle_path, data_dir, progress);
+  if (fit_samples <= 0) return result;
+  const auto model = Model::load(bundle_path);
+  if (!model->has_ed_graph()) return result;
+  FitFloorOptions options;
+  options.samples = fit_samples;
+  result["fit_floor"] = to_json(fit_floor_on_dataset(model->mesh_template(), data_dir, options));
+  return result;
 }
 
 }  // namespace demea

@@ -38,6 +38,8 @@ struct ExportOptions {
 // "y"/"Y" or "z"/"Z"; throws demea::Error naming `option` for anything else.
 UpAxis parse_up_axis(const std::string& option, const std::string& text);
 const char* up_axis_name(UpAxis up);  // "y" or "z"
+// "auto", "targets" (MorphTargets) or "baked" (BakedKeyframes); throws demea::Error naming `option`.
+AnimationEncoding parse_animation_encoding(const std::string& option, const std::string& text);
 
 // File units per data unit from "--scale" text: a positive number, or a unit name ("m", "cm",
 // "mm") meaning "convert the data's units to these". Throws demea::Error naming `option`.
