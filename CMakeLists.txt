@@ -20,6 +20,15 @@ option(DEMEA_BUILD_GUI "Build DEMEA Studio (Qt 6 + VTK)" ON)
 # is built with AddressSanitizer and UBSan at -O0 (fast to build); tests/fuzz gives the readers
 # themselves -O1 and libFuzzer's coverage instrumentation.
 option(DEMEA_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+# The Python module `demea` (python/, pybind11): on by default where pybind11 (Debian's
+# pybind11-dev) is found; it needs the networks (LibTorch), as the CLI does.
+find_path(DEMEA_PYBIND11_INCLUDE_DIR pybind11/pybind11.h)
+if(DEMEA_PYBIND11_INCLUDE_DIR)
+  set(demea_python_default ON)
+else()
+  set(demea_python_default OFF)
+endif()
+option(DEMEA_PYTHON "Build the Python module demea and the Blender add-on (python/, blender/)" ${demea_python_default})
 set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)  # the demea-studio package (DemeaPackaging)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -85,6 +94,10 @@ if(TARGET demea_nn)
 endif()
 target_link_libraries(demea_engine INTERFACE demea_formats)
 add_subdirectory(engine/cli)
+# Not in sanitizer builds: Debian's python3 cannot load a module that needs a sanitizer runtime.
+if(DEMEA_PYTHON AND TARGET demea_nn AND NOT (DEMEA_FUZZ OR DEMEA_SANITIZE OR DEMEA_SANITIZE_THREAD))
+  add_subdirectory(python)
+endif()
 if(DEMEA_BUILD_GUI)
   add_subdirectory(gui)
 endif()
