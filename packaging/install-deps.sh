@@ -23,6 +23,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth mesa-utils libgl1-mesa-dri nodejs
   # tests: Blender 3.4 opens the exported glTF, PC2, MDD, FBX and Collada files (tests/blender)
   blender
+  # the Python module (python/, pybind11) and its tests (tests/python, python3 -m pytest)
+  pybind11-dev python3-dev python3-numpy python3-pytest
   # fuzzing (tests/fuzz, preset fuzz): clang with libFuzzer and the sanitizer runtimes, its OpenMP
   clang libclang-rt-14-dev libomp-14-dev
   # packaging and the install test: .deb dependencies, desktop/AppStream/MIME validators, man pages

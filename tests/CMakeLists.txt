@@ -83,6 +83,16 @@ add_test(NAME cli_gltf_export_passes_validator
                  ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea ${DEMEA_NODE} ${DEMEA_GLTF_VALIDATOR_DIR})
 set_tests_properties(cli_gltf_export_passes_validator PROPERTIES TIMEOUT 300)
 
+# The Python module (python/, tests/python): python3 -m pytest against the CLI on the same bundle.
+if(TARGET demea_python)
+  set(DEMEA_PYTHON_TEST_ENV PYTHONPATH=${CMAKE_BINARY_DIR}/python DEMEA_CLI=$<TARGET_FILE:demea>
+      DEMEA_RESOURCE_DIR=${DEMEA_RESOURCE_DIR} DEMEA_TEST_BUNDLE=${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea
+      PYTHONDONTWRITEBYTECODE=1)  # no __pycache__ in the source tree
+  add_test(NAME python_module
+           COMMAND ${DEMEA_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV}" TIMEOUT 600)
+endif()
+
 # Blender 3.4 (Debian package blender) opens what demea exports: the animated .glb with its shape
 # keys and action, PC2 and MDD caches in the Mesh Cache modifier against the decoder's own frame,
 # FBX and Collada vertex counts (tests/blender). About 1-2 minutes on 2 cores.
