@@ -97,6 +97,7 @@ add_subdirectory(engine/cli)
 # Not in sanitizer builds: Debian's python3 cannot load a module that needs a sanitizer runtime.
 if(DEMEA_PYTHON AND TARGET demea_nn AND NOT (DEMEA_FUZZ OR DEMEA_SANITIZE OR DEMEA_SANITIZE_THREAD))
   add_subdirectory(python)
+  add_subdirectory(blender)
 endif()
 if(DEMEA_BUILD_GUI)
   add_subdirectory(gui)

@@ -102,8 +102,19 @@ if(DEMEA_BLENDER)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_blender_checks.sh $<TARGET_FILE:demea>
                    ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea ${DEMEA_BLENDER})
   set_tests_properties(blender_opens_exports PROPERTIES TIMEOUT 600)
+  # The add-on (blender/demea_addon) with the built module on PYTHONPATH (tests/blender/check_addon.py).
+  if(TARGET demea_python)
+    set(work ${CMAKE_CURRENT_BINARY_DIR}/blender_addon)
+    file(MAKE_DIRECTORY ${work})
+    add_test(NAME blender_addon
+             COMMAND ${DEMEA_BLENDER} -b --factory-startup --python-use-system-env
+                     --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/check_addon.py --
+                     ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea $<TARGET_FILE:demea> ${work})
+    set_tests_properties(blender_addon PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV}"
+                         TIMEOUT 600)
+  endif()
 else()
-  message(STATUS "blender not found: the test blender_opens_exports is not registered (packaging/install-deps.sh installs it)")
+  message(STATUS "blender not found: the tests blender_opens_exports and blender_addon are not registered (packaging/install-deps.sh installs it)")
 endif()
 
 # The install test (tests/install/install_test.sh): cpack builds the .deb packages, dpkg -x unpacks
