@@ -3,6 +3,8 @@
 #                                          integration (desktop file, AppStream, icons, MIME), man pages
 #   demea-studio-dev_<version>_amd64.deb  component dev: libdemea.so, public headers, CMake package
 #                                          config (find_package(demea) -> demea::engine)
+#   python3-demea_<version>_amd64.deb     component python: the module demea and its stub in
+#                                          dist-packages, the Blender add-on (python/, blender/)
 # Dependencies come from dpkg-shlibdeps. Installed programs find their files relative to
 # themselves (demea/install_paths.hpp), so the packages work under any prefix.
 include(CMakePackageConfigHelpers)
@@ -94,6 +96,9 @@ set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_STRIP_FILES ON)  # no debug info, so no build or source path in the installed files
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime dev)
+if(TARGET demea_python)
+  list(APPEND CPACK_COMPONENTS_ALL python)
+endif()
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_SECTION "graphics")
@@ -110,6 +115,17 @@ set(CPACK_DEBIAN_DEV_DESCRIPTION
     "DEMEA engine library for C++ developers\n"
     "libdemea.so, its public headers and a CMake package config: find_package(demea) and\n"
     "target_link_libraries(app demea::engine).")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME "python3-demea")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION "python")
+# The module is built for Debian 12's Python 3.11 (its file name says so); shlibdeps adds the rest.
+set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS "python3 (>= 3.11), python3 (<< 3.12), python3-numpy")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS "blender (>= 3.4)")
+set(CPACK_DEBIAN_PYTHON_DESCRIPTION
+    "DEMEA mesh autoencoders for Python and Blender\n"
+    "import demea: load .demea bundles, encode and decode meshes as NumPy arrays, build templates,\n"
+    "evaluate on datasets, solve handle edits and export meshes and animations. Also the DEMEA\n"
+    "Blender add-on: latent sliders, interpolation, baking and handle editing in the N sidebar.")
+set(CPACK_COMPONENT_PYTHON_DESCRIPTION "${CPACK_DEBIAN_PYTHON_DESCRIPTION}")
 set(CPACK_COMPONENT_RUNTIME_DESCRIPTION "${CPACK_DEBIAN_RUNTIME_DESCRIPTION}")
 set(CPACK_COMPONENT_DEV_DESCRIPTION "${CPACK_DEBIAN_DEV_DESCRIPTION}")
 include(CPack)

@@ -6,7 +6,8 @@
 # empty tmpfs over each, in a private mount namespace), runs the installed programs: demea
 # --version, demea bundle inspect on the demo model, demea data hand --count 10 (the hand asset
 # from the install prefix), Studio's --selftest under xvfb-run, and a separate CMake project that
-# finds the installed libdemea (find_package(demea), demea::engine).
+# finds the installed libdemea (find_package(demea), demea::engine), and python3 imports the installed
+# module demea (python3-demea) and decodes the demo hand.
 # Usage: install_test.sh SOURCE_DIR BUILD_DIR [OUT_DIR]   (OUT_DIR keeps the packages; default: a temp folder)
 set -euo pipefail
 src="$(cd "$1" && pwd)"
@@ -22,17 +23,21 @@ start=$(date +%s)
 echo "install test: cpack built $(cd "$out" && ls *.deb | tr '\n' ' ')in $(( $(date +%s) - start )) s"
 deb="$(ls "$out"/demea-studio_*_amd64.deb)"
 dev="$(ls "$out"/demea-studio-dev_*_amd64.deb)"
-for package in "$deb" "$dev"; do
+python="$(ls "$out"/python3-demea_*_amd64.deb)"
+for package in "$deb" "$dev" "$python"; do
   echo "install test: $(basename "$package") $(du -k "$package" | cut -f1) KiB, depends: $(dpkg-deb -f "$package" Depends)"
 done
 dpkg-deb -f "$deb" Depends | grep -q "libc6" || fail "shlibdeps computed no dependencies"
 # apt resolves both packages' dependencies on this release (a simulation: nothing is installed).
-apt-get install -s "$deb" "$dev" >"$work/apt.log" 2>&1 || { cat "$work/apt.log"; fail "apt-get install -s"; }
+apt-get install -s "$deb" "$dev" "$python" >"$work/apt.log" 2>&1 || { cat "$work/apt.log"; fail "apt-get install -s"; }
 echo "install test: apt-get install -s $(grep -c '^Inst ' "$work/apt.log") packages: dependencies resolve"
 
 root="$work/root"
 dpkg -x "$deb" "$root"
 dpkg -x "$dev" "$root"
+dpkg -x "$python" "$root"
+[ -f "$root/usr/share/blender/scripts/addons/demea_addon/__init__.py" ] || fail "no Blender add-on in $(basename "$python")"
+[ -f "$root/usr/lib/python3/dist-packages/demea.pyi" ] || fail "no type stub in $(basename "$python")"
 echo "install test: top level of the installed files:"
 (cd "$root/usr" && find . -mindepth 1 -maxdepth 3 -not -path "./share/demea/*" -not -path "./include/demea/*" \
    -not -path "./share/icons/hicolor/*" | sort | sed 's/^/  /')
@@ -89,6 +94,16 @@ echo "selftest: \$(ls "$work/shots" | wc -l) screenshots"
 cmake -S "$work/consumer" -B "$work/consumer-build" -G Ninja -DCMAKE_PREFIX_PATH="$root/usr" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$work/consumer-build" >/dev/null
 "$work/consumer-build/demea_consumer" "$root/usr/share/demea/models/hand-demea-8.demea"
+# The installed module (dist-packages is on Debian's python3 path once installed; here the root is
+# not /, so PYTHONPATH names it), from a folder with nothing else to import.
+PYTHONPATH="$root/usr/lib/python3/dist-packages" /usr/bin/python3 -c "
+import demea
+model = demea.load('$root/usr/share/demea/models/hand-demea-8.demea')
+V = model.decode(model.latent_stats['mean'])
+assert V.shape == model.template.vertices.shape, V.shape
+assert demea.__file__.startswith('$root/usr/lib/python3/dist-packages/'), demea.__file__
+print('python3: import demea from', demea.__file__.replace('$root', ''), 'decodes', V.shape)
+"
 INNER
 cp -r "$src/tests/install/consumer" "$work/consumer"
 if [ "$(id -u)" -eq 0 ]; then unshare --mount bash "$work/run-installed.sh"
