@@ -112,6 +112,16 @@ if(DEMEA_BLENDER)
                      ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea $<TARGET_FILE:demea> ${work})
     set_tests_properties(blender_addon PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV}"
                          TIMEOUT 600)
+    # Undo of a handle edit needs Blender's window: Xvfb and Mesa's software OpenGL.
+    find_program(DEMEA_XVFB_RUN xvfb-run)
+    if(DEMEA_XVFB_RUN)
+      add_test(NAME blender_addon_undo
+               COMMAND ${DEMEA_XVFB_RUN} -a -s "-screen 0 1280x800x24" ${DEMEA_BLENDER} --factory-startup
+                       --python-use-system-env --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/check_addon_undo.py --
+                       ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea)
+      set_tests_properties(blender_addon_undo PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV};LIBGL_ALWAYS_SOFTWARE=1"
+                           TIMEOUT 300)
+    endif()
   endif()
 else()
   message(STATUS "blender not found: the tests blender_opens_exports and blender_addon are not registered (packaging/install-deps.sh installs it)")
