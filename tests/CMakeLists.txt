@@ -112,6 +112,10 @@ if(DEMEA_BLENDER)
                      ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea $<TARGET_FILE:demea> ${work})
     set_tests_properties(blender_addon PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV}"
                          TIMEOUT 600)
+    add_test(NAME blender_addon_missing_module
+             COMMAND ${DEMEA_BLENDER} -b --factory-startup --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/check_addon_missing_module.py
+                     -- ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea)
+    set_tests_properties(blender_addon_missing_module PROPERTIES TIMEOUT 120)
     # Undo of a handle edit needs Blender's window: Xvfb and Mesa's software OpenGL.
     find_program(DEMEA_XVFB_RUN xvfb-run)
     if(DEMEA_XVFB_RUN)
