@@ -183,21 +183,20 @@ def frame_latents(obj, scene, start, end):
 
 
 def bake_shape_keys(obj, scene, start, end):
-    """One shape key per frame, each keyed to 1 on its frame and 0 on its neighbours."""
+    """One shape key per frame, each keyed to 1 on its frame and 0 on its neighbours; returns the
+    number of frames."""
     model = model_of(obj)
     frames, latents = frame_latents(obj, scene, start, end)
     meshes = model.decode(np.stack(latents))
     if not obj.data.shape_keys:
         obj.shape_key_add(name="Basis", from_mix=False)
-    keys = []
     for f, V in zip(frames, meshes):
         key = obj.shape_key_add(name=f"demea frame {f}", from_mix=False)
         key.data.foreach_set("co", np.ascontiguousarray(V, np.float32).ravel())
         for frame, value in ((f - 1, 0.0), (f, 1.0), (f + 1, 0.0)):
             key.value = value
             key.keyframe_insert("value", frame=frame)
-        keys.append(key)
-    return keys
+    return len(frames)
 
 
 def bake_keyframes(obj, scene, start, end):

@@ -1,6 +1,6 @@
 """The add-on's operators, the File > Import entry and the N-sidebar panel (DEMEA tab)."""
 import bpy
-from bpy.props import IntProperty, StringProperty
+from bpy.props import EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
 from . import core
@@ -109,26 +109,18 @@ class DEMEA_OT_add_handles(DemeaOperator, bpy.types.Operator):
         core.add_handles(context, obj, self.count)
 
 
-class DEMEA_OT_bake_shape_keys(DemeaOperator, bpy.types.Operator):
-    """One shape key per frame of the scene's range (along pose A to B when both are stored)"""
-    bl_idname = "demea.bake_shape_keys"
-    bl_label = "Bake to shape keys"
+class DEMEA_OT_bake(DemeaOperator, bpy.types.Operator):
+    """Bake the scene's frame range (along pose A to B when both are stored, else as animated)"""
+    bl_idname = "demea.bake"
+    bl_label = "Bake"
+    target: EnumProperty(items=(("SHAPE_KEYS", "Shape keys", "One shape key per frame, keyed on its frame"),
+                                ("KEYFRAMES", "Keyframes", "Keyframes of the latent sliders on every frame")))
 
     def run(self, context, obj):
         scene = context.scene
-        keys = core.bake_shape_keys(obj, scene, scene.frame_start, scene.frame_end)
-        self.report({"INFO"}, f"baked {len(keys)} shape keys")
-
-
-class DEMEA_OT_bake_keyframes(DemeaOperator, bpy.types.Operator):
-    """Keyframes of the latent sliders on every frame of the scene's range"""
-    bl_idname = "demea.bake_keyframes"
-    bl_label = "Bake to keyframes"
-
-    def run(self, context, obj):
-        scene = context.scene
-        count = core.bake_keyframes(obj, scene, scene.frame_start, scene.frame_end)
-        self.report({"INFO"}, f"keyed {count} frames")
+        bake = core.bake_shape_keys if self.target == "SHAPE_KEYS" else core.bake_keyframes
+        count = bake(obj, scene, scene.frame_start, scene.frame_end)
+        self.report({"INFO"}, f"baked {count} frames to {self.target.lower().replace('_', ' ')}")
 
 
 class DEMEA_PT_panel(bpy.types.Panel):
@@ -167,8 +159,8 @@ class DEMEA_PT_panel(bpy.types.Panel):
         box.operator(DEMEA_OT_interpolate.bl_idname)
         box = layout.box()
         box.label(text=f"Bake frames {context.scene.frame_start}-{context.scene.frame_end}")
-        box.operator(DEMEA_OT_bake_shape_keys.bl_idname, icon="SHAPEKEY_DATA")
-        box.operator(DEMEA_OT_bake_keyframes.bl_idname, icon="KEYINGSET")
+        box.operator(DEMEA_OT_bake.bl_idname, text="Bake to shape keys", icon="SHAPEKEY_DATA").target = "SHAPE_KEYS"
+        box.operator(DEMEA_OT_bake.bl_idname, text="Bake to keyframes", icon="KEYINGSET").target = "KEYFRAMES"
         box = layout.box()
         box.label(text=f"Handles: {len(core.handle_empties(obj))}")
         box.operator(DEMEA_OT_add_handles.bl_idname, icon="EMPTY_DATA")
@@ -179,7 +171,7 @@ def menu_import(self, context):
 
 
 CLASSES = (DEMEA_OT_import, DEMEA_OT_reset, DEMEA_OT_random, DEMEA_OT_store_pose, DEMEA_OT_interpolate,
-           DEMEA_OT_add_handles, DEMEA_OT_bake_shape_keys, DEMEA_OT_bake_keyframes, DEMEA_PT_panel)
+           DEMEA_OT_add_handles, DEMEA_OT_bake, DEMEA_PT_panel)
 
 
 def register():

@@ -3,7 +3,7 @@
 #   blender -b --factory-startup --python-use-system-env --python check_addon.py -- ADDON_DIR BUNDLE DEMEA_CLI WORK_DIR
 # Enables the add-on, imports the bundle, sets two latent sliders and checks the mesh against
 # `demea decode` of the same latent (1e-5 of its bbox diagonal), moves a handle empty and checks
-# that the mesh moved toward it (its node's vertex at least 20% closer), bakes 12 shape keys, saves a .blend and checks what reloads.
+# that the mesh moved toward it (its node's vertex at least 20% closer), bakes 12 shape keys and keyframes, saves a .blend and checks what reloads.
 # Each check prints "ok ..." or "FAIL ..."; the exit status is 1 when any fails.
 import os
 import subprocess
@@ -14,28 +14,13 @@ import addon_utils
 import bpy
 import numpy as np
 
-failures = []
-
-
-def report(ok, text):
-    print(("ok " if ok else "FAIL ") + text, flush=True)
-    if not ok:
-        failures.append(text)
-
-
-def vertices(obj):
-    co = np.empty(len(obj.data.vertices) * 3, np.float32)
-    obj.data.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from addon_checks import diagonal, failures, report, vertices  # noqa: E402
 
 
 def read_obj(path):
     with open(path) as f:
         return np.array([[float(x) for x in line.split()[1:4]] for line in f if line.startswith("v ")])
-
-
-def diagonal(V):
-    return float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
 
 
 def update():
@@ -93,13 +78,19 @@ def main(addon_dir, bundle, cli, work):
     bpy.ops.demea.store_pose(slot="B")
     scene = bpy.context.scene
     scene.frame_start, scene.frame_end = 1, 12
-    report(bpy.ops.demea.bake_shape_keys() == {"FINISHED"}, "baked shape keys")
+    report(bpy.ops.demea.bake(target="SHAPE_KEYS") == {"FINISHED"}, "baked shape keys")
     keys = obj.data.shape_keys.key_blocks
     last = np.empty(len(obj.data.vertices) * 3, np.float32)
     keys[-1].data.foreach_get("co", last)
     pose_b = model.decode(np.array(obj[core.POSE_B], np.float32))
     report(len(keys) == 13 and np.abs(last.reshape(-1, 3) - pose_b).max() <= 1e-5 * diagonal(pose_b),
            f"{len(keys) - 1} shape keys, the last one pose B")
+
+    report(bpy.ops.demea.bake(target="KEYFRAMES") == {"FINISHED"}, "baked keyframes")
+    scene.frame_set(6)
+    expected = model.decode(core.mixed_latent(obj, 5 / 11))
+    report(np.abs(vertices(obj) - expected).max() <= 1e-5 * diagonal(expected),
+           "at frame 6 of the keyed sliders the mesh is the A-B mix at 5/11")
 
     blend = os.path.join(work, "posed.blend")
     saved_latent = core.latent_of(obj)

@@ -3,6 +3,7 @@
 # machine where python3-demea is installed too.
 #   blender -b --factory-startup --python check_addon_missing_module.py -- ADDON_DIR BUNDLE
 import importlib.abc
+import os
 import sys
 
 import addon_utils
@@ -25,7 +26,9 @@ sys.path.insert(0, addon_dir)
 addon_utils.enable("demea_addon", default_set=True)
 import demea_addon.core as core  # noqa: E402
 
-failures = []
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from addon_checks import failures, report  # noqa: E402
+
 checks = [
     ("demea_addon" in bpy.context.preferences.addons, "the add-on is enabled"),
     (core.demea is None and "python3-demea" in (core.MISSING or ""), f"it says the module is missing: {core.MISSING}"),
@@ -37,7 +40,6 @@ except RuntimeError as error:  # the operator's report of the missing module
     result = {"CANCELLED"} if "python3-demea" in str(error) else {str(error)}
 checks.append((result == {"CANCELLED"} and not bpy.data.objects, "importing a bundle is refused with that message"))
 for ok, text in checks:
-    print(("ok " if ok else "FAIL ") + text, flush=True)
-    failures += [] if ok else [text]
+    report(ok, text)
 print(f"blender add-on without the module: {len(failures)} failed", flush=True)
 sys.exit(1 if failures else 0)

@@ -11,21 +11,11 @@ import addon_utils
 import bpy
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from addon_checks import failures, report, vertices  # noqa: E402
+
 addon_dir, bundle = sys.argv[sys.argv.index("--") + 1:][:2]
-failures = []
 state = {}
-
-
-def report(ok, text):
-    print(("ok " if ok else "FAIL ") + text, flush=True)
-    if not ok:
-        failures.append(text)
-
-
-def vertices(obj):
-    co = np.empty(len(obj.data.vertices) * 3, np.float32)
-    obj.data.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3)
 
 
 def finish():
