@@ -148,25 +148,27 @@ def test_wrong_shapes_raise_naming_the_bundle(bundle):
 
 def test_gil_is_released_during_a_batched_decode(bundle):
     model = demea.load(bundle)
-    latents = some_latents(model, 1500)
+    start = time.perf_counter()
+    model.decode(some_latents(model, 20))
+    per_latent = (time.perf_counter() - start) / 20
+    latents = some_latents(model, int(min(max(1.0 / per_latent, 20), 20000)))  # about a second
     counter = {"n": 0, "stop": False}
 
     def count():
         while not counter["stop"]:
             counter["n"] += 1
 
-    # A long switch interval: the counting thread only runs while this one waits or has released
-    # the GIL, so with the GIL held through the decode it would not count at all.
+    # With the GIL held through the decode, the counting thread runs only in the switch intervals
+    # (5 ms) around the call: under 2% of a call of 1 s or more. Released, it counts throughout.
     interval = sys.getswitchinterval()
-    sys.setswitchinterval(0.5)
+    sys.setswitchinterval(0.005)
     thread = threading.Thread(target=count)
     thread.start()
     try:
         before, start = counter["n"], time.perf_counter()
         time.sleep(0.2)  # the counter alone: its rate
         rate = (counter["n"] - before) / (time.perf_counter() - start)
-        before = counter["n"]
-        start = time.perf_counter()
+        before, start = counter["n"], time.perf_counter()
         model.decode(latents)
         seconds = time.perf_counter() - start
         during = counter["n"] - before
@@ -174,5 +176,5 @@ def test_gil_is_released_during_a_batched_decode(bundle):
         counter["stop"] = True
         thread.join()
         sys.setswitchinterval(interval)
-    assert seconds > 0.05, f"the decode took {seconds:.3f} s: too short to tell"
-    assert during > 0.05 * rate * seconds, f"the other thread counted {during} in a {seconds:.2f} s decode ({rate:.0f}/s alone)"
+    assert seconds > 0.5, f"the decode took {seconds:.3f} s: too short to tell"
+    assert during > 0.1 * rate * seconds, f"the other thread counted {during} in a {seconds:.2f} s decode ({rate:.0f}/s alone)"
