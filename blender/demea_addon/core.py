@@ -209,6 +209,24 @@ def bake_keyframes(obj, scene, start, end):
     return len(frames)
 
 
+def bake_point_cache(obj, scene, start, end, path):
+    """The frames as a PC2 point cache written by demea.export_animation (in the mesh's own
+    coordinates: the model's frame, no axis change or scale) and a Mesh Cache modifier that plays
+    it from frame `start`."""
+    if path.startswith("//") and not bpy.data.filepath:
+        raise ValueError(f"{path}: a path relative to the .blend needs the .blend saved first")
+    target = bpy.path.abspath(path)
+    frames, latents = frame_latents(obj, scene, start, end)
+    written = demea.export_animation(model_of(obj), target, np.stack(latents), fps=scene.render.fps / scene.render.fps_base,
+                                     up="y", scale=1.0)
+    modifier = obj.modifiers.get("DEMEA cache") or obj.modifiers.new("DEMEA cache", "MESH_CACHE")
+    modifier.cache_format = "PC2"
+    modifier.filepath = path
+    modifier.frame_start = start
+    modifier.forward_axis, modifier.up_axis = "POS_Y", "POS_Z"  # the file's axes are the mesh's
+    return len(frames), written[0]
+
+
 # --- handlers -----------------------------------------------------------------------------------
 
 def sync(scene):

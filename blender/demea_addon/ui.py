@@ -114,10 +114,17 @@ class DEMEA_OT_bake(DemeaOperator, bpy.types.Operator):
     bl_idname = "demea.bake"
     bl_label = "Bake"
     target: EnumProperty(items=(("SHAPE_KEYS", "Shape keys", "One shape key per frame, keyed on its frame"),
-                                ("KEYFRAMES", "Keyframes", "Keyframes of the latent sliders on every frame")))
+                                ("KEYFRAMES", "Keyframes", "Keyframes of the latent sliders on every frame"),
+                                ("POINT_CACHE", "Point cache", "A PC2 file played by a Mesh Cache modifier")))
+    filepath: StringProperty(name="Cache file", default="//demea.pc2", subtype="FILE_PATH",
+                             description="The PC2 file of a point-cache bake (// is the .blend's folder)")
 
     def run(self, context, obj):
         scene = context.scene
+        if self.target == "POINT_CACHE":
+            count, path = core.bake_point_cache(obj, scene, scene.frame_start, scene.frame_end, self.filepath)
+            self.report({"INFO"}, f"baked {count} frames to {path}")
+            return
         bake = core.bake_shape_keys if self.target == "SHAPE_KEYS" else core.bake_keyframes
         count = bake(obj, scene, scene.frame_start, scene.frame_end)
         self.report({"INFO"}, f"baked {count} frames to {self.target.lower().replace('_', ' ')}")
@@ -161,6 +168,7 @@ class DEMEA_PT_panel(bpy.types.Panel):
         box.label(text=f"Bake frames {context.scene.frame_start}-{context.scene.frame_end}")
         box.operator(DEMEA_OT_bake.bl_idname, text="Bake to shape keys", icon="SHAPEKEY_DATA").target = "SHAPE_KEYS"
         box.operator(DEMEA_OT_bake.bl_idname, text="Bake to keyframes", icon="KEYINGSET").target = "KEYFRAMES"
+        box.operator(DEMEA_OT_bake.bl_idname, text="Bake to point cache", icon="FILE_CACHE").target = "POINT_CACHE"
         box = layout.box()
         box.label(text=f"Handles: {len(core.handle_empties(obj))}")
         box.operator(DEMEA_OT_add_handles.bl_idname, icon="EMPTY_DATA")

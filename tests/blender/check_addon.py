@@ -3,7 +3,7 @@
 #   blender -b --factory-startup --python-use-system-env --python check_addon.py -- ADDON_DIR BUNDLE DEMEA_CLI WORK_DIR
 # Enables the add-on, imports the bundle, sets two latent sliders and checks the mesh against
 # `demea decode` of the same latent (1e-5 of its bbox diagonal), moves a handle empty and checks
-# that the mesh moved toward it (its node's vertex at least 20% closer), bakes 12 shape keys and keyframes, saves a .blend and checks what reloads.
+# that the mesh moved toward it (its node's vertex at least 20% closer), bakes 12 shape keys, keyframes and a point cache, saves a .blend and checks what reloads.
 # Each check prints "ok ..." or "FAIL ..."; the exit status is 1 when any fails.
 import os
 import subprocess
@@ -91,6 +91,18 @@ def main(addon_dir, bundle, cli, work):
     expected = model.decode(core.mixed_latent(obj, 5 / 11))
     report(np.abs(vertices(obj) - expected).max() <= 1e-5 * diagonal(expected),
            "at frame 6 of the keyed sliders the mesh is the A-B mix at 5/11")
+
+    cache = os.path.join(work, "walk.pc2")
+    report(bpy.ops.demea.bake(target="POINT_CACHE", filepath=cache) == {"FINISHED"} and os.path.isfile(cache),
+           f"baked a point cache to {cache}")
+    scene.frame_set(9)
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    played = np.empty(len(evaluated.data.vertices) * 3, np.float32)
+    evaluated.data.vertices.foreach_get("co", played)
+    expected = model.decode(core.mixed_latent(obj, 8 / 11))
+    error = np.abs(played.reshape(-1, 3) - expected).max()
+    report(error <= 1e-5 * diagonal(expected), f"at frame 9 the Mesh Cache modifier plays the A-B mix at 8/11 (within {error:.3g})")
+    obj.modifiers.remove(obj.modifiers["DEMEA cache"])
 
     blend = os.path.join(work, "posed.blend")
     saved_latent = core.latent_of(obj)
