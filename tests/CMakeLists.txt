@@ -83,6 +83,16 @@ add_test(NAME cli_gltf_export_passes_validator
                  ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea ${DEMEA_NODE} ${DEMEA_GLTF_VALIDATOR_DIR})
 set_tests_properties(cli_gltf_export_passes_validator PROPERTIES TIMEOUT 300)
 
+# The Python module (python/, tests/python): python3 -m pytest against the CLI on the same bundle.
+if(TARGET demea_python)
+  set(DEMEA_PYTHON_TEST_ENV PYTHONPATH=${CMAKE_BINARY_DIR}/python DEMEA_CLI=$<TARGET_FILE:demea>
+      DEMEA_RESOURCE_DIR=${DEMEA_RESOURCE_DIR} DEMEA_TEST_BUNDLE=${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea
+      PYTHONDONTWRITEBYTECODE=1)  # no __pycache__ in the source tree
+  add_test(NAME python_module
+           COMMAND ${DEMEA_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV}" TIMEOUT 600)
+endif()
+
 # Blender 3.4 (Debian package blender) opens what demea exports: the animated .glb with its shape
 # keys and action, PC2 and MDD caches in the Mesh Cache modifier against the decoder's own frame,
 # FBX and Collada vertex counts (tests/blender). About 1-2 minutes on 2 cores.
@@ -92,8 +102,33 @@ if(DEMEA_BLENDER)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_blender_checks.sh $<TARGET_FILE:demea>
                    ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea ${DEMEA_BLENDER})
   set_tests_properties(blender_opens_exports PROPERTIES TIMEOUT 600)
+  # The add-on (blender/demea_addon) with the built module on PYTHONPATH (tests/blender/check_addon.py).
+  if(TARGET demea_python)
+    set(work ${CMAKE_CURRENT_BINARY_DIR}/blender_addon)
+    file(MAKE_DIRECTORY ${work})
+    add_test(NAME blender_addon
+             COMMAND ${DEMEA_BLENDER} -b --factory-startup --python-use-system-env
+                     --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/check_addon.py --
+                     ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea $<TARGET_FILE:demea> ${work})
+    set_tests_properties(blender_addon PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV}"
+                         TIMEOUT 600)
+    add_test(NAME blender_addon_missing_module
+             COMMAND ${DEMEA_BLENDER} -b --factory-startup --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/check_addon_missing_module.py
+                     -- ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea)
+    set_tests_properties(blender_addon_missing_module PROPERTIES TIMEOUT 120)
+    # Undo of a handle edit needs Blender's window: Xvfb and Mesa's software OpenGL.
+    find_program(DEMEA_XVFB_RUN xvfb-run)
+    if(DEMEA_XVFB_RUN)
+      add_test(NAME blender_addon_undo
+               COMMAND ${DEMEA_XVFB_RUN} -a -s "-screen 0 1280x800x24" ${DEMEA_BLENDER} --factory-startup
+                       --python-use-system-env --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/check_addon_undo.py --
+                       ${PROJECT_SOURCE_DIR}/blender ${DEMEA_RESOURCE_DIR}/models/hand-demea-8.demea)
+      set_tests_properties(blender_addon_undo PROPERTIES ENVIRONMENT "${DEMEA_PYTHON_TEST_ENV};LIBGL_ALWAYS_SOFTWARE=1"
+                           TIMEOUT 300)
+    endif()
+  endif()
 else()
-  message(STATUS "blender not found: the test blender_opens_exports is not registered (packaging/install-deps.sh installs it)")
+  message(STATUS "blender not found: the tests blender_opens_exports and blender_addon are not registered (packaging/install-deps.sh installs it)")
 endif()
 
 # The install test (tests/install/install_test.sh): cpack builds the .deb packages, dpkg -x unpacks
