@@ -7,8 +7,9 @@ Usage: character_table.py --demea BUILD/engine/cli/demea --work DIR [--minutes M
                           [--only NAME...] [--out docs/characters.md]
 
 Each asset is probed with `demea data pose` (an asset without a skin is not a character). An asset
-with fewer than MIN_LIMB_CHAINS limb chains or MIN_VERTICES vertices has no real skeleton (a BVH
-stick figure, a camera rig) and is listed but not trained. Results are kept per asset in the work
+with fewer than MIN_LIMB_CHAINS limb chains or MIN_VERTICES vertices is not a character (a bone
+test, a camera rig, the stand-in mesh Assimp gives a BVH or CSM motion file) and is listed but not
+trained. Results are kept per asset in the work
 folder (one JSON each), so a rerun only trains what is missing; --only retrains the named assets.
 Goal for a real skeleton (the characters issue): held-out mean error at most 1.5% of the rest
 pose's bounding-box diagonal and edge-change p99 at most 0.35.
@@ -48,8 +49,10 @@ def probe(demea, asset, work):
     """The asset's pose dataset summary, or None where it has no skin."""
     out = work / "probe"
     subprocess.run(["rm", "-rf", str(out)])
-    if run([demea, "data", "pose", asset, "--count", "20", "--out", str(out)]).returncode != 0:
-        return None
+    # The correlated space counts the rig's limb chains (the clips space reports none).
+    probed = run([demea, "data", "pose", asset, "--count", "20", "--pose-space", "correlated", "--out", str(out)])
+    if probed.returncode != 0:
+        return {"error": (probed.stderr.strip().splitlines() or ["?"])[-1]}
     meta = json.loads((out / "meta.json").read_text())
     header = open(out / "template.ply", "rb").read(400).decode("latin-1")
     vertices = int(header.split("element vertex ")[1].split()[0])
@@ -91,12 +94,15 @@ def train_pair(demea, asset, work, minutes, threads):
 
 def row(asset, probe_info, report):
     name = os.path.relpath(asset, "/usr/share/assimp/models") if asset.startswith("/usr/share") else "shipped hand"
-    if probe_info is None:
-        return None
+    if "error" in probe_info:  # not skinned: listed only for the shipped hand, which is
+        if name != "shipped hand":
+            return None
+        message = probe_info["error"].replace(str(REPO) + "/", "").replace("|", "/")
+        return f"| {name} | | not posable: {message} | | | | | | | | |"
     real = probe_info["limb_chains"] >= MIN_LIMB_CHAINS and probe_info["vertices"] >= MIN_VERTICES
     if not real:
-        return (f"| {name} | {probe_info['vertices']} | no real skeleton ({probe_info['limb_chains']} limb chains) "
-                f"| | | | | | | | |")
+        return (f"| {name} | {probe_info['vertices']} | not a character ({probe_info['limb_chains']} limb chains; "
+                f"one needs {MIN_LIMB_CHAINS} and a skin of {MIN_VERTICES} vertices) | | | | | | | | |")
     if report is None or "error" in report:
         return f"| {name} | {probe_info['vertices']} | failed: {report.get('error', 'not run') if report else 'not run'} | | | | | | | | |"
     diag = report["rest_diagonal"]
@@ -133,10 +139,8 @@ def main():
         else:
             info = probe(args.demea, asset, work)
             info_file.write_text(json.dumps(info))
-        if info is None:
-            continue
         report = None
-        real = info["limb_chains"] >= MIN_LIMB_CHAINS and info["vertices"] >= MIN_VERTICES
+        real = "error" not in info and info["limb_chains"] >= MIN_LIMB_CHAINS and info["vertices"] >= MIN_VERTICES
         result_file = work / f"{name_of(asset)}.result.json"
         if real:
             if result_file.exists() and name_of(asset) not in args.only:
