@@ -133,6 +133,7 @@ ExportOptions export_options(const LoadedModel& m, const py::object& up, const p
   if (!up.is_none()) options.up = parse_up_axis("up", py::str(up).cast<std::string>());
   if (!scale.is_none()) options.scale = parse_export_scale("scale", py::str(scale).cast<std::string>(), m.model->info().units);
   options.representative = m.model->mesh_template().representative;
+  options.data_up = m.model->info().up;
   return options;
 }
 

@@ -21,6 +21,7 @@ ExportOptions ExportArgs::for_model(const Model& model) const {
   ExportOptions options = options_;
   if (!scale_.empty()) options.scale = parse_export_scale("--scale", scale_, model.info().units);
   options.representative = model.mesh_template().representative;
+  options.data_up = model.info().up;
   return options;
 }
 

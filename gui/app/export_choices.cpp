@@ -55,7 +55,7 @@ std::vector<ExportFormat> export_formats(ExportKind kind) {
 }
 
 ExportOptions to_export_options(const ExportChoices& choices, const std::string& data_units,
-                                const Eigen::VectorXi& representative, const std::string& name) {
+                                const Eigen::VectorXi& representative, const std::string& name, UpDirection data_up) {
   ExportOptions options;
   options.up = choices.up;
   if (choices.units) options.scale = parse_export_scale("scale", *choices.units, data_units);
@@ -64,6 +64,7 @@ ExportOptions to_export_options(const ExportChoices& choices, const std::string&
   options.max_morph_targets = choices.max_morph_targets;
   options.representative = representative;
   options.name = name;
+  options.data_up = data_up;
   return options;
 }
 

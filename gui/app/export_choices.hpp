@@ -30,9 +30,10 @@ struct ExportChoices {
   int max_morph_targets = kDefaultMaxMorphTargets;  // glTF: targets a client plays (demea export --max-targets)
 };
 
-// ExportOptions for a model in `data_units` with the template's seam map `representative`.
+// ExportOptions for a model in `data_units` with the template's seam map `representative`, whose
+// data points up along `data_up` (BundleInfo::up).
 ExportOptions to_export_options(const ExportChoices& choices, const std::string& data_units,
-                                const Eigen::VectorXi& representative, const std::string& name);
+                                const Eigen::VectorXi& representative, const std::string& name, UpDirection data_up);
 
 // `path` with `format`'s extension appended when it has another one (folders are left alone).
 QString with_extension(const QString& path, const ExportFormat& format);

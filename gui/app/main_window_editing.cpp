@@ -133,7 +133,7 @@ ExportJob* MainWindow::exportEditHistoryAs(const QString& target, const ExportCh
   }
   const auto session = session_;
   const ExportOptions options = to_export_options(choices, session->info().units, session->meshTemplate().representative,
-                                                  "edit-history");
+                                                  "edit-history", session->info().up);
   const std::string path = target.toStdString();
   auto* job = new ExportJob(this, tr("Exporting %1 steps…").arg(poses.size()),
                             [session, poses, path, options](TaskProgress& progress) {

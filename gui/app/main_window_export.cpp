@@ -52,12 +52,14 @@ ExportJob* MainWindow::exportMeshAs(const QString& path, const ExportChoices& ch
   }
   const TriMesh mesh{view_->positions(), mesh_.F};
   Eigen::VectorXi representative;
+  UpDirection data_up;
 #if DEMEA_STUDIO_WITH_MODEL
   if (session_ && session_->meshTemplate().representative.size() == mesh.V.rows())
     representative = session_->meshTemplate().representative;
+  if (session_) data_up = session_->info().up;
 #endif
   const ExportOptions options = to_export_options(choices, exportUnits(), representative,
-                                                  QFileInfo(path).completeBaseName().toStdString());
+                                                  QFileInfo(path).completeBaseName().toStdString(), data_up);
   const std::string target = path.toStdString(), units = exportUnits();
   auto* job = new ExportJob(this, tr("Exporting %1…").arg(QFileInfo(path).fileName()),
                             [mesh, target, units, options](TaskProgress& progress) {
@@ -105,7 +107,7 @@ ExportJob* MainWindow::exportLatentSequence(const std::vector<Latent>& latents, 
 #if DEMEA_STUDIO_WITH_MODEL
   const auto session = session_;
   const ExportOptions options = to_export_options(choices, session->info().units,
-                                                  session->meshTemplate().representative, name);
+                                                  session->meshTemplate().representative, name, session->info().up);
   const std::string path = target.toStdString();
   auto* job = new ExportJob(this, tr("Exporting %1 frames…").arg(latents.size()),
                             [session, latents, path, options](TaskProgress& progress) {

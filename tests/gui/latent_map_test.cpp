@@ -255,7 +255,7 @@ class LatentMapTest : public QObject {
     const PointCache cache = read_pc2(dir_.filePath("path.pc2").toStdString());
     QCOMPARE(cache.frames.size(), size_t(12));
     const double scale = parse_export_scale("--scale", "cm", session_->info().units);
-    const Vertices first = to_file_frame(session_->decode(latents.front()), UpAxis::Z, scale);
+    const Vertices first = to_file_frame(session_->decode(latents.front()), UpDirection{}, UpAxis::Z, scale);
     QVERIFY((cache.frames.front() - first).cwiseAbs().maxCoeff() < 1e-4 * scale);
   }
 

@@ -125,7 +125,7 @@ class PanelsTest : public QObject {
     QCOMPARE(cache.frames.size(), size_t(20));
     const auto session = ModelSession::open(bundle_.toStdString());
     const double scale = parse_export_scale("--scale", "cm", session->info().units);
-    const Vertices last = to_file_frame(session->decode(panel->latentAt(1)), UpAxis::Z, scale);
+    const Vertices last = to_file_frame(session->decode(panel->latentAt(1)), UpDirection{}, UpAxis::Z, scale);
     QVERIFY(max_difference(cache.frames.back(), last) < 1e-4 * scale);
     QCOMPARE(load_mesh(paths[1].toStdString(), template_vertex_order()).num_vertices(),
              session->meshTemplate().mesh.num_vertices());

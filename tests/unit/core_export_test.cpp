@@ -3,6 +3,8 @@
 // surviving a killed writer.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <nlohmann/json.hpp>
 #include <signal.h>
 #include <sys/wait.h>
@@ -57,6 +59,38 @@ std::vector<Vertices> bending(const TriMesh& mesh, int n) {
 
 double max_distance(const Vertices& a, const Vertices& b) { return (a - b).rowwise().norm().maxCoeff(); }
 
+TEST(ExportFrame, DataUpTurnsOntoTheFilesUpByAProperRotation) {
+  Vertices V(4, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;  // the origin and the three unit axes
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sign : {1, -1}) {
+      const UpDirection up{axis, sign};
+      const Vertices y_up = to_file_frame(V, up, UpAxis::Y, 1);
+      Eigen::Matrix3d R;  // column k: where the data's axis k goes
+      for (int k = 0; k < 3; ++k) R.col(k) = (y_up.row(k + 1) - y_up.row(0)).transpose();
+      EXPECT_NEAR(R.determinant(), 1.0, 1e-12) << to_string(up);
+      EXPECT_TRUE((R * R.transpose()).isIdentity(1e-12)) << to_string(up);
+      EXPECT_TRUE((R * (sign * Eigen::Vector3d::Unit(axis))).isApprox(Eigen::Vector3d::UnitY(), 1e-12)) << to_string(up);
+    }
+  // Z-up data written Z-up keeps its coordinates; Y-up data is unchanged in a Y-up file.
+  EXPECT_LT(max_distance(to_file_frame(V, UpDirection{2, 1}, UpAxis::Z, 1), V), 1e-12);
+  EXPECT_LT(max_distance(to_file_frame(V, UpDirection{}, UpAxis::Y, 2), 2 * V), 1e-12);
+}
+
+TEST_F(Export, AZUpCharacterStandsInAYUpFile) {
+  // A tall box standing along +Z, as an IQM rig stands: exported to OBJ (Y up) it stands along +Y.
+  TriMesh mesh = demea::testing::icosphere(1);
+  mesh.V.col(2) = mesh.V.col(2) * 4.0 + Eigen::VectorXd::Constant(mesh.V.rows(), 4.0);
+  ExportOptions options;
+  options.data_up = UpDirection{2, 1};
+  export_mesh(path("standing.obj"), mesh, "m", options);
+  const TriMesh back = load_mesh(path("standing.obj"), template_vertex_order());
+  const Eigen::RowVector3d extent = back.V.colwise().maxCoeff() - back.V.colwise().minCoeff();
+  EXPECT_NEAR(extent.y(), 8.0, 1e-6);
+  EXPECT_GT(back.V.col(1).minCoeff(), -1e-6);  // on its feet, not upside down
+  EXPECT_NEAR(extent.x(), 2.0, 1e-6);
+}
+
 TEST_F(Export, Pc2HeaderIsLittleEndianAndFramesReadBack) {
   const TriMesh mesh = demea::testing::icosphere(1);
   const auto frames = bending(mesh, 5);
@@ -98,9 +132,9 @@ TEST_F(Export, MddIsBigEndianWithTimesAndDefaultsToZUp) {
   ASSERT_EQ(cache.times.size(), 4u);
   EXPECT_FLOAT_EQ(static_cast<float>(cache.times[3]), 3.f / 25.f);
   // Default Z up for Blender: (x, y, z) -> (x, -z, y).
-  for (size_t i = 0; i < 4; ++i) EXPECT_LT(max_distance(cache.frames[i], to_file_frame(frames[i], UpAxis::Z, 1)), 1e-6);
-  EXPECT_DOUBLE_EQ(to_file_frame(frames[0], UpAxis::Z, 1)(0, 1), -frames[0](0, 2));
-  EXPECT_DOUBLE_EQ(to_file_frame(frames[0], UpAxis::Z, 1)(0, 2), frames[0](0, 1));
+  for (size_t i = 0; i < 4; ++i) EXPECT_LT(max_distance(cache.frames[i], to_file_frame(frames[i], UpDirection{}, UpAxis::Z, 1)), 1e-6);
+  EXPECT_DOUBLE_EQ(to_file_frame(frames[0], UpDirection{}, UpAxis::Z, 1)(0, 1), -frames[0](0, 2));
+  EXPECT_DOUBLE_EQ(to_file_frame(frames[0], UpDirection{}, UpAxis::Z, 1)(0, 2), frames[0](0, 1));
 }
 
 TEST_F(Export, PointCacheReadersNameTheFileOnDamage) {
@@ -136,7 +170,7 @@ TEST_F(Export, ObjHonoursAxisAndScaleAndKeepsOrder) {
   options.scale = 100;
   export_mesh(path("z.obj"), mesh, "m", options);
   const TriMesh back = load_mesh(path("z.obj"), template_vertex_order());
-  EXPECT_LT(max_distance(back.V, to_file_frame(mesh.V, UpAxis::Z, 100)), 1e-12);
+  EXPECT_LT(max_distance(back.V, to_file_frame(mesh.V, UpDirection{}, UpAxis::Z, 100)), 1e-12);
   EXPECT_EQ(back.F, mesh.F);
 }
 

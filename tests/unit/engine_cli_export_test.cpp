@@ -27,7 +27,7 @@ TEST(CliExport, AxisAndScaleApplyToTheDecodedMeshInItsOrder) {
   const TriMesh a = load_mesh(plain, template_vertex_order()), b = load_mesh(turned, template_vertex_order());
   ASSERT_EQ(a.num_vertices(), b.num_vertices());
   EXPECT_EQ(a.F, b.F);
-  EXPECT_LT((to_file_frame(a.V, UpAxis::Z, 2) - b.V).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((to_file_frame(a.V, UpDirection{}, UpAxis::Z, 2) - b.V).cwiseAbs().maxCoeff(), 1e-9);
   fs::remove(plain);
   fs::remove(turned);
 }

@@ -17,8 +17,9 @@
 namespace demea {
 
 // Raised whenever an interface below changes in a way that breaks compiled plugins.
-// 2: ExportMesh declares its axis and unit; 3: SkinnedAsset carries joint limits and the up axis.
-constexpr int kPluginInterfaceVersion = 3;
+// 2: ExportMesh declares its axis and unit; 3: SkinnedAsset carries joint limits and the up axis;
+// 4: ExportOptions (in ExportAnimation) says which way is up in the data.
+constexpr int kPluginInterfaceVersion = 4;
 
 // A mesh in the file's frame, ready to serialise: positions rotated and scaled, unit normals in
 // the same frame, faces CCW into V, in the asset's own vertex order.

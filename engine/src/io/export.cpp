@@ -25,7 +25,7 @@ void export_mesh(const std::string& path, const TriMesh& mesh, const std::string
   const UpAxis up = options.up.value_or(writer->default_up());
   const double scale = resolve_scale(path, options.scale, writer->default_scale(data_units));
   ExportMesh out;
-  out.V = to_file_frame(mesh.V, up, scale);
+  out.V = to_file_frame(mesh.V, options.data_up, up, scale);
   out.N = export_normals(out.V, mesh.F, options.representative);
   out.F = mesh.F;
   out.name = options.name;
@@ -55,7 +55,7 @@ std::vector<std::string> export_animation(const std::string& target, const std::
       throw Error(target, "frame " + std::to_string(i) + " has " + std::to_string(frames[i].rows()) +
                               " vertices, frame 0 has " + std::to_string(frames[0].rows()));
     validate_mesh(TriMesh{frames[i], F}, target + " (frame " + std::to_string(i) + ")");
-    animation.frames.push_back(to_file_frame(frames[i], up, scale));
+    animation.frames.push_back(to_file_frame(frames[i], options.data_up, up, scale));
     if (progress != nullptr && !progress->update(static_cast<long long>(i) + 1, total, "preparing frames"))
       throw Cancelled();
   }

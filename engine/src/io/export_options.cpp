@@ -32,12 +32,30 @@ double parse_export_scale(const std::string& option, const std::string& text, co
   return value;
 }
 
-Vertices to_file_frame(const Vertices& V, UpAxis up, double scale) {
-  if (up == UpAxis::Y) return V * scale;
+Vertices to_file_frame(const Vertices& V, UpDirection data_up, UpAxis up, double scale) {
+  Vertices y_up(V.rows(), 3);
+  const int s = data_up.sign < 0 ? -1 : 1;
+  switch (data_up.axis) {
+    case 0:  // +-X up: a quarter turn about z
+      y_up.col(0) = -s * V.col(1);
+      y_up.col(1) = s * V.col(0);
+      y_up.col(2) = V.col(2);
+      break;
+    case 2:  // +-Z up: a quarter turn about x
+      y_up.col(0) = V.col(0);
+      y_up.col(1) = s * V.col(2);
+      y_up.col(2) = -s * V.col(1);
+      break;
+    default:  // +Y as it is, -Y a half turn about x
+      y_up.col(0) = V.col(0);
+      y_up.col(1) = s * V.col(1);
+      y_up.col(2) = s * V.col(2);
+  }
+  if (up == UpAxis::Y) return y_up * scale;
   Vertices out(V.rows(), 3);
-  out.col(0) = V.col(0) * scale;
-  out.col(1) = -V.col(2) * scale;
-  out.col(2) = V.col(1) * scale;
+  out.col(0) = y_up.col(0) * scale;
+  out.col(1) = -y_up.col(2) * scale;
+  out.col(2) = y_up.col(1) * scale;
   return out;
 }
 

@@ -1,16 +1,17 @@
 #pragma once
 // How a mesh or an animation is written: the file's up axis, its unit scale, the frame rate and
-// the glTF animation encoding. The conversion from the data's frame (Y up, the data's units) to
+// the glTF animation encoding. The conversion from the data's frame (its up, the data's units) to
 // the file's frame is one function here, used by every writer.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
 
 #include "demea/mesh.hpp"
+#include "demea/up_direction.hpp"
 
 namespace demea {
 
-// The axis that points up in the written file. The data is Y-up; Z-up maps (x, y, z) to (x, -z, y),
+// The axis that points up in the written file. From Y-up data, Z-up maps (x, y, z) to (x, -z, y),
 // a right-handed rotation by +90 degrees about x.
 enum class UpAxis { Y, Z };
 
@@ -25,6 +26,9 @@ constexpr int kDefaultMaxMorphTargets = 64;
 
 struct ExportOptions {
   std::optional<UpAxis> up;      // empty: the format's own convention (MeshWriter::default_up)
+  // Which way is up in the data (BundleInfo::up: a character's own axis, +Z for an IQM rig): the
+  // data is turned so that it points up in the file, and a character stands in every consumer.
+  UpDirection data_up;
   std::optional<double> scale;   // file units per data unit; empty: the format's default
   double frames_per_second = 30.0;
   std::string name = "demea";    // scene, node and mesh name where the format has one
@@ -45,8 +49,9 @@ AnimationEncoding parse_animation_encoding(const std::string& option, const std:
 // "mm") meaning "convert the data's units to these". Throws demea::Error naming `option`.
 double parse_export_scale(const std::string& option, const std::string& text, const std::string& data_units);
 
-// Positions in the file's frame: rotated to `up`, then multiplied by `scale`.
-Vertices to_file_frame(const Vertices& V, UpAxis up, double scale);
+// Positions in the file's frame: turned from `data_up` to +Y (the shortest turn about a coordinate
+// axis), then to `up`, then multiplied by `scale`.
+Vertices to_file_frame(const Vertices& V, UpDirection data_up, UpAxis up, double scale);
 
 // Unit vertex normals of (V, F); with a non-empty `representative` (one entry per vertex) the
 // normals are accumulated on representatives and copied to their duplicates.
