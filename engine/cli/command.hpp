@@ -59,9 +59,17 @@ class ArgParser {
 // "v1,v2,..." -> numbers; throws demea::Error naming `option` and the item that is not a number.
 std::vector<float> parse_float_list(const std::string& option, const std::string& text);
 
-// The --max-stretch help of `data pose` and `character` (PoseDatasetOptions::max_skin_stretch).
-inline constexpr const char* kMaxStretchHelp =
+// The pose options that `data pose` and `character` share (PoseDatasetOptions).
+inline const HelpOption kPoseSpaceOption{
+    "--pose-space", "clips|random|limits|correlated|symmetric", "clips with at least 300 clip frames, else correlated",
+    "Which poses: the clips' frames only; independent +-30 degree boxes per joint; the joints' own limits; a few "
+    "factors driving whole limb chains; left and right joints mirrored"};
+inline const HelpOption kClipsOption{
+    "--clips", "FILE", "", "Animation clips of another file with the same skeleton (joints matched by name); repeatable"};
+inline const HelpOption kNoClipsOption{"--no-clips", "", "", "Drawn poses only, ignore the asset's animation clips"};
+inline const HelpOption kMaxStretchOption{
+    "--max-stretch", "S", "0.25",
     "Drawn poses whose skin stretches more than S (99th percentile of the edges' relative length change) are eased "
-    "toward the rest pose until it does not; 0: as drawn";
+    "toward the rest pose until it does not; 0: as drawn"};
 
 }  // namespace demea::cli

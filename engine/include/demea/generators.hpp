@@ -115,10 +115,10 @@ struct PoseDatasetOptions {
   // against the rest pose. Drawn poses stay within this (0: no limit), clip frames are kept as
   // they are: each joint first keeps the share of its turn that its skin takes alone (its reach,
   // from turns about each axis), then a pose still beyond the limit is eased toward rest as a whole.
-  // Why: +-30 degrees on every joint tears low-polygon skins (mrfixit.iqm: 1% of the edges change
-  // length by 1.7x or more, the worst by 23x, where the asset's own clips reach 0.5 and 3.1), which
-  // no smooth deformation, so no ED graph, can follow. 0.25 is about the clips' own 99th percentile
-  // of 0.42-0.52, pooled over their frames, taken per pose.
+  // Why: +-30 degrees on every joint tears low-polygon skins (mrfixit.iqm: 1% of the edges have a
+  // relative length change of 1.7 or more, the worst 23, where the asset's own clips reach 0.5 and
+  // 3.1), which no smooth deformation, so no ED graph, can follow. 0.25, taken per pose, is below
+  // the clips' own 99th percentile of 0.42-0.52 pooled over their frames.
   double max_skin_stretch = 0.25;
 };
 

@@ -1,5 +1,6 @@
 // Posed datasets of any skinned asset: clip frames, and poses drawn from a pose space.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -111,7 +112,9 @@ PoseSpace resolved_space(const PoseDatasetOptions& options, int64_t clip_frames,
   return PoseSpace::clips;
 }
 
-// The rest mesh's edges of non-zero length, for the skin stretch of posed vertices.
+// The rest mesh's edges of non-zero length, for the skin stretch of posed vertices. (Not
+// edge_length_distortion: it rebuilds the edge list for every call, about ten per pose here, and
+// throws on a zero-length edge, which some assets have.)
 struct SkinEdges {
   Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> ends;
   Eigen::VectorXd rest_length;
@@ -227,10 +230,11 @@ StretchLimit limit_stretch(const SkinnedAsset& asset, const PoseSampler& sampler
   if (!(options.max_skin_stretch > 0)) return limit;
   const SkinEdges edges = skin_edges(rest_mesh);
   limit.reach = joint_reach(asset, rest, rest_mesh, edges, options.max_skin_stretch, max_degrees);
+  std::atomic<bool> failed{false};
   std::string failure;
 #pragma omp parallel for schedule(dynamic, 8)
   for (int64_t i = first_drawn; i < count; ++i) {
-    if (!failure.empty() || progress.cancelled()) continue;
+    if (failed.load() || progress.cancelled()) continue;
     try {
       const std::vector<Affine> pose = sampler.sample(options.seed, uint64_t(i));
       limit.common[size_t(i)] = largest_share_within(options.max_skin_stretch, [&](double s) {
@@ -238,11 +242,11 @@ StretchLimit limit_stretch(const SkinnedAsset& asset, const PoseSampler& sampler
       });
     } catch (const std::exception& e) {
 #pragma omp critical
-      failure = e.what();
+      if (!failed.exchange(true)) failure = e.what();
     }
   }
   if (progress.cancelled()) throw Cancelled();
-  if (!failure.empty()) throw Error(asset.source, "limiting a drawn pose's skin stretch failed: " + failure);
+  if (failed.load()) throw Error(asset.source, "limiting a drawn pose's skin stretch failed: " + failure);
   return limit;
 }
 
