@@ -102,6 +102,11 @@ void drag_an_extremity(SelfTest& t) {
   view->setHandleMode(true);
   wait_until([&] { return !edit->busy(); }, 10000);
   settle(200);
+  if (view->graphNodes().rows() == 0) {  // CA, MCA, FCA: no ED graph to drag
+    std::cout << "note: the model has no ED graph; no node is dragged\n";
+    view->setHandleMode(false);
+    return;
+  }
   const QRect inside = view->rect().adjusted(20, 20, -20, -20);
   int node = -1, farthest = -1;
   for (int l = 0; l < view->graphNodes().rows(); ++l) {
