@@ -66,7 +66,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(assimp REQUIRED)
 
 set(DEMEA_RESOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/resources")  # tests and tools only
-# Installed and built programs find their files relative to themselves (demea/install_paths.hpp):
+# Installed and built programs find their files relative to themselves (demea/core/install_paths.hpp):
 # <prefix>/share/demea and <prefix>/lib/demea/plugins. The build folder mirrors that layout, so the
 # programs run from the build tree with no source path compiled into them.
 set(DEMEA_INSTALL_RESOURCE_DIR share/demea)

@@ -6,7 +6,7 @@
 #   python3-demea_<version>_amd64.deb     component python: the module demea and its stub in
 #                                          dist-packages, the Blender add-on (python/, blender/)
 # Dependencies come from dpkg-shlibdeps. Installed programs find their files relative to
-# themselves (demea/install_paths.hpp), so the packages work under any prefix.
+# themselves (demea/core/install_paths.hpp), so the packages work under any prefix.
 include(CMakePackageConfigHelpers)
 
 # --- runtime: resources -----------------------------------------------------------------------

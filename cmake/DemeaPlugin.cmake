@@ -1,6 +1,6 @@
 # demea_add_plugin(NAME name VERSION x.y SOURCES ... [LIBRARIES ...] [INCLUDES dirs...] [MODULE] [NO_INSTALL])
 # Declares a format or data-source adapter (plugins/, or a test fixture). Its sources declare it with
-# DEMEA_PLUGIN(register_function) (demea/plugin.hpp), which gets NAME and VERSION from here.
+# DEMEA_PLUGIN(register_function) (demea/plugin/plugin.hpp), which gets NAME and VERSION from here.
 # INCLUDES: folders of headers the plugin offers to the code that links it (built in only).
 #   built in (default): an object library linked into every program through demea_engine; it
 #                       registers itself at static initialisation.

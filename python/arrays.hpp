@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea::python {
 

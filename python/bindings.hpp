@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 
 namespace demea::python {
 

@@ -5,10 +5,10 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "cli_help.hpp"
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 #include "demea/edit/editor.hpp"
 #include "demea/io/export.hpp"
-#include "demea/training.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::python {
 namespace {

@@ -5,11 +5,11 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "cli_help.hpp"
-#include "demea/ed_graph.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/skinning.hpp"
-#include "demea/template.hpp"
-#include "demea/up_direction.hpp"
+#include "demea/template/ed_graph.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/geometry/skinning.hpp"
+#include "demea/template/template.hpp"
+#include "demea/core/up_direction.hpp"
 
 namespace demea::python {
 namespace {
@@ -126,7 +126,7 @@ std::unique_ptr<MeshTemplate> make_template(const py::object& mesh, const py::ob
 void bind_template(py::module_& m) {
   py::class_<MeshTemplate>(m, "Template",
                            "A template: the mesh in the asset's vertex order, its ED graph and skinning\n"
-                           "(demea/template.hpp). Arrays are read-only views of the template's memory.")
+                           "(demea/template/template.hpp). Arrays are read-only views of the template's memory.")
       .def_property_readonly("vertices", [](py::object self) { return view(self.cast<const MeshTemplate&>().mesh.V, self); },
                              "(N, 3) float64 rest-pose positions, in the asset's vertex order")
       .def_property_readonly("faces", [](py::object self) { return view(self.cast<const MeshTemplate&>().mesh.F, self); },

@@ -6,9 +6,9 @@
 #include <deque>
 
 #include "bindings.hpp"
-#include "demea/error.hpp"
-#include "demea/install_paths.hpp"
-#include "demea/training.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/install_paths.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::python {
 

@@ -2,7 +2,7 @@
 #include <sstream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::cli {
 

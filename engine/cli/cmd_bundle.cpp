@@ -2,8 +2,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/model.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/model.hpp"
 
 namespace demea::cli {
 namespace {

@@ -7,10 +7,10 @@
 #include <sstream>
 
 #include "command.hpp"
-#include "demea/character.hpp"
-#include "demea/error.hpp"
-#include "demea/pose_space.hpp"
-#include "demea/training.hpp"
+#include "demea/pipeline/character.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/pose_space.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::cli {
 namespace {
@@ -71,7 +71,7 @@ std::string training_line(const CharacterReport& report, const TrainOptions& tra
   return line.str();
 }
 
-// The graph's own error on a few training meshes, below which no decoder gets (demea/fit_floor.hpp).
+// The graph's own error on a few training meshes, below which no decoder gets (demea/core/fit_floor.hpp).
 std::string fit_floor_line(const nlohmann::json& f, double diagonal) {
   if (!f.is_object()) return "";
   std::ostringstream line;

@@ -4,10 +4,10 @@
 #include <sstream>
 
 #include "command.hpp"
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/model.hpp"
-#include "demea/training.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::cli {
 namespace {

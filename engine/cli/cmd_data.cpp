@@ -2,11 +2,11 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/dataset.hpp"
-#include "demea/dataset_import.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
-#include "demea/progress.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/data/dataset_import.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
+#include "demea/core/progress.hpp"
 
 namespace demea::cli {
 namespace {

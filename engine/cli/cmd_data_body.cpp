@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 
 namespace demea::cli {
 namespace {

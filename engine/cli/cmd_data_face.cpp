@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/face_generator.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/face_generator.hpp"
 
 namespace demea::cli {
 namespace {

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/render/dataset_images.hpp"
 
 namespace demea::cli {

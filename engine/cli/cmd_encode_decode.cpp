@@ -3,10 +3,10 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/model.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/nn/model.hpp"
 
 namespace demea::cli {
 namespace {

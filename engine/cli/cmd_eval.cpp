@@ -4,9 +4,9 @@
 #include <sstream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/model.hpp"
-#include "demea/training.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::cli {
 namespace {

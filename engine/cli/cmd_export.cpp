@@ -2,9 +2,9 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/io/export.hpp"
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 #include "export_args.hpp"
 
 namespace demea::cli {

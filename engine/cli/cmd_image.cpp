@@ -4,13 +4,13 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
-#include "demea/latent_ops.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/core/latent_ops.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "demea/reconstruct/tracking.hpp"
-#include "demea/sequence_io.hpp"
-#include "demea/training.hpp"
+#include "demea/io/sequence_io.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::cli {
 namespace {

@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/plugin_registry.hpp"
+#include "demea/core/error.hpp"
+#include "demea/plugin/plugin_registry.hpp"
 
 namespace demea::cli {
 namespace {

@@ -3,10 +3,10 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/latent_ops.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/model.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/latent_ops.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/nn/model.hpp"
 #include "demea/io/export.hpp"
 #include "export_args.hpp"
 

@@ -5,9 +5,9 @@
 
 #include "command.hpp"
 #include "demea/edit/editor.hpp"
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
-#include "demea/model.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/nn/model.hpp"
 
 namespace demea::cli {
 namespace {

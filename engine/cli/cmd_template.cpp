@@ -3,11 +3,11 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/fit_floor.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/fit_floor.hpp"
 #include "demea/geometry/mesh_topology.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/template.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/template/template.hpp"
 
 namespace demea::cli {
 namespace {

@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/training.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::cli {
 namespace {

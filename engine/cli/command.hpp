@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/help_page.hpp"
+#include "demea/core/help_page.hpp"
 
 namespace demea::cli {
 

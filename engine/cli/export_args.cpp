@@ -1,7 +1,7 @@
 #include "export_args.hpp"
 
-#include "demea/error.hpp"
-#include "demea/model.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/model.hpp"
 
 namespace demea::cli {
 

@@ -7,8 +7,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "demea/error.hpp"
-#include "demea/process.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/process.hpp"
 
 namespace demea::cli {
 

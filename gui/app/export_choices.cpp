@@ -3,7 +3,7 @@
 #include <QObject>
 #include <algorithm>
 
-#include "demea/plugin_registry.hpp"
+#include "demea/plugin/plugin_registry.hpp"
 
 namespace demea::studio {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "demea/process.hpp"
+#include "demea/core/process.hpp"
 
 namespace demea::studio {
 

@@ -1,9 +1,9 @@
 // demea-studio: the desktop tool over the DEMEA engine.
 #include <QSurfaceFormat>
 
-#include "demea/process.hpp"
+#include "demea/core/process.hpp"
 #if DEMEA_STUDIO_WITH_MODEL && !DEMEA_STUDIO_SANITIZED
-#include "demea/tensor_memory.hpp"
+#include "demea/nn/tensor_memory.hpp"
 #endif
 #include "studio_application.hpp"
 #include "studio_cli.hpp"

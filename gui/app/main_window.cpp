@@ -28,10 +28,10 @@
 #include <iostream>
 
 #include "workers/decode_worker.hpp"
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
-#include "demea/install_paths.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/core/install_paths.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "panels/heatmap_panel.hpp"
 #include "panels/latent_panel.hpp"
 #include "views/mesh_view.hpp"

@@ -5,10 +5,10 @@
 #include <memory>
 #include <optional>
 
-#include "demea/dataset.hpp"
-#include "demea/dataset_recipe.hpp"
-#include "demea/latent_ops.hpp"
-#include "demea/mesh.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/data/dataset_recipe.hpp"
+#include "demea/core/latent_ops.hpp"
+#include "demea/geometry/mesh.hpp"
 #include "export_choices.hpp"
 
 class QAction;

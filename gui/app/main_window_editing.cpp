@@ -19,7 +19,7 @@
 #include "editing/session_manager.hpp"
 #include "model_session.hpp"
 #include "workers/async_task.hpp"
-#include "demea/sequence_io.hpp"
+#include "demea/io/sequence_io.hpp"
 #include "panels/solver_panel.hpp"
 #include "editing/edit_commands.hpp"
 #include "panels/timeline_panel.hpp"

@@ -9,7 +9,7 @@
 #include "main_window.hpp"
 #include "views/mesh_view.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
-#include "demea/latent_ops.hpp"
+#include "demea/core/latent_ops.hpp"
 #include "panels/interpolation_panel.hpp"
 #include "panels/latent_map_panel.hpp"
 #include "model_session.hpp"

@@ -27,8 +27,8 @@
 #include <QVBoxLayout>
 #include <iostream>
 #include "workers/decode_worker.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "panels/heatmap_panel.hpp"
 #include "panels/latent_panel.hpp"
 #include "views/mesh_view.hpp"

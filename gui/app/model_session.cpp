@@ -1,6 +1,6 @@
 #include "model_session.hpp"
 
-#include "demea/training.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea::studio {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/model.hpp"
-#include "demea/progress.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/core/progress.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include <nlohmann/json.hpp>
 

@@ -17,8 +17,8 @@
 #include <QTabWidget>
 
 #include "workers/decode_worker.hpp"
-#include "demea/latent_ops.hpp"
-#include "demea/sequence_io.hpp"
+#include "demea/core/latent_ops.hpp"
+#include "demea/io/sequence_io.hpp"
 #include "panels/sample_picker.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
 #include "views/comparison_window.hpp"
@@ -28,10 +28,10 @@
 #include "views/latent_map_view.hpp"
 #include "panels/transfer_panel.hpp"
 #endif
-#include "demea/gltf.hpp"
-#include "demea/generators.hpp"
-#include "demea/install_paths.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/data/generators.hpp"
+#include "demea/core/install_paths.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "event_wait.hpp"
 #include "panels/heatmap_panel.hpp"
 #include "panels/latent_panel.hpp"

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "workers/decode_worker.hpp"
-#include "demea/generators.hpp"
+#include "demea/data/generators.hpp"
 #include "event_wait.hpp"
 #include "panels/latent_panel.hpp"
 #include "main_window.hpp"
@@ -26,7 +26,7 @@
 #include "studio_application.hpp"
 #include "studio_cli.hpp"
 #if DEMEA_STUDIO_WITH_MODEL
-#include "demea/tensor_memory.hpp"
+#include "demea/nn/tensor_memory.hpp"
 #include "editing/edit_controller.hpp"
 #endif
 

@@ -2,7 +2,7 @@
 // Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`, `--soak N`, `--help`, `--man`.
 #include <QApplication>
 
-#include "demea/help_page.hpp"
+#include "demea/core/help_page.hpp"
 
 namespace demea::studio {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::detail {
 namespace {

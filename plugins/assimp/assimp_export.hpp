@@ -3,7 +3,7 @@
 #include <ostream>
 #include <string>
 
-#include "demea/plugin.hpp"
+#include "demea/plugin/plugin.hpp"
 
 namespace demea::detail {
 

@@ -5,7 +5,7 @@
 #include "assimp_export.hpp"
 #include "assimp_reader.hpp"
 #include "assimp_skinned_source.hpp"
-#include "demea/plugin.hpp"
+#include "demea/plugin/plugin.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "assimp_reader.hpp"
 
 namespace demea::detail {

@@ -2,7 +2,7 @@
 // Every mesh format Assimp imports, read into one triangle mesh.
 #include <string>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea::detail {
 

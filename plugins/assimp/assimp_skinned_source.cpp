@@ -12,8 +12,8 @@
 #include <set>
 
 #include "assimp_skinned_source.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace demea {
 namespace {

@@ -2,7 +2,7 @@
 // The built-in skinned-asset source: glTF/GLB, FBX, DAE and X through Assimp.
 #include <memory>
 
-#include "demea/skinned_asset.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 namespace demea {
 

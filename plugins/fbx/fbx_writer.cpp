@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
-#include "demea/plugin.hpp"
+#include "demea/core/error.hpp"
+#include "demea/plugin/plugin.hpp"
 #include "fbx_document.hpp"
 
 namespace {

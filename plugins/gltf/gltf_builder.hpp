@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea::detail {
 

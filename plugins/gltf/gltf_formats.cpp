@@ -3,9 +3,9 @@
 #include <cctype>
 #include <filesystem>
 
-#include "demea/atomic_file.hpp"
-#include "demea/gltf.hpp"
-#include "demea/plugin.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/plugin/plugin.hpp"
 #include "gltf_writer.hpp"
 
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::detail {
 namespace {

@@ -3,7 +3,7 @@
 #include <ostream>
 #include <string>
 
-#include "demea/plugin.hpp"
+#include "demea/plugin/plugin.hpp"
 #include "gltf_builder.hpp"
 
 namespace demea::detail {

@@ -12,10 +12,10 @@
 #include <iterator>
 #include <memory>
 
-#include "demea/plugin.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/plugin/plugin.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 namespace demea {
 namespace {

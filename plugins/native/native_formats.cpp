@@ -2,11 +2,11 @@
 // frames for animations.
 #include <filesystem>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/io/mesh_codecs.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/plugin.hpp"
-#include "demea/sequence_io.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/plugin/plugin.hpp"
+#include "demea/io/sequence_io.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <iterator>
 #include <limits>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/io/byte_order.hpp"
 
 namespace demea {

@@ -2,9 +2,9 @@
 // cache), for Blender's Mesh Cache modifier.
 #include <filesystem>
 
-#include "demea/atomic_file.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/plugin.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/plugin/plugin.hpp"
 #include "point_cache.hpp"
 
 namespace {

@@ -17,9 +17,9 @@
 #include <unistd.h>
 
 #include "demea/edit/editor.hpp"
-#include "demea/process.hpp"
-#include "demea/template.hpp"
-#include "demea/training.hpp"
+#include "demea/core/process.hpp"
+#include "demea/template/template.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/bundle.hpp"
 #include "nn/tensor_block_cache.hpp"
 #include "test_meshes.hpp"
@@ -182,7 +182,7 @@ void BM_DFaustDecodeMesh(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(model.decode(z).data());
 }
 
-// The tensors' allocator side by side (demea/tensor_memory.hpp), on a full solve and a decode of the
+// The tensors' allocator side by side (demea/nn/tensor_memory.hpp), on a full solve and a decode of the
 // DFaust-sized model: Arg 0 malloc with keep_large_allocations (as the CLI has it), 1 the block cache
 // that Studio installs.
 void with_tensor_allocator(benchmark::State& state, void (*run)(benchmark::State&)) {

@@ -2,8 +2,8 @@
 //   bench_hierarchy --benchmark_filter=BuildHierarchy
 #include <benchmark/benchmark.h>
 
-#include "demea/ed_graph.hpp"
-#include "demea/hierarchy.hpp"
+#include "demea/template/ed_graph.hpp"
+#include "demea/template/hierarchy.hpp"
 #include "test_meshes.hpp"
 
 namespace {

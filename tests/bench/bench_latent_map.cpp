@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "demea/latent_map.hpp"
+#include "demea/core/latent_map.hpp"
 
 namespace {
 

@@ -20,9 +20,9 @@
 #include <unistd.h>
 #include <vector>
 
-#include "demea/process.hpp"
-#include "demea/template.hpp"
-#include "demea/training.hpp"
+#include "demea/core/process.hpp"
+#include "demea/template/template.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/network.hpp"
 #include "nn/training_steps.hpp"
 #include "test_meshes.hpp"

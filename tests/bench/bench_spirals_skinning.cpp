@@ -2,8 +2,8 @@
 // 431-node embedded graph, 12 skinning neighbours as for a level-2 graph).
 #include <benchmark/benchmark.h>
 
-#include "demea/skinning.hpp"
-#include "demea/spirals.hpp"
+#include "demea/geometry/skinning.hpp"
+#include "demea/template/spirals.hpp"
 #include "test_meshes.hpp"
 
 namespace {

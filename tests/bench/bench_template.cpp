@@ -8,8 +8,8 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
-#include "demea/laplacian.hpp"
-#include "demea/template.hpp"
+#include "demea/geometry/laplacian.hpp"
+#include "demea/template/template.hpp"
 #include "test_meshes.hpp"
 
 namespace {

@@ -2,7 +2,7 @@
 // it: Model::load (safetensors, metadata, architecture, template, normalisation, latent
 // statistics, weights, the network built from them) and one decode of the latent mean, the first
 // thing every program does with a bundle it opened.
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -3,7 +3,7 @@
 // back (to_json, as write_dataset_files does) into a file it accepts again.
 #include <nlohmann/json.hpp>
 
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,7 +1,7 @@
 // libFuzzer target: the IQM plugin (plugins/iqm) through load_skinned_asset, as `demea character`
 // and `demea data pose` read a rig, then what they do next with what it accepted: the rest pose
 // and the first frame of every clip, through the joint hierarchy and linear blend skinning.
-#include "demea/skinned_asset.hpp"
+#include "demea/data/skinned_asset.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,6 +1,6 @@
 // libFuzzer target: NpyArray::open (the memory-mapped reader of a dataset's train.npy and
 // test.npy) and the first and last sample, as training and `demea data check` read them.
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

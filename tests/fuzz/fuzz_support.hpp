@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::fuzz {
 

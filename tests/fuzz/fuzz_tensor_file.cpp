@@ -1,8 +1,8 @@
 // libFuzzer target: the safetensors reader behind bundles, checkpoints and .demea-template files
 // (TensorFile::parse: header length, JSON header, dtypes, shapes, offsets, metadata), the typed
 // accessors every reader uses, and read_template (index ranges and sizes of a template).
-#include "demea/template.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/template/template.hpp"
+#include "demea/io/tensor_file.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -15,9 +15,9 @@
 #include <QTimer>
 #include <QtTest>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/latent_ops.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/latent_ops.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "demea/reconstruct/tracking.hpp"
 #include "demea/render/image.hpp"

@@ -19,7 +19,7 @@
 #include <random>
 
 #include "workers/decode_worker.hpp"
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 #include "demea/io/export.hpp"
 #include "point_cache.hpp"
 #include "editing/edit_controller.hpp"

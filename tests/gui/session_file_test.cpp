@@ -13,7 +13,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "editing/session_file.hpp"
 #include "kill_loop.hpp"
 

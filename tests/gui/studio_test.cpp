@@ -15,8 +15,8 @@
 
 #include "workers/decode_worker.hpp"
 #include "idle_memory_release.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/metrics.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/geometry/metrics.hpp"
 #include "panels/heatmap_panel.hpp"
 #include "image_compare.hpp"
 #include "panels/latent_panel.hpp"

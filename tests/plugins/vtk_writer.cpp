@@ -2,7 +2,7 @@
 // ASCII polydata (.vtk, read by ParaView and VTK), using nothing of the engine but its headers.
 #include <iomanip>
 
-#include "demea/plugin.hpp"
+#include "demea/plugin/plugin.hpp"
 
 namespace {
 

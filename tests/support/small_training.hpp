@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/template.hpp"
-#include "demea/training.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/template/template.hpp"
+#include "demea/nn/training.hpp"
 #include "test_meshes.hpp"
 
 namespace demea::testing {

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea::testing {
 

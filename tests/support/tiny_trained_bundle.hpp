@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <string>
 
-#include "demea/dataset.hpp"
-#include "demea/template.hpp"
-#include "demea/training.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/template/template.hpp"
+#include "demea/nn/training.hpp"
 #include "test_meshes.hpp"
 
 namespace demea::testing {

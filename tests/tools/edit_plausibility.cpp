@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "demea/edit/editor.hpp"
-#include "demea/metrics.hpp"
+#include "demea/geometry/metrics.hpp"
 
 namespace {
 

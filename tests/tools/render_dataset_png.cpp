@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
 
 namespace {
 

@@ -13,9 +13,9 @@
 #include <iterator>
 #include <set>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 
 using namespace demea;
 

@@ -4,10 +4,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "demea/dataset.hpp"
-#include "demea/dataset_import.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/data/dataset_import.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "test_meshes.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// A generated hand dataset can be made again from its provenance (demea/dataset_recipe.hpp).
+// A generated hand dataset can be made again from its provenance (demea/data/dataset_recipe.hpp).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -8,10 +8,10 @@
 #include <fstream>
 #include <iterator>
 
-#include "demea/dataset.hpp"
-#include "demea/dataset_recipe.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/data/dataset_recipe.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 
 namespace {
 

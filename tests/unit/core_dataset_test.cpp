@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "test_meshes.hpp"
 
 namespace {

@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "demea/ed_graph.hpp"
-#include "demea/error.hpp"
+#include "demea/template/ed_graph.hpp"
+#include "demea/core/error.hpp"
 #include "test_meshes.hpp"
 
 namespace demea {

@@ -8,11 +8,11 @@
 #include <cmath>
 #include <random>
 
-#include "demea/ed_graph.hpp"
+#include "demea/template/ed_graph.hpp"
 #include "demea/edit/free_ed.hpp"
 #include "demea/edit/handles.hpp"
 #include "demea/edit/node_transforms.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "test_meshes.hpp"
 
 namespace {

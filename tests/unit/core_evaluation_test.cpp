@@ -6,8 +6,8 @@
 #include <sstream>
 #include <string>
 
-#include "demea/error.hpp"
-#include "demea/evaluation.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/evaluation.hpp"
 
 namespace {
 

@@ -18,10 +18,10 @@
 #include <iterator>
 #include <thread>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/io/export.hpp"
 #include "point_cache.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "test_meshes.hpp"
 
 namespace {

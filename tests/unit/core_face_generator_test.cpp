@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/face_generator.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/face_generator.hpp"
 
 namespace {
 

@@ -9,11 +9,11 @@
 #include <fstream>
 #include <string>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/template.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/template/template.hpp"
+#include "demea/io/tensor_file.hpp"
 #include "test_meshes.hpp"
 
 namespace {

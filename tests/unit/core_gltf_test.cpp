@@ -10,9 +10,9 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "test_meshes.hpp"
 
 namespace {

@@ -6,14 +6,14 @@
 #include <cmath>
 #include <vector>
 
-#include "demea/ed_graph.hpp"
+#include "demea/template/ed_graph.hpp"
 #include "demea/edit/node_transforms.hpp"
-#include "demea/error.hpp"
-#include "demea/fit_floor.hpp"
-#include "demea/hierarchy.hpp"
-#include "demea/skinning.hpp"
-#include "demea/template.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/fit_floor.hpp"
+#include "demea/template/hierarchy.hpp"
+#include "demea/geometry/skinning.hpp"
+#include "demea/template/template.hpp"
+#include "demea/io/tensor_file.hpp"
 #include "test_meshes.hpp"
 
 namespace demea {

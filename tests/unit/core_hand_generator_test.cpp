@@ -4,11 +4,11 @@
 #include <fstream>
 #include <iterator>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/metrics.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/geometry/metrics.hpp"
 
 namespace {
 

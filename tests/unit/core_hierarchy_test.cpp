@@ -5,9 +5,9 @@
 #include <limits>
 #include <vector>
 
-#include "demea/ed_graph.hpp"
-#include "demea/error.hpp"
-#include "demea/hierarchy.hpp"
+#include "demea/template/ed_graph.hpp"
+#include "demea/core/error.hpp"
+#include "demea/template/hierarchy.hpp"
 #include "test_meshes.hpp"
 
 namespace demea {

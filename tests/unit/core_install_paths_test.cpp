@@ -1,11 +1,11 @@
-// Installed and built programs find their files relative to themselves (demea/install_paths.hpp).
+// Installed and built programs find their files relative to themselves (demea/core/install_paths.hpp).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 
-#include "demea/generators.hpp"
-#include "demea/install_paths.hpp"
+#include "demea/data/generators.hpp"
+#include "demea/core/install_paths.hpp"
 
 namespace {
 

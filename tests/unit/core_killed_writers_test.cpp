@@ -15,11 +15,11 @@
 #include <functional>
 #include <iterator>
 
-#include "demea/atomic_file.hpp"
-#include "demea/dataset.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/data/dataset.hpp"
 #include "demea/io/export.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/io/tensor_file.hpp"
 #include "kill_loop.hpp"
 #include "test_meshes.hpp"
 

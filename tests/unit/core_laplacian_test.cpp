@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "demea/error.hpp"
-#include "demea/laplacian.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/laplacian.hpp"
 #include "test_meshes.hpp"
 
 namespace {

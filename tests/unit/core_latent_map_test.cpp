@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "demea/error.hpp"
-#include "demea/latent_map.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/latent_map.hpp"
 
 using namespace demea;
 

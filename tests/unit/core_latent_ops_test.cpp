@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "demea/error.hpp"
-#include "demea/latent_ops.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/latent_ops.hpp"
 
 using namespace demea;
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <utility>
 
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "test_meshes.hpp"
 
 namespace {

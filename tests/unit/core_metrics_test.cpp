@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
-#include "demea/mesh.hpp"
-#include "demea/metrics.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/geometry/metrics.hpp"
 #include "test_meshes.hpp"
 
 namespace {

@@ -5,9 +5,9 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "demea/error.hpp"
-#include "demea/latent_choice.hpp"
-#include "demea/pose_space.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/latent_choice.hpp"
+#include "demea/data/pose_space.hpp"
 
 namespace {
 

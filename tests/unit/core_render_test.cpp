@@ -8,8 +8,8 @@
 #include <fstream>
 #include <functional>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
 #include "demea/render/dataset_images.hpp"
 #include "demea/render/raster.hpp"
 #include "test_meshes.hpp"

@@ -3,9 +3,9 @@
 
 #include <filesystem>
 
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/sequence_io.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/io/sequence_io.hpp"
 #include "test_meshes.hpp"
 
 namespace {

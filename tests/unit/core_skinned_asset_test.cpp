@@ -11,9 +11,9 @@
 #include <map>
 #include <memory>
 
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/data/skinned_asset.hpp"
 #include "test_meshes.hpp"
 
 namespace {

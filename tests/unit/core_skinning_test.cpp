@@ -7,8 +7,8 @@
 #include <numeric>
 #include <vector>
 
-#include "demea/error.hpp"
-#include "demea/skinning.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/skinning.hpp"
 #include "test_meshes.hpp"
 
 namespace {

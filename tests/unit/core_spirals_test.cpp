@@ -8,8 +8,8 @@
 #include <set>
 #include <vector>
 
-#include "demea/error.hpp"
-#include "demea/spirals.hpp"
+#include "demea/core/error.hpp"
+#include "demea/template/spirals.hpp"
 #include "test_meshes.hpp"
 
 namespace {

@@ -8,11 +8,11 @@
 
 #include "demea/edit/free_ed.hpp"
 #include "demea/edit/symmetry.hpp"
-#include "demea/template.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/template/template.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 #include "demea/geometry/point_grid.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "test_meshes.hpp"
 
 namespace {

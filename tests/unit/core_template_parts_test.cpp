@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <set>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/apportion.hpp"
 #include "demea/geometry/mesh_topology.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/template.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/template/template.hpp"
 #include "test_meshes.hpp"
 
 namespace demea {

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "demea/error.hpp"
-#include "demea/tensor_file.hpp"
-#include "demea/template.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/tensor_file.hpp"
+#include "demea/template/template.hpp"
 #include "test_meshes.hpp"
 
 namespace {

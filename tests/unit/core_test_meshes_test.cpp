@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 #include "test_meshes.hpp"
 
 namespace {

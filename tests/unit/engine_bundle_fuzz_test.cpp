@@ -17,10 +17,10 @@
 #include <typeinfo>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/model.hpp"
-#include "demea/training.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/nn/training.hpp"
 #include "test_meshes.hpp"
 #include "tiny_trained_bundle.hpp"
 

@@ -14,11 +14,11 @@
 #include <thread>
 
 #include "cli_run.hpp"
-#include "demea/dataset.hpp"
-#include "demea/model.hpp"
-#include "demea/skinned_asset.hpp"
-#include "demea/template.hpp"
-#include "demea/training.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/data/skinned_asset.hpp"
+#include "demea/template/template.hpp"
+#include "demea/nn/training.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include "cli_run.hpp"
 #include "demea/io/export_options.hpp"
 #include "point_cache.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace {
 

@@ -10,8 +10,8 @@
 
 #include "cli_run.hpp"
 #include "point_cache.hpp"
-#include "demea/dataset.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/io/mesh_io.hpp"
 #include "demea/render/image.hpp"
 #include "tiny_trained_bundle.hpp"
 

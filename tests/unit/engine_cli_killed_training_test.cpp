@@ -16,9 +16,9 @@
 
 #include "cli_run.hpp"
 #include "kill_loop.hpp"
-#include "demea/model.hpp"
-#include "demea/tensor_file.hpp"
-#include "demea/training.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/io/tensor_file.hpp"
+#include "demea/nn/training.hpp"
 
 namespace {
 

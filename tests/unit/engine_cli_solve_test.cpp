@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/model.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/nn/model.hpp"
 
 namespace {
 

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "demea/mesh_io.hpp"
-#include "demea/template.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/template/template.hpp"
 #include "cli_run.hpp"
 #include "test_meshes.hpp"
 

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "demea/edit/editor.hpp"
-#include "demea/error.hpp"
-#include "demea/metrics.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/metrics.hpp"
 
 namespace {
 

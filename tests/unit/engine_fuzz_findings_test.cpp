@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "demea/error.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 namespace {
 

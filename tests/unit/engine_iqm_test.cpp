@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "demea/error.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 using namespace demea;
 

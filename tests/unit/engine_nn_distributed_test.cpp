@@ -20,9 +20,9 @@
 #include <sstream>
 #include <thread>
 
-#include "demea/error.hpp"
-#include "demea/model.hpp"
-#include "demea/training.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/distributed.hpp"
 #include "nn/training_steps.hpp"
 #include "small_training.hpp"

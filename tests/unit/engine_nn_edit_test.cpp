@@ -8,7 +8,7 @@
 #include <torch/utils.h>
 
 #include "demea/edit/node_transforms.hpp"
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 #include "nn/bundle.hpp"
 #include "nn/edl.hpp"
 

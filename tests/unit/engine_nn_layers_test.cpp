@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "nn/edl.hpp"
 #include "nn/layers.hpp"
 #include "nn/tensor_block_cache.hpp"
@@ -389,7 +389,7 @@ TEST(EmbeddedDeformation, LocalProcrustesRecoversGlobalRotation) {
     EXPECT_LT((R[0][l] - Q).abs().max().item<double>(), 1e-5) << "node " << l;
 }
 
-// The tensor block cache (demea/tensor_memory.hpp): size classes, reuse, the cap, and tensors
+// The tensor block cache (demea/nn/tensor_memory.hpp): size classes, reuse, the cap, and tensors
 // that compute the same through it.
 TEST(TensorBlockCache, BlockSizesCoverTheRequestWithAtMostAQuarterWasted) {
   for (std::size_t bytes = kTensorBlockMinBytes; bytes < (std::size_t{64} << 20); bytes = bytes * 9 / 8 + 13) {

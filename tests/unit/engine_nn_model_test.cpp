@@ -8,11 +8,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/metrics.hpp"
-#include "demea/model.hpp"
-#include "demea/training.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/metrics.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/bundle.hpp"
 #include "nn/training_steps.hpp"
 #include "small_training.hpp"

@@ -11,11 +11,11 @@
 #include <unistd.h>
 
 #include "cli_run.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/io/export.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/plugin_registry.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/plugin/plugin_registry.hpp"
+#include "demea/data/skinned_asset.hpp"
 #include "test_meshes.hpp"
 
 namespace {

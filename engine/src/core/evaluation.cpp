@@ -1,4 +1,4 @@
-#include "demea/evaluation.hpp"
+#include "demea/core/evaluation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <iomanip>
 #include <sstream>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

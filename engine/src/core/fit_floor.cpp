@@ -1,4 +1,4 @@
-#include "demea/fit_floor.hpp"
+#include "demea/core/fit_floor.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/Geometry>
@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/metrics.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/metrics.hpp"
 #include "edit/sparse_cholesky.hpp"
 
 namespace demea {

@@ -1,4 +1,4 @@
-#include "demea/help_page.hpp"
+#include "demea/core/help_page.hpp"
 
 #include <cctype>
 #include <sstream>

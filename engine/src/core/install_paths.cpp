@@ -1,10 +1,10 @@
-#include "demea/install_paths.hpp"
+#include "demea/core/install_paths.hpp"
 
 #include <cstdlib>
 #include <filesystem>
 #include <system_error>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

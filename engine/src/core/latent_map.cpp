@@ -1,11 +1,11 @@
-#include "demea/latent_map.hpp"
+#include "demea/core/latent_map.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

@@ -1,8 +1,8 @@
-#include "demea/latent_ops.hpp"
+#include "demea/core/latent_ops.hpp"
 
 #include <string>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

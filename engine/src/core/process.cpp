@@ -1,4 +1,4 @@
-#include "demea/process.hpp"
+#include "demea/core/process.hpp"
 
 #include <malloc.h>
 

@@ -1,4 +1,4 @@
-#include "demea/progress.hpp"
+#include "demea/core/progress.hpp"
 
 #include <unistd.h>
 

@@ -1,8 +1,8 @@
-#include "demea/up_direction.hpp"
+#include "demea/core/up_direction.hpp"
 
 #include <cctype>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/mirror_plane.hpp"
 
 namespace demea {

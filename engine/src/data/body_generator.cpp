@@ -7,9 +7,9 @@
 #include <map>
 #include <random>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 #include "dataset_generated.hpp"
 
 namespace demea {

@@ -6,8 +6,8 @@
 #include <filesystem>
 
 #include "child_process.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 
 namespace demea {
 

@@ -10,8 +10,8 @@
 #include <memory>
 #include <thread>
 
-#include "demea/error.hpp"
-#include "demea/progress.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/progress.hpp"
 
 extern char** environ;
 

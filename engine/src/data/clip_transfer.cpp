@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <map>
 
-#include "demea/error.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 namespace demea {
 namespace {

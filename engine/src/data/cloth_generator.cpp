@@ -1,5 +1,5 @@
 // Cloth sequences simulated with Bullet soft bodies: a square sheet, random pins, wind gusts and
-// rigid obstacles on a ground box (tumbling), or a sheet moved by two kinematic grips (held). See demea/generators.hpp for the contract.
+// rigid obstacles on a ground box (tumbling), or a sheet moved by two kinematic grips (held). See demea/data/generators.hpp for the contract.
 #include <BulletSoftBody/btDefaultSoftBodySolver.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
@@ -14,8 +14,8 @@
 #include <random>
 #include <sstream>
 
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 
 namespace demea {
 

@@ -12,9 +12,9 @@
 #include <exception>
 #include <filesystem>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 #include "dataset_generated.hpp"
 
 namespace demea {

@@ -1,5 +1,5 @@
 // Dataset folders: meta.json, opening with validation, and the full check behind `demea data check`.
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,9 @@
 #include <map>
 #include <set>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace demea {
 namespace {

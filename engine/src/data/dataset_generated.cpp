@@ -4,7 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::detail {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 
 namespace demea::detail {
 

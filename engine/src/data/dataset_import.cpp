@@ -1,5 +1,5 @@
 // Importers: folder trees of registered meshes (CoMA) and DFaust HDF5 registrations.
-#include "demea/dataset_import.hpp"
+#include "demea/data/dataset_import.hpp"
 
 #include <fnmatch.h>
 #include <hdf5.h>
@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <map>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace demea {
 namespace {

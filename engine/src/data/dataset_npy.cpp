@@ -10,9 +10,9 @@
 #include <fstream>
 #include <regex>
 
-#include "demea/atomic_file.hpp"
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 namespace {

@@ -1,4 +1,4 @@
-#include "demea/dataset_recipe.hpp"
+#include "demea/data/dataset_recipe.hpp"
 
 #include <unistd.h>
 
@@ -6,9 +6,9 @@
 #include <sstream>
 #include <system_error>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
 
 namespace demea {
 

@@ -9,9 +9,9 @@
 #include <set>
 
 #include "dataset_generated.hpp"
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/face_generator.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/face_generator.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 
 namespace demea {

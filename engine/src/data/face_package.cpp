@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
-#include "demea/error.hpp"
-#include "demea/face_generator.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/face_generator.hpp"
 
 namespace demea {
 

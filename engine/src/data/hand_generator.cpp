@@ -4,9 +4,9 @@
 #include <filesystem>
 
 #include "dataset_generated.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
-#include "demea/install_paths.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
+#include "demea/core/install_paths.hpp"
 
 namespace demea {
 namespace {

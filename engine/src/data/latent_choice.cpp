@@ -1,12 +1,12 @@
-#include "demea/latent_choice.hpp"
+#include "demea/data/latent_choice.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <iterator>
 #include <numeric>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

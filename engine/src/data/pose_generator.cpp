@@ -6,10 +6,10 @@
 #include <memory>
 
 #include "dataset_generated.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/metrics.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/geometry/metrics.hpp"
 
 namespace demea {
 namespace {

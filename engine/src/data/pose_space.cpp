@@ -1,5 +1,5 @@
 // Pose spaces: names, the rig's limb chains and left/right pairs, and the pose sampler.
-#include "demea/pose_space.hpp"
+#include "demea/data/pose_space.hpp"
 
 #include <Eigen/SVD>
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include <map>
 
 #include "dataset_generated.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 namespace {

@@ -1,11 +1,11 @@
 // Joint transforms, linear blend skinning and the registry of skinned-asset sources.
-#include "demea/skinned_asset.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 #include <algorithm>
 #include <cctype>
 
-#include "demea/error.hpp"
-#include "demea/plugin_registry.hpp"
+#include "demea/core/error.hpp"
+#include "demea/plugin/plugin_registry.hpp"
 
 namespace demea {
 

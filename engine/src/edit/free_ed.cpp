@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "edit/free_ed_terms.hpp"
 #include "edit/sparse_cholesky.hpp"
 

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <set>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::edit {
 

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::edit {
 

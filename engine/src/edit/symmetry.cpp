@@ -3,7 +3,7 @@
 #include <limits>
 #include <set>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/point_grid.hpp"
 
 namespace demea::edit {

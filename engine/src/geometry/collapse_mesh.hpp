@@ -6,7 +6,7 @@
 #include <array>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea::detail {
 

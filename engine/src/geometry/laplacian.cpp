@@ -1,10 +1,10 @@
-#include "demea/laplacian.hpp"
+#include "demea/geometry/laplacian.hpp"
 
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 namespace {

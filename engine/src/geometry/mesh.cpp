@@ -1,4 +1,4 @@
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 #include <Eigen/Geometry>
 
@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

@@ -6,7 +6,7 @@
 #include <numeric>
 #include <utility>
 
-#include "demea/mesh_io.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace demea {
 namespace {

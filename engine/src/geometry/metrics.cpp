@@ -1,4 +1,4 @@
-#include "demea/metrics.hpp"
+#include "demea/geometry/metrics.hpp"
 
 #include <Eigen/Geometry>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 namespace {

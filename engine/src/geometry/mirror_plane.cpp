@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <string>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/point_grid.hpp"
 
 namespace demea {

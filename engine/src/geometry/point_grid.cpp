@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

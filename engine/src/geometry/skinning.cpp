@@ -1,4 +1,4 @@
-#include "demea/skinning.hpp"
+#include "demea/geometry/skinning.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "geometry/skinning_rows.hpp"
 
 namespace demea {

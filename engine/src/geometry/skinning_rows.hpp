@@ -1,6 +1,6 @@
 #pragma once
 // One skinning row's weights made a partition of unity (engine/src/geometry/*skinning.cpp).
-#include "demea/skinning.hpp"
+#include "demea/geometry/skinning.hpp"
 
 namespace demea::detail {
 

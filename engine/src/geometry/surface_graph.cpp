@@ -9,7 +9,7 @@
 #include <unordered_set>
 #include <utility>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 namespace {

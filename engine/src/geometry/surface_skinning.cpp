@@ -1,4 +1,4 @@
-// Skinning weights over distances along the surface, and the leak measure (demea/skinning.hpp).
+// Skinning weights over distances along the surface, and the leak measure (demea/geometry/skinning.hpp).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,9 +7,9 @@
 #include <utility>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/surface_graph.hpp"
-#include "demea/skinning.hpp"
+#include "demea/geometry/skinning.hpp"
 #include "geometry/skinning_rows.hpp"
 
 namespace demea {

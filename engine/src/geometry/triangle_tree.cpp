@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "demea/hierarchy.hpp"
+#include "demea/template/hierarchy.hpp"
 
 namespace demea::detail {
 namespace {

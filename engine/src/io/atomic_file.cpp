@@ -1,4 +1,4 @@
-#include "demea/atomic_file.hpp"
+#include "demea/io/atomic_file.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 namespace {

@@ -2,10 +2,10 @@
 
 #include <cmath>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
-#include "demea/plugin_registry.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
+#include "demea/plugin/plugin_registry.hpp"
 
 namespace demea {
 namespace {

@@ -3,8 +3,8 @@
 #include <charconv>
 #include <cmath>
 
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
 
 namespace demea {
 

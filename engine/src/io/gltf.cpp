@@ -1,10 +1,10 @@
-// The glTF entry points of demea/gltf.hpp, as calls of the registered .glb writers
+// The glTF entry points of demea/io/gltf.hpp, as calls of the registered .glb writers
 // (plugins/gltf/gltf_writer.cpp holds the serialisation).
-#include "demea/gltf.hpp"
+#include "demea/io/gltf.hpp"
 
 #include <cmath>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/io/export.hpp"
 #include "mesh_io_formats.hpp"
 

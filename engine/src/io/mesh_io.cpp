@@ -1,7 +1,7 @@
-#include "demea/mesh_io.hpp"
+#include "demea/io/mesh_io.hpp"
 
 #include "demea/io/export.hpp"
-#include "demea/plugin_registry.hpp"
+#include "demea/plugin/plugin_registry.hpp"
 
 #include <algorithm>
 #include <array>
@@ -12,8 +12,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
 #include "mesh_io_formats.hpp"
 
 namespace demea {

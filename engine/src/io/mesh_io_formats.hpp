@@ -5,9 +5,9 @@
 #include <vector>
 #include <ostream>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 #include "demea/io/mesh_codecs.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace demea::detail {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "mesh_io_formats.hpp"
 #include "demea/io/byte_order.hpp"
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "mesh_io_formats.hpp"
 
 namespace demea::detail {

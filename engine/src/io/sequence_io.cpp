@@ -1,4 +1,4 @@
-#include "demea/sequence_io.hpp"
+#include "demea/io/sequence_io.hpp"
 
 #include "demea/io/export.hpp"
 
@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "demea/error.hpp"
-#include "demea/mesh_io.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace demea {
 

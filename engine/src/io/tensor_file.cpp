@@ -1,12 +1,12 @@
-#include "demea/tensor_file.hpp"
+#include "demea/io/tensor_file.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
-#include "demea/model.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/io/tensor_file.hpp"
 #include "nn/network.hpp"
 
 namespace demea::nn {

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cstdlib>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::nn {
 

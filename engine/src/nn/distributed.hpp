@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/training.hpp"
+#include "demea/nn/training.hpp"
 
 namespace c10d {
 class ProcessGroup;

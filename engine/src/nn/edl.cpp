@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "nn/layers.hpp"
 
 namespace demea::nn {

@@ -4,9 +4,9 @@
 #include <torch/nn/module.h>
 #include <torch/nn/pimpl.h>
 
-#include "demea/ed_graph.hpp"
-#include "demea/skinning.hpp"
-#include "demea/training.hpp"
+#include "demea/template/ed_graph.hpp"
+#include "demea/geometry/skinning.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/sparse_operator.hpp"
 
 namespace demea::nn {

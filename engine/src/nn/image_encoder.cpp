@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::nn {
 

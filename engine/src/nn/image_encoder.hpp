@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "demea/reconstruct/image_to_mesh.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/io/tensor_file.hpp"
 
 namespace demea::nn {
 

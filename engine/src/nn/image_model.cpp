@@ -1,7 +1,7 @@
 // The image-to-mesh bundle and demea::ImageModel, the plain C++ face of it.
 #include <c10/util/Exception.h>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "nn/image_bundle.hpp"
 

@@ -12,12 +12,12 @@
 #include <set>
 #include <sstream>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/metrics.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/metrics.hpp"
 #include "demea/reconstruct/body_normalisation.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
-#include "demea/training.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/image_bundle.hpp"
 #include "nn/training_steps.hpp"
 

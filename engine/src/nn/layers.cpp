@@ -2,7 +2,7 @@
 
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::nn {
 

@@ -5,9 +5,9 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
 
-#include "demea/hierarchy.hpp"
-#include "demea/mesh.hpp"
-#include "demea/spirals.hpp"
+#include "demea/template/hierarchy.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/template/spirals.hpp"
 #include "nn/sparse_operator.hpp"
 
 namespace demea::nn {

@@ -1,5 +1,5 @@
 // demea::Model: the plain C++ face of a bundle; all torch stays in here.
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 
 #include <c10/util/Exception.h>
 
@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "demea/edit/learned.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "nn/bundle.hpp"
 
 namespace demea {

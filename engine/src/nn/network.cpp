@@ -3,7 +3,7 @@
 #include <ATen/ops/elu.h>
 #include <torch/autograd.h>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::nn {
 

@@ -7,8 +7,8 @@
 
 #include <vector>
 
-#include "demea/template.hpp"
-#include "demea/training.hpp"
+#include "demea/template/template.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/edl.hpp"
 #include "nn/layers.hpp"
 

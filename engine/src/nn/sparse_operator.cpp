@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <string>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::nn {
 

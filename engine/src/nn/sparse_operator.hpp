@@ -4,7 +4,7 @@
 // Laplacians and the embedded deformation layer.
 #include <ATen/ATen.h>
 
-#include "demea/hierarchy.hpp"
+#include "demea/template/hierarchy.hpp"
 
 namespace demea::nn {
 

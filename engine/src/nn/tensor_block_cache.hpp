@@ -1,5 +1,5 @@
 #pragma once
-// TensorBlockCache: the c10::Allocator behind demea::cache_tensor_blocks (demea/tensor_memory.hpp).
+// TensorBlockCache: the c10::Allocator behind demea::cache_tensor_blocks (demea/nn/tensor_memory.hpp).
 // Its own instances serve the tests; the process-wide one is installed with c10::SetCPUAllocator.
 #include <c10/core/Allocator.h>
 
@@ -8,7 +8,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "demea/tensor_memory.hpp"
+#include "demea/nn/tensor_memory.hpp"
 
 namespace demea::nn {
 

@@ -17,11 +17,11 @@
 #include <sstream>
 #include <thread>
 
-#include "demea/atomic_file.hpp"
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/fit_floor.hpp"
-#include "demea/training.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/fit_floor.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/bundle.hpp"
 #include "nn/distributed.hpp"
 #include "nn/training_steps.hpp"
@@ -263,7 +263,7 @@ int64_t parameter_count(torch::nn::Module& module) {
   return count;
 }
 
-// The fit floor of the model's graph on a few training meshes (demea/fit_floor.hpp), kept beside
+// The fit floor of the model's graph on a few training meshes (demea/core/fit_floor.hpp), kept beside
 // the test errors it bounds, so that Studio's bundle facts and `bundle inspect` show it.
 nlohmann::json graph_fit_floor(const MeshTemplate& t, const Dataset& data, const std::vector<int64_t>& train_indices) {
   constexpr size_t kSamples = 16;

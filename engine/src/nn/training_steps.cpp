@@ -8,12 +8,12 @@
 #include <limits>
 #include <random>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
-#include "demea/fit_floor.hpp"
-#include "demea/metrics.hpp"
-#include "demea/model.hpp"
-#include "demea/training.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/fit_floor.hpp"
+#include "demea/geometry/metrics.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/nn/training.hpp"
 #include "nn/distributed.hpp"
 
 namespace demea::nn {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 #include "nn/bundle.hpp"
 
 namespace demea::nn {

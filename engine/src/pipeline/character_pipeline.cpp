@@ -4,13 +4,13 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "demea/character.hpp"
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/generators.hpp"
-#include "demea/latent_choice.hpp"
-#include "demea/template.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/pipeline/character.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/data/generators.hpp"
+#include "demea/data/latent_choice.hpp"
+#include "demea/template/template.hpp"
+#include "demea/io/tensor_file.hpp"
 
 namespace demea {
 namespace {

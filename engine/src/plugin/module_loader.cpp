@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "demea/install_paths.hpp"
-#include "demea/plugin_registry.hpp"
+#include "demea/core/install_paths.hpp"
+#include "demea/plugin/plugin_registry.hpp"
 
 namespace demea {
 

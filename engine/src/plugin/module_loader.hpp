@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/plugin.hpp"
+#include "demea/plugin/plugin.hpp"
 
 namespace demea::detail {
 

@@ -1,11 +1,11 @@
 // The plugin registry: built-in formats, built-in plugins, then shared modules.
-#include "demea/plugin_registry.hpp"
+#include "demea/plugin/plugin_registry.hpp"
 
 #include <algorithm>
 #include <iostream>
 #include <mutex>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "plugin/module_loader.hpp"
 
 namespace demea {

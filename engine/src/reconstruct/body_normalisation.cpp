@@ -1,6 +1,6 @@
 #include "demea/reconstruct/body_normalisation.hpp"
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 

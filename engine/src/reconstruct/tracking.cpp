@@ -4,9 +4,9 @@
 #include <map>
 #include <optional>
 
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/metrics.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/metrics.hpp"
 #include "demea/reconstruct/body_normalisation.hpp"
 
 namespace demea {

@@ -4,7 +4,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "render/random_draws.hpp"
 
 namespace demea::render {

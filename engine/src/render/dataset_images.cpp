@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "demea/atomic_file.hpp"
-#include "demea/dataset.hpp"
-#include "demea/error.hpp"
-#include "demea/gltf.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/error.hpp"
+#include "demea/io/gltf.hpp"
 #include "demea/render/raster.hpp"
 
 namespace demea::render {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "render/random_draws.hpp"
 
 namespace demea::render {

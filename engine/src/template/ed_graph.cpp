@@ -1,4 +1,4 @@
-#include "demea/ed_graph.hpp"
+#include "demea/template/ed_graph.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -15,7 +15,7 @@
 #include "geometry/collapse_queue.hpp"
 #include "geometry/quadric.hpp"
 #include "template/graph_sites.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/apportion.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 

@@ -1,4 +1,4 @@
-// Even node placement and the coverage measure (demea/ed_graph.hpp).
+// Even node placement and the coverage measure (demea/template/ed_graph.hpp).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
-#include "demea/ed_graph.hpp"
-#include "demea/error.hpp"
+#include "demea/template/ed_graph.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 #include "demea/geometry/point_grid.hpp"
 #include "demea/geometry/surface_graph.hpp"

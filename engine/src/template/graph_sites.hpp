@@ -3,7 +3,7 @@
 #include <utility>
 #include <vector>
 
-#include "demea/ed_graph.hpp"
+#include "demea/template/ed_graph.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 
 namespace demea::detail {

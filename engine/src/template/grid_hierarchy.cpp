@@ -1,12 +1,12 @@
-// The paper's regular cloth hierarchy (demea/hierarchy.hpp): sub-grids of a grid sheet.
+// The paper's regular cloth hierarchy (demea/template/hierarchy.hpp): sub-grids of a grid sheet.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "demea/error.hpp"
-#include "demea/hierarchy.hpp"
+#include "demea/core/error.hpp"
+#include "demea/template/hierarchy.hpp"
 
 namespace demea {
 namespace {

@@ -1,4 +1,4 @@
-#include "demea/hierarchy.hpp"
+#include "demea/template/hierarchy.hpp"
 
 #include <algorithm>
 #include <array>
@@ -13,7 +13,7 @@
 #include "geometry/collapse_queue.hpp"
 #include "geometry/quadric.hpp"
 #include "geometry/triangle_tree.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/apportion.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 

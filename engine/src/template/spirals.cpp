@@ -1,11 +1,11 @@
-#include "demea/spirals.hpp"
+#include "demea/template/spirals.hpp"
 
 #include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea {
 namespace {

@@ -1,13 +1,13 @@
-#include "demea/template.hpp"
+#include "demea/template/template.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/geometry/mesh_topology.hpp"
-#include "demea/laplacian.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/tensor_file.hpp"
+#include "demea/geometry/laplacian.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/io/tensor_file.hpp"
 
 namespace demea {
 

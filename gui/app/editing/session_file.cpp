@@ -6,8 +6,8 @@
 #include <fstream>
 #include <limits>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::studio {
 

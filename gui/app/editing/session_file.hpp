@@ -1,7 +1,7 @@
 #pragma once
 // Editing sessions as readable JSON: the bundle (path and SHA-256), the edit (latent, free-ED
 // transforms, handles, pins, solver), the keyframes and the camera. Written atomically
-// (demea/atomic_file.hpp), so a crash mid-save leaves the previous file.
+// (demea/io/atomic_file.hpp), so a crash mid-save leaves the previous file.
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>

@@ -12,8 +12,8 @@
 #include <unistd.h>
 #include <vtkCamera.h>
 
-#include "demea/atomic_file.hpp"
-#include "demea/error.hpp"
+#include "demea/io/atomic_file.hpp"
+#include "demea/core/error.hpp"
 #include "editing/edit_controller.hpp"
 #include "views/mesh_view.hpp"
 

@@ -16,8 +16,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "demea/error.hpp"
-#include "demea/evaluation.hpp"
+#include "demea/core/error.hpp"
+#include "demea/core/evaluation.hpp"
 #include "views/mesh_view.hpp"
 #include "studio_icons.hpp"
 

@@ -6,7 +6,7 @@
 #include <optional>
 
 #include "views/color_maps.hpp"
-#include "demea/metrics.hpp"
+#include "demea/geometry/metrics.hpp"
 
 class QChartView;
 class QComboBox;
@@ -20,7 +20,7 @@ namespace demea::studio {
 class MeshView;
 
 enum class RangeMode { Auto, Fixed, Shared };
-// What the heatmap shows per vertex against the ground truth (demea/metrics.hpp): the distance,
+// What the heatmap shows per vertex against the ground truth (demea/geometry/metrics.hpp): the distance,
 // the largest relative length change of its edges, the largest normal angle of its faces.
 enum class HeatmapMeasure { Error, EdgeDistortion, NormalDeviation };
 

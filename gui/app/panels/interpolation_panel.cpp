@@ -14,7 +14,7 @@
 #include <cmath>
 
 #include "workers/async_task.hpp"
-#include "demea/sequence_io.hpp"
+#include "demea/io/sequence_io.hpp"
 #include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/sample_picker.hpp"

@@ -8,9 +8,9 @@
 #include <memory>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/latent_ops.hpp"
-#include "demea/mesh.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/latent_ops.hpp"
+#include "demea/geometry/mesh.hpp"
 
 class QCheckBox;
 class QLabel;

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 
 class QDoubleSpinBox;
 class QSlider;

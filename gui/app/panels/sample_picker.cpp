@@ -8,7 +8,7 @@
 #include <QSignalBlocker>
 #include <QSpinBox>
 
-#include "demea/mesh_io.hpp"
+#include "demea/io/mesh_io.hpp"
 
 namespace demea::studio {
 

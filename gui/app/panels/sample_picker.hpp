@@ -4,8 +4,8 @@
 #include <QWidget>
 #include <optional>
 
-#include "demea/dataset.hpp"
-#include "demea/mesh.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/geometry/mesh.hpp"
 
 class QLabel;
 class QSpinBox;

@@ -14,9 +14,9 @@
 #include <QVBoxLayout>
 
 #include "workers/async_task.hpp"
-#include "demea/latent_ops.hpp"
-#include "demea/mesh_io.hpp"
-#include "demea/sequence_io.hpp"
+#include "demea/core/latent_ops.hpp"
+#include "demea/io/mesh_io.hpp"
+#include "demea/io/sequence_io.hpp"
 #include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/sample_picker.hpp"

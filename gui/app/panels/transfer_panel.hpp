@@ -8,8 +8,8 @@
 #include <memory>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/mesh.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/geometry/mesh.hpp"
 
 class QCheckBox;
 class QComboBox;

@@ -23,7 +23,7 @@
 #include <cmath>
 
 #include "workers/async_task.hpp"
-#include "demea/metrics.hpp"
+#include "demea/geometry/metrics.hpp"
 #include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/sample_picker.hpp"

@@ -11,9 +11,9 @@
 #include <optional>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/evaluation.hpp"
-#include "demea/mesh.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/evaluation.hpp"
+#include "demea/geometry/mesh.hpp"
 
 class QChartView;
 class QGridLayout;

@@ -8,7 +8,7 @@
 #include <vector>
 #include <vtkSmartPointer.h>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 class vtkActor;
 class vtkPolyData;

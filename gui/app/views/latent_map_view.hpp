@@ -12,7 +12,7 @@
 #include <optional>
 #include <vector>
 
-#include "demea/latent_map.hpp"
+#include "demea/core/latent_map.hpp"
 
 namespace demea::studio {
 

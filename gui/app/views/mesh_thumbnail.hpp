@@ -4,7 +4,7 @@
 // millisecond for a few thousand triangles) for the latent map's hover card; safe off the GUI thread.
 #include <QImage>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea::studio {
 

@@ -13,8 +13,8 @@
 #include <vtkSmartPointer.h>
 
 #include "views/color_maps.hpp"
-#include "demea/mesh.hpp"
-#include "demea/up_direction.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/core/up_direction.hpp"
 #include "views/edit_overlay.hpp"
 #include "vtk_gl_widget.hpp"
 

@@ -14,7 +14,7 @@
 #include <mutex>
 #include <string>
 
-#include "demea/progress.hpp"
+#include "demea/core/progress.hpp"
 
 namespace demea::studio {
 

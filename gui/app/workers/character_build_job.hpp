@@ -6,7 +6,7 @@
 #include <QString>
 #include <vector>
 
-#include "demea/character.hpp"
+#include "demea/pipeline/character.hpp"
 #include "workers/polled_job.hpp"
 
 namespace demea::studio {

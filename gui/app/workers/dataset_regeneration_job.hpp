@@ -4,7 +4,7 @@
 // this reports in a progress dialog whose Cancel calls cancel().
 #include <QString>
 
-#include "demea/dataset_recipe.hpp"
+#include "demea/data/dataset_recipe.hpp"
 #include "workers/polled_job.hpp"
 
 namespace demea::studio {

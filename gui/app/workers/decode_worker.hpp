@@ -8,7 +8,7 @@
 #include <functional>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 #include "workers/gui_thread_mailbox.hpp"
 #include "workers/latest_job_runner.hpp"
 

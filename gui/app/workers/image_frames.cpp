@@ -5,7 +5,7 @@
 #include <map>
 
 #include "views/color_maps.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 #include "demea/reconstruct/tracking.hpp"
 #include "demea/render/image.hpp"

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/latent_ops.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/latent_ops.hpp"
 #include "demea/reconstruct/body_normalisation.hpp"
 #include "demea/render/dataset_images.hpp"
 #include "workers/polled_job.hpp"

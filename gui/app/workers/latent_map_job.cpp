@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <map>
 
-#include "demea/error.hpp"
-#include "demea/metrics.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/metrics.hpp"
 #include "model_session.hpp"
 
 namespace demea::studio {

@@ -6,8 +6,8 @@
 #include <QStringList>
 #include <memory>
 
-#include "demea/dataset.hpp"
-#include "demea/latent_map.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/core/latent_map.hpp"
 #include "workers/polled_job.hpp"
 
 namespace demea::studio {

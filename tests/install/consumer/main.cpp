@@ -2,8 +2,8 @@
 #include <iostream>
 #include <vector>
 
-#include "demea/error.hpp"
-#include "demea/model.hpp"
+#include "demea/core/error.hpp"
+#include "demea/nn/model.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -9,7 +9,7 @@
 #include "demea/edit/handles.hpp"
 #include "demea/edit/learned.hpp"
 #include "demea/edit/symmetry.hpp"
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 
 namespace demea::edit {
 

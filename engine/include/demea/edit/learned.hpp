@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "demea/edit/handles.hpp"
-#include "demea/model.hpp"
+#include "demea/nn/model.hpp"
 
 namespace demea::edit {
 

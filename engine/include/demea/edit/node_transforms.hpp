@@ -2,8 +2,8 @@
 // Embedded deformation in plain Eigen (Sumner et al. 2007; DEMEA's EDL, paper Sec. 3.2): the one
 // formula by which per-node transforms move a mesh. The EDL (engine/src/nn/edl.cpp) computes the
 // same function with autograd for rotations; engine_nn_edit_test checks that the two agree.
-#include "demea/mesh.hpp"
-#include "demea/skinning.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/geometry/skinning.hpp"
 
 namespace demea::edit {
 

@@ -3,7 +3,7 @@
 // itself, found or checked.
 #include <optional>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 

@@ -2,7 +2,7 @@
 // Nearest-point queries over a fixed point set, by a uniform grid of about two points per cell.
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 

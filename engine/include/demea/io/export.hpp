@@ -1,13 +1,13 @@
 #pragma once
 // Writing meshes and vertex animations in artists' formats, through the registered writers
-// (demea/plugin_registry.hpp): the path's extension picks the writer, the writer's conventions
+// (demea/plugin/plugin_registry.hpp): the path's extension picks the writer, the writer's conventions
 // give the default up axis and scale, and every file is written to a temporary file and renamed.
 #include <string>
 #include <vector>
 
 #include "demea/io/export_options.hpp"
-#include "demea/mesh.hpp"
-#include "demea/progress.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/core/progress.hpp"
 
 namespace demea {
 

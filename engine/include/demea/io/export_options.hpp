@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "demea/mesh.hpp"
-#include "demea/up_direction.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/core/up_direction.hpp"
 
 namespace demea {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea::detail {
 

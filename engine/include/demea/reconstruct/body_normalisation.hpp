@@ -5,7 +5,7 @@
 // length equals the template's.
 #include <vector>
 
-#include "demea/dataset.hpp"
+#include "demea/data/dataset.hpp"
 
 namespace demea {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/model.hpp"
-#include "demea/progress.hpp"
+#include "demea/nn/model.hpp"
+#include "demea/core/progress.hpp"
 #include "demea/render/dataset_images.hpp"
 
 namespace demea {

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/latent_ops.hpp"
-#include "demea/progress.hpp"
+#include "demea/core/latent_ops.hpp"
+#include "demea/core/progress.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
 
 namespace demea {

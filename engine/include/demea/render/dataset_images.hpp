@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/progress.hpp"
+#include "demea/core/progress.hpp"
 #include "demea/render/camera.hpp"
 #include "demea/render/sensor_noise.hpp"
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 #include "demea/render/camera.hpp"
 
 namespace demea::render {

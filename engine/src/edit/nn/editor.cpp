@@ -2,8 +2,8 @@
 
 #include <chrono>
 
-#include "demea/error.hpp"
-#include "demea/metrics.hpp"
+#include "demea/core/error.hpp"
+#include "demea/geometry/metrics.hpp"
 
 namespace demea::edit {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "demea/edit/node_transforms.hpp"
-#include "demea/error.hpp"
+#include "demea/core/error.hpp"
 
 namespace demea::edit {
 

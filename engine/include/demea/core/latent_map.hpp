@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "demea/latent_ops.hpp"
+#include "demea/core/latent_ops.hpp"
 
 namespace demea {
 

@@ -3,16 +3,16 @@
 // that implement these interfaces; the built-in formats (OBJ, PLY, OFF, glTF, Assimp, PC2, MDD,
 // OBJ folders) are registered the same way. Plugins are declared in CMake with demea_add_plugin()
 // (cmake/DemeaPlugin.cmake) and built either into the programs or as shared modules; modules are
-// found on DEMEA_PLUGIN_PATH and beside the installed programs (demea/plugin_registry.hpp).
+// found on DEMEA_PLUGIN_PATH and beside the installed programs (demea/plugin/plugin_registry.hpp).
 #include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
-#include "demea/gltf.hpp"  // units_to_metres
+#include "demea/io/gltf.hpp"  // units_to_metres
 #include "demea/io/export_options.hpp"
-#include "demea/mesh.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 namespace demea {
 

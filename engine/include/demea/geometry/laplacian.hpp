@@ -1,6 +1,6 @@
 #pragma once
 // Graph Laplacians for Chebyshev spectral convolutions (supplement S.9.2).
-#include "demea/hierarchy.hpp"
+#include "demea/template/hierarchy.hpp"
 
 namespace demea {
 

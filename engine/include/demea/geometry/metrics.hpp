@@ -2,7 +2,7 @@
 // Error measures in the data's own units.
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 

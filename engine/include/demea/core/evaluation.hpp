@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/metrics.hpp"
+#include "demea/geometry/metrics.hpp"
 
 namespace demea {
 

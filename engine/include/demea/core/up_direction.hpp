@@ -3,7 +3,7 @@
 // (Assimp's UpAxis/UpAxisSign metadata, a format's convention) or as the rest pose shows it.
 #include <string>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 

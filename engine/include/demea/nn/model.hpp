@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/template.hpp"
-#include "demea/up_direction.hpp"
+#include "demea/template/template.hpp"
+#include "demea/core/up_direction.hpp"
 
 namespace demea {
 

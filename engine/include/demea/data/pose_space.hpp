@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "demea/skinned_asset.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 namespace demea {
 

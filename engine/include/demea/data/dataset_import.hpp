@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/progress.hpp"
+#include "demea/core/progress.hpp"
 
 namespace demea {
 

@@ -4,7 +4,7 @@
 #include <optional>
 #include <vector>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 

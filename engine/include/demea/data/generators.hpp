@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "demea/mesh.hpp"
-#include "demea/pose_space.hpp"
-#include "demea/progress.hpp"
-#include "demea/skinned_asset.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/data/pose_space.hpp"
+#include "demea/core/progress.hpp"
+#include "demea/data/skinned_asset.hpp"
 
 namespace demea {
 
@@ -19,7 +19,7 @@ namespace demea {
 // ---------------------------------------------------------------------------------------------
 
 // The WebXR generic left hand shipped in resources/hand/: resource_dir()/hand/generic-hand-left.glb
-// (demea/install_paths.hpp: beside the installed program, or DEMEA_RESOURCE_DIR).
+// (demea/core/install_paths.hpp: beside the installed program, or DEMEA_RESOURCE_DIR).
 std::string default_hand_asset_path();
 
 enum class Finger { thumb = 0, index, middle, ring, pinky };
@@ -107,7 +107,7 @@ struct PoseDatasetOptions {
   bool use_clips = false;        // the asset's own animation frames first (see below)
   // The file's own vertices (with_source_vertices: seam duplicates kept), not the welded ones.
   bool source_vertices = false;
-  // Empty: automatic (default_pose_space). See demea/pose_space.hpp for each space.
+  // Empty: automatic (default_pose_space). See demea/data/pose_space.hpp for each space.
   std::optional<PoseSpace> space;
   std::vector<std::string> clip_files;  // more clips for the rig, read with load_clips_onto
   int correlated_factors = 8;
@@ -132,7 +132,7 @@ constexpr int64_t kEnoughClipFrames = 300;
 // else correlated. `reason` (may be null) says why in a few words for the summary.
 PoseSpace default_pose_space(int64_t clip_frames, bool use_clips, std::string* reason = nullptr);
 
-// Poses of any skinned asset in a pose space (demea/pose_space.hpp), labelled with the clip's name
+// Poses of any skinned asset in a pose space (demea/data/pose_space.hpp), labelled with the clip's name
 // or the pose space's. Generative spaces: with use_clips, the frames of the animation clips come
 // first (all of them, or an even spread of them when they are more than half the training
 // samples), then poses drawn by PoseSampler; the test split is the last samples (drawn poses).

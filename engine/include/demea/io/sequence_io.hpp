@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/dataset.hpp"
-#include "demea/mesh.hpp"
+#include "demea/data/dataset.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "demea/progress.hpp"
+#include "demea/core/progress.hpp"
 
 namespace demea {
 

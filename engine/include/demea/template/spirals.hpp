@@ -1,6 +1,6 @@
 #pragma once
 // Spiral neighbourhoods (Neural 3DMM, supplement S.9.1).
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 

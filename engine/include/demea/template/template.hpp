@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
-#include "demea/ed_graph.hpp"
-#include "demea/hierarchy.hpp"
-#include "demea/skinning.hpp"
-#include "demea/spirals.hpp"
+#include "demea/template/ed_graph.hpp"
+#include "demea/template/hierarchy.hpp"
+#include "demea/geometry/skinning.hpp"
+#include "demea/template/spirals.hpp"
 
 namespace demea {
 

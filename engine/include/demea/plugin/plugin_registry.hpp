@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "demea/plugin.hpp"
+#include "demea/plugin/plugin.hpp"
 
 namespace demea {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "demea/edit/node_transforms.hpp"
-#include "demea/template.hpp"
+#include "demea/template/template.hpp"
 
 namespace demea {
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/progress.hpp"
-#include "demea/template.hpp"
+#include "demea/core/progress.hpp"
+#include "demea/template/template.hpp"
 
 namespace demea {
 
@@ -40,7 +40,7 @@ struct NetworkConfig {
   // The widths for a template of `levels` hierarchy levels: these, when they fit (levels - 1
   // encoder and `levels` decoder widths); the paper's tables (the defaults above, for five levels)
   // extended by 128-wide layers on the extra coarse levels when the template has more levels
-  // (demea/template.hpp gives meshes over about 20k vertices six or more); otherwise a
+  // (demea/template/template.hpp gives meshes over about 20k vertices six or more); otherwise a
   // demea::Error asking for widths that fit.
   NetworkConfig fitted_to_levels(int levels) const;
   nlohmann::json to_json() const;
@@ -124,7 +124,7 @@ std::string loss_curve_path(const std::string& bundle_path);
 nlohmann::json evaluate_model(const std::string& bundle_path, const std::string& data_dir,
                               const Progress& progress = {});
 
-// What `demea eval --json` prints: evaluate_model, plus "fit_floor" (demea/fit_floor.hpp, to_json)
+// What `demea eval --json` prints: evaluate_model, plus "fit_floor" (demea/core/fit_floor.hpp, to_json)
 // of the bundle's ED graph on `fit_samples` training meshes for a model with an ED graph (DEMEA,
 // FCED) when fit_samples > 0. The CLI's eval and compare and the Python module's evaluate use it.
 nlohmann::json evaluate_bundle(const std::string& bundle_path, const std::string& data_dir, int fit_samples,

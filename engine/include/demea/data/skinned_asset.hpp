@@ -1,7 +1,7 @@
 #pragma once
 // Skinned assets (a rest mesh, a joint hierarchy, skin weights, optional animation clips) from any
 // format. Formats are adapters: Assimp's loader is built in, plugins under plugins/ add more (IQM)
-// by registering a SkinnedAssetSource (demea/plugin.hpp).
+// by registering a SkinnedAssetSource (demea/plugin/plugin.hpp).
 #include <Eigen/Geometry>
 #include <functional>
 #include <memory>
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/mesh.hpp"
-#include "demea/up_direction.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/core/up_direction.hpp"
 
 namespace demea {
 
@@ -114,7 +114,7 @@ class SkinnedAssetSource {
   virtual SkinnedAsset load(const std::string& path) const = 0;  // throws demea::Error(path, ...)
 };
 
-// Sources come from the plugin registry (demea/plugin_registry.hpp) and are tried newest first:
+// Sources come from the plugin registry (demea/plugin/plugin_registry.hpp) and are tried newest first:
 // plugins before the built-in Assimp source, which stays last. register_skinned_asset_source adds
 // one outside any plugin (it then counts as the built-in formats' plugin's).
 void register_skinned_asset_source(std::shared_ptr<SkinnedAssetSource> source);

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "demea/latent_choice.hpp"
-#include "demea/pose_space.hpp"
-#include "demea/progress.hpp"
-#include "demea/training.hpp"
+#include "demea/data/latent_choice.hpp"
+#include "demea/data/pose_space.hpp"
+#include "demea/core/progress.hpp"
+#include "demea/nn/training.hpp"
 
 namespace demea {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "demea/mesh.hpp"
-#include "demea/progress.hpp"
+#include "demea/geometry/mesh.hpp"
+#include "demea/core/progress.hpp"
 
 namespace demea {
 

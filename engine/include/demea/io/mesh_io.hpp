@@ -2,7 +2,7 @@
 // Mesh files in and out.
 #include <string>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 
@@ -21,7 +21,7 @@ inline LoadOptions template_vertex_order() {
   return options;
 }
 
-// Loads through the registered mesh readers (demea/plugin_registry.hpp): OBJ, PLY, OFF, STL,
+// Loads through the registered mesh readers (demea/plugin/plugin_registry.hpp): OBJ, PLY, OFF, STL,
 // glTF/GLB, FBX, DAE, X, BLEND (anything Assimp reads) or a plugin's format, triangulated,
 // all meshes of the scene merged in node order with node transforms applied. OBJ, PLY and OFF are
 // parsed natively: coordinates keep full double precision and the file's own vertex order

@@ -2,7 +2,7 @@
 // Skinning of template vertices to ED-graph nodes (supplement S.2).
 #include <string>
 
-#include "demea/mesh.hpp"
+#include "demea/geometry/mesh.hpp"
 
 namespace demea {
 
