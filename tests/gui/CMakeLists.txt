@@ -45,9 +45,14 @@ set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_
 # resident set past the limit. A leaked body mesh with its VTK arrays (about 200 KiB) still fails it,
 # while a one-time step of a few MiB over 30 drags (Mesa's software rasterizer growing its scenes)
 # does not. The full --soak 10000 is run by hand (docs/reliability.md).
+# LP_NUM_THREADS=0: Mesa's llvmpipe rasterizes in the drawing thread. With its rasterizer threads,
+# the frames still in flight at a sample hold about 20 MiB of window textures, or not, depending on
+# the machine's load (measured: heap in use 145 or 165 MiB at the same drag, so one step of a loaded
+# run failed the drags' floor); without them every sample reads 144.8 MiB, and what is left to
+# rise is Studio's own memory.
 add_test(NAME gui_studio_soak
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio> --soak 300 --soak-limit 131072)
-set_tests_properties(gui_studio_soak PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+set_tests_properties(gui_studio_soak PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;LP_NUM_THREADS=0")
 
 # The model panels need a real bundle: a fixture generates a small hand dataset and trains one
 # epoch on 40 samples (about 15 s), and the panel test uses it.
