@@ -174,6 +174,14 @@ int run_selftest(const QString& out_dir, const QString& file, const QString& dat
   }
   const QString mesh_file = document.isEmpty() ? default_mesh_path() : document;
   t.check(window.openFile(mesh_file), "open " + mesh_file.toStdString());
+  // A session's latent is decoded, and its handles solved, after the bundle's first mesh is shown.
+  if (window.hasModel()) {
+    wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
+#if DEMEA_STUDIO_WITH_MODEL
+    wait_until([&] { return !window.editController()->busy(); }, 30000);
+    wait_until([&] { return !window.decodeWorker()->busy(); }, 10000);
+#endif
+  }
   t.check(window.view()->hasMesh(), "mesh shown");
   t.shot("01-view");
 
