@@ -109,9 +109,21 @@ struct Phase {
   std::vector<double> at, kib, heap_kib, block_kib;
   double seconds = 0;
 
-  // The resident set's floor (the verdict), and least-squares slopes in KiB per 1000 operations of
-  // the resident set and of the heap in use.
+  // The resident set's floor, and least-squares slopes in KiB per 1000 operations of the resident
+  // set and of the heap in use.
   FloorRise floor() const { return floor_rise(at, kib); }
+  // The floor over the first and over the second half of the samples (they share the middle one).
+  FloorRise half_floor(bool second) const {
+    const size_t middle = at.size() / 2, from = second ? middle : 0, to = second ? at.size() : middle + 1;
+    return floor_rise({at.begin() + from, at.begin() + to}, {kib.begin() + from, kib.begin() + to});
+  }
+  // The verdict: growth that goes on, the floor rising too fast over the whole phase and over each
+  // half. A leak or a cache that keeps growing lifts both halves; memory taken once, at a moment
+  // that depends on the machine's load, lifts one (measured: 3.8 MiB at the first of ten bundle
+  // cycles in a loaded full ctest run, none in the same build's run alone).
+  bool grows(double limit_kib) const {
+    return floor().grows(limit_kib) && half_floor(false).grows(limit_kib) && half_floor(true).grows(limit_kib);
+  }
   double fitted_slope() const { return slope_per_1000(at, kib); }
   double heap_slope() const { return slope_per_1000(at, heap_kib); }
   // Runs operation(i) for i = 1 .. warmup + count, and idle() before each sample; false as soon as
@@ -265,12 +277,13 @@ int run_soak(const QString& file, int moves, double limit_kib) {
             << kResidentJitterKib << " KiB)\n";
   for (const Phase* phase : phases) {
     const FloorRise floor = phase->floor();
-    const bool grows = floor.grows(limit_kib);
+    const bool grows = phase->grows(limit_kib);
     flat = flat && !grows;
     std::cout << phase->name << ": " << phase->count << " after " << phase->warmup << " to warm up (" << phase->seconds
               << " s), resident " << phase->kib.front() / 1024 << " MiB after warm-up, " << phase->kib.back() / 1024
               << " MiB at the end, floor rose " << floor.rise << " KiB, " << floor.per_1000() << " KiB per 1000 operations ("
-              << phase->at.size() << " samples) " << (grows ? "TOO STEEP" : "ok") << ", least-squares slope "
+              << phase->at.size() << " samples; halves " << phase->half_floor(false).per_1000() << " and "
+              << phase->half_floor(true).per_1000() << ") " << (grows ? "TOO STEEP" : "ok") << ", least-squares slope "
               << phase->fitted_slope() << "; heap in use " << phase->heap_kib.front() / 1024 << " to "
               << phase->heap_kib.back() / 1024 << " MiB, least-squares slope " << phase->heap_slope() << " KiB per 1000\n";
     // The samples themselves: a step, a saturating curve and a steady climb can share one slope.

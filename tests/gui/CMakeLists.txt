@@ -49,7 +49,8 @@ set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_
 # the frames still in flight at a sample hold about 20 MiB of window textures, or not, depending on
 # the machine's load (measured: heap in use 145 or 165 MiB at the same drag, so one step of a loaded
 # run failed the drags' floor); without them every sample reads 144.8 MiB, and what is left to
-# rise is Studio's own memory.
+# rise is Studio's own memory. A phase fails when its floor rises too fast over the whole phase and
+# over each half of it, so memory taken once (a step) passes and a leak does not.
 add_test(NAME gui_studio_soak
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio> --soak 300 --soak-limit 131072)
 set_tests_properties(gui_studio_soak PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;LP_NUM_THREADS=0")
