@@ -19,7 +19,7 @@ const char* kUsage =
     "character ASSET --out MODEL.demea [--poses N] [--pose-space clips|random|limits|correlated|symmetric] "
     "[--clips FILE]... [--latent N] [--minutes M] [--patience P] [--epochs E] [--model demea|ca|mca|fca|fced] "
     "[--units m|cm|mm] [--scale S] [--max-stretch S] "
-    "[--seed S] [--no-clips] [--threads T] [--resume] [--json]";
+    "[--seed S] [--no-clips] [--baseline] [--threads T] [--resume] [--json]";
 
 // The issue's laptop budget (issue 28); the patience ends a run on a plateau before it.
 constexpr double kDefaultMinutes = 15;
@@ -82,6 +82,28 @@ std::string fit_floor_line(const nlohmann::json& f, double diagonal) {
   return line.str();
 }
 
+// "CA: test error mean 0.0123 m (0.68% of the diagonal), edge-change p99 0.9, normal deviation p95 30 deg; 12 epochs"
+std::string baseline_line(const CharacterReport& report) {
+  if (!report.baseline) return "";
+  const nlohmann::json& e = report.baseline->test_errors;
+  const nlohmann::json artifacts = e.value("artifacts", nlohmann::json::object());
+  std::ostringstream line;
+  line << "  baseline   CA: test error mean " << std::setprecision(6) << e.value("mean", 0.0) << " " << e.value("units", "")
+       << " (" << std::setprecision(3) << 100 * e.value("mean", 0.0) / std::max(report.rest_diagonal, 1e-300)
+       << "% of the diagonal), edge-change p99 " << artifacts.value("edge_change_p99", 0.0) << ", normal deviation p95 "
+       << artifacts.value("normal_deviation_p95_deg", 0.0) << " deg; " << report.baseline->epochs_run << " epochs ("
+       << report.baseline_bundle << ")\n";
+  return line.str();
+}
+
+nlohmann::json baseline_json(const CharacterReport& report) {
+  if (!report.baseline) return nullptr;
+  return {{"model", "ca"},
+          {"bundle", report.baseline_bundle},
+          {"epochs_run", report.baseline->epochs_run},
+          {"test_errors", report.baseline->test_errors}};
+}
+
 nlohmann::json latent_json(const CharacterReport& report) {
   nlohmann::json j = {{"size", report.latent}, {"chosen", report.latent_choice.has_value()}};
   if (report.latent_choice)
@@ -105,6 +127,7 @@ int run_character(const Args& args) {
   if (parser.has_option("--pose-space")) options.pose_space = pose_space_from_string(parser.option("--pose-space"));
   options.clip_files = parser.options("--clips");
   options.resume = parser.flag("--resume");
+  options.baseline = parser.flag("--baseline");
   options.training.network.model = parser.option("--model", "demea");
   options.training.network.latent = parser.int_option("--latent", 0);
   options.training.epochs = parser.int_option("--epochs", 0);
@@ -144,7 +167,8 @@ int run_character(const Args& args) {
                                 {"final_train_loss", report.training.final_train_loss},
                                 {"test_errors", e},
                                 {"reused_dataset", report.reused_dataset},
-                                {"reused_template", report.reused_template}}
+                                {"reused_template", report.reused_template},
+                                {"baseline", baseline_json(report)}}
                      .dump()
               << "\n";
     return 0;
@@ -166,7 +190,7 @@ int run_character(const Args& args) {
             << "  artifacts  edge-change p99 " << std::setprecision(3)
             << e.value("artifacts", nlohmann::json::object()).value("edge_change_p99", 0.0) << ", normal deviation p95 "
             << e.value("artifacts", nlohmann::json::object()).value("normal_deviation_p95_deg", 0.0) << " deg\n"
-            << fit_floor_line(report.fit_floor, report.rest_diagonal)
+            << fit_floor_line(report.fit_floor, report.rest_diagonal) << baseline_line(report)
             << "  dataset and template in " << report.work_dir << "\n";
   return 0;
 }
@@ -189,6 +213,8 @@ Registrar reg({"character", kUsage, "pose a rigged asset, build its template, tr
      kMaxStretchOption,
      {"--seed", "S", "0", "Random seed of the poses"},
      kNoClipsOption,
+     {"--baseline", "", "", "Also train the CA baseline on the same split, latent and budget, and print its figures beside "
+      "the model's (twice the time)"},
      {"--resume", "", "", "Reuse a matching dataset and template in the work folder and resume training"},
      {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"},
      {"--json", "", "", "Print one JSON object instead of text"}},

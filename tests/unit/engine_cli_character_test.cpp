@@ -105,6 +105,31 @@ TEST(CliCharacter, WithoutEpochsTrainingEndsWithTheBudget) {
   fs::remove_all(out + ".work");
 }
 
+// --baseline trains CA on the same split and latent, and reports its figures beside the model's.
+TEST(CliCharacter, BaselineTrainsCaOnTheSameSplit) {
+  const std::string out = temp_path("baseline.demea");
+  const auto r = run_cli(std::string("character ") + kRiggedAsset + " --out " + out +
+                         " --poses 60 --epochs 1 --latent 8 --threads 1 --baseline --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["baseline"].is_object()) << r.out;
+  EXPECT_EQ(j["baseline"]["model"], "ca");
+  EXPECT_EQ(j["baseline"]["epochs_run"], 1);
+  EXPECT_EQ(j["baseline"]["test_errors"]["samples"], j["test_errors"]["samples"]);
+  EXPECT_GT(j["baseline"]["test_errors"]["mean"].get<double>(), 0.0);
+  EXPECT_GT(j["baseline"]["test_errors"]["artifacts"]["edge_change_p99"].get<double>(), 0.0);
+  const auto ca = demea::Model::load(j["baseline"]["bundle"].get<std::string>());
+  EXPECT_EQ(ca->info().model, "ca");
+  EXPECT_EQ(ca->latent_size(), 8);
+  EXPECT_EQ(demea::Model::load(out)->info().model, "demea");
+
+  const auto text = run_cli(std::string("character ") + kRiggedAsset + " --out " + out +
+                            " --poses 60 --epochs 2 --latent 8 --threads 1 --resume");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_EQ(text.out.find("baseline   CA"), std::string::npos) << "no baseline line without --baseline";
+  fs::remove_all(out + ".work");
+}
+
 TEST(CliCharacter, PoseSpacesAreChosenByNameAndRecorded) {
   const auto unknown = run_cli(std::string("character ") + kRiggedAsset + " --out " + temp_path("x.demea") +
                                " --pose-space gaussian");

@@ -79,6 +79,7 @@ const char* stage_name(CharacterStage stage) {
     case CharacterStage::Check: return "check";
     case CharacterStage::Template: return "template";
     case CharacterStage::Training: return "training";
+    case CharacterStage::Baseline: return "baseline";
   }
   return "?";
 }
@@ -151,6 +152,16 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
                                 budgeted ? budget_progress(training_progress, training.minutes) : training_progress);
   const nlohmann::json written = TensorFile::load(out).metadata.value("test_errors", nlohmann::json::object());
   report.fit_floor = written.value("fit_floor", nlohmann::json());
+
+  if (options.baseline && training.network.model != "ca") {
+    TrainOptions ca = training;
+    ca.network.model = "ca";
+    ca.network.variant.clear();
+    report.baseline_bundle = (fs::path(report.work_dir) / "baseline-ca.demea").string();
+    const Progress baseline_progress = progress_for(stage_progress, CharacterStage::Baseline);
+    report.baseline = train_model(data_dir, mesh_template, report.baseline_bundle, ca,
+                                  budgeted ? budget_progress(baseline_progress, ca.minutes) : baseline_progress);
+  }
   return report;
 }
 

@@ -36,6 +36,7 @@ QString stage_title(CharacterStage stage) {
     case CharacterStage::Check: return QObject::tr("Checking the dataset");
     case CharacterStage::Template: return QObject::tr("Building the template");
     case CharacterStage::Training: return QObject::tr("Training");
+    case CharacterStage::Baseline: return QObject::tr("Training the CA baseline");
   }
   return {};
 }

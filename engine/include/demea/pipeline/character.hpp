@@ -15,8 +15,9 @@
 
 namespace demea {
 
-enum class CharacterStage { Poses, Check, Template, Training };
-const char* stage_name(CharacterStage stage);  // "poses", "check", "template", "training"
+enum class CharacterStage { Poses, Check, Template, Training, Baseline };
+// "poses", "check", "template", "training", "baseline"
+const char* stage_name(CharacterStage stage);
 
 struct CharacterOptions {
   int poses = 2000;                  // samples in all (train + test)
@@ -33,6 +34,9 @@ struct CharacterOptions {
   // batch size, seed.
   TrainOptions training;
   bool resume = false;               // reuse a finished dataset and template, continue training
+  // Also train the CA baseline on the same split, latent and budget (the run takes twice as long),
+  // so that the summary says what the ED graph gains on this rig.
+  bool baseline = false;
 };
 
 // Epochs at most when a time budget or a plateau is to end training (epochs 0 with minutes or
@@ -52,6 +56,8 @@ struct CharacterReport {
   double rest_diagonal = 0;                  // of the rest pose's bounding box, for relative errors
   nlohmann::json fit_floor;                  // the bundle's test_errors.fit_floor (EDL models), or null
   std::optional<LatentChoice> latent_choice;  // set when it was chosen from the pose data
+  std::optional<TrainReport> baseline;         // the CA baseline (options.baseline), its bundle in baseline_bundle
+  std::string baseline_bundle;                 // OUT.work/baseline-ca.demea
 };
 
 // Where the intermediate files of `out` live: OUT.work/ (data/, template.demea-template).
