@@ -1,8 +1,8 @@
-// Plausibility of the learned solver (issue 11), run by hand:
-//   edit_plausibility [BUNDLE] [--drags N] [--weights w1,w2,...]
+// Plausibility of the editing solvers (issues 11 and 28), run by hand:
+//   edit_plausibility [BUNDLE] [--drags N] [--weights w1,w2,...] [--solver learned|ed|hybrid]
 // N random one-node drags on the bundle's mean pose (a random node moved by 5-15% of the
 // bounding-box diagonal in a uniformly random direction, default solver settings apart from the
-// prior weight): per weight the distribution of the resulting latents' Mahalanobis radius over the
+// solver and the prior weight): per weight the distribution of the resulting latents' Mahalanobis radius over the
 // bundle's latent statistics, whether each latent stays inside the training range [min, max] per
 // dimension, and each mesh's edge-length distortion against the template, compared with the worst
 // of 1000 reference poses. The repo holds no training set, so the reference poses are decoded
@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   std::string bundle = std::string(DEMEA_RESOURCE_DIR) + "/models/hand-demea-8.demea";
   int drags = 100;
   std::vector<double> weights = {kDefaultPriorWeight};
+  SolverKind kind = SolverKind::Learned;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--drags" && i + 1 < argc) {
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
       weights.clear();
       std::stringstream s(argv[++i]);
       for (std::string item; std::getline(s, item, ',');) weights.push_back(std::stod(item));
+    } else if (a == "--solver" && i + 1 < argc) {
+      kind = parse_solver_kind(argv[++i]);
     } else {
       bundle = a;
     }
@@ -105,9 +108,10 @@ int main(int argc, char** argv) {
   }
   for (double w : weights) {
     SolveOptions options;
+    options.kind = kind;
     options.learned.prior_weight = w;
     std::vector<double> radius, dmax, dmean, followed, seconds;
-    int in_bound = 0, in_range = 0, within_distortion = 0;
+    int in_bound = 0, in_range = 0, within_distortion = 0, reached = 0;
     for (const Drag& drag : plan) {
       const Eigen::Vector3d target = start_nodes.row(drag.node).transpose() + drag.offset;
       const SolveResult r = editor.solve({{drag.node, false, target}}, stats.mean, options);
@@ -123,15 +127,17 @@ int main(int argc, char** argv) {
       dmean.push_back(d.mean);
       within_distortion += d.max <= worst_max;
       followed.push_back(1.0 - r.residual_max / drag.offset.norm());
+      reached += r.residual_max <= 0.02 * diagonal;
       seconds.push_back(r.seconds);
     }
-    std::printf("\nprior weight %g, %d drags:\n", w, drags);
+    std::printf("\n%s solver, prior weight %g, %d drags:\n", solver_kind_name(kind), w, drags);
     std::printf("  Mahalanobis radius      %s; inside %.2f: %d/%d\n", quantiles(radius).c_str(), bound, in_bound, drags);
     std::printf("  latent in training [min, max] per dimension: %d/%d\n", in_range, drags);
     std::printf("  edge distortion (max)   %s; within the worst reference %.4f: %d/%d\n", quantiles(dmax).c_str(),
                 worst_max, within_distortion, drags);
     std::printf("  edge distortion (mean)  %s\n", quantiles(dmean).c_str());
     std::printf("  share of the drag followed (1 - residual / drag) %s\n", quantiles(followed).c_str());
+    std::printf("  target reached within 2%% of the diagonal: %d/%d\n", reached, drags);
     std::printf("  seconds per solve       %s\n", quantiles(seconds).c_str());
   }
   return 0;
