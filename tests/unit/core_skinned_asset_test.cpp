@@ -299,6 +299,16 @@ TEST(SkinnedAsset, UpAxisComesFromTheFileElseFromTheRestPose) {
   figure.col(0).swap(figure.col(1));  // arms along y now, up still z (mrfixit's frame)
   EXPECT_EQ(detect_up_direction(figure), (UpDirection{2, 1}));
   EXPECT_EQ(detect_front_direction(figure, {2, 1}), (UpDirection{0, 1}));   // Quake's
+  // A quadruped mirrored in x, twice as long (z) as tall (y), standing on its origin: up is y.
+  Vertices quadruped(6, 3);
+  quadruped << -0.4, 0, -1.6, 0.4, 0, -1.6, -0.4, 0, 1.6, 0.4, 0, 1.6, 0, 1.5, 1.7, 0, 1.0, -1.0;
+  EXPECT_EQ(detect_up_direction(quadruped), (UpDirection{1, 1}));
+  quadruped.col(1).array() -= 0.75;  // centred on its middle instead: the longer extent decides
+  EXPECT_EQ(detect_up_direction(quadruped), (UpDirection{2, 1}));
+  const std::string wuson = "/usr/share/assimp/models/X/Testwuson.X";
+  if (std::filesystem::exists(wuson)) {
+    EXPECT_EQ(detect_up_direction(load_skinned_asset(wuson).rest.V), (UpDirection{1, 1}));
+  }
   EXPECT_EQ(to_string(UpDirection{2, -1}), "-Z");
   EXPECT_EQ(up_direction_from_string("-Z"), (UpDirection{2, -1}));
   EXPECT_EQ(up_direction_from_string("y"), (UpDirection{1, 1}));

@@ -1,6 +1,7 @@
 #include "demea/core/up_direction.hpp"
 
 #include <cctype>
+#include <cmath>
 
 #include "demea/core/error.hpp"
 #include "demea/geometry/mirror_plane.hpp"
@@ -40,9 +41,16 @@ UpDirection facing(int axis) { return {axis, axis == 1 ? -1 : 1}; }
 
 UpDirection detect_up_direction(const Vertices& rest) {
   if (rest.rows() == 0) throw Error("detect_up_direction: no vertices");
-  Eigen::RowVector3d extent = rest.colwise().maxCoeff() - rest.colwise().minCoeff();
+  const Eigen::RowVector3d low = rest.colwise().minCoeff();
+  Eigen::RowVector3d extent = rest.colwise().maxCoeff() - low;
   const int lateral = lateral_axis(rest);
   if (lateral >= 0) extent(lateral) = -1;
+  // Stands on its origin: the lowest point within 5% of the extent from zero along the axis.
+  const auto grounded = [&](int axis) { return extent(axis) > 0 && std::abs(low(axis)) <= 0.05 * extent(axis); };
+  int grounded_axis = -1, grounded_count = 0;
+  for (int axis = 0; axis < 3; ++axis)
+    if (grounded(axis)) grounded_axis = axis, ++grounded_count;
+  if (grounded_count == 1) return {grounded_axis, 1};
   Eigen::Index up = 1;
   extent.maxCoeff(&up);
   return {int(up), 1};

@@ -21,8 +21,11 @@ UpDirection up_direction_from_string(const std::string& text);
 // The up direction of a standing character's rest pose, positive (no format we know points up
 // along a negative axis). A T-pose's arm span can be longer than its height, so the axis closest
 // to the normal of its mirror plane (detect_mirror_plane: left-right) is no candidate; of the other
-// two, up is the one with the longer extent (a character is taller than deep). Without a mirror
-// plane, the axis of the longest extent. Throws demea::Error for no vertices.
+// two, up is the one the figure stands on from its origin (its lowest point within 5% of the
+// extent from zero: assets put the origin between the feet), when exactly one does; else the one
+// with the longer extent (a biped is taller than deep; a quadruped such as Testwuson.X is longer
+// than tall, but stands on its origin). Without a mirror plane, all three axes are candidates.
+// Throws demea::Error for no vertices.
 UpDirection detect_up_direction(const Vertices& rest);
 
 // The way a character standing along `up` faces, for a front view: the axis that is neither up
