@@ -28,10 +28,10 @@ demea_strict_warnings(demea_vtkbridge)
 # The application as a library, so the GUI tests drive the very same widgets. Sources by role:
 # app/ (main window, model session, command-line modes), app/dialogs/ (dialogs), app/panels/ (dock panels),
 # app/views/ (3D view parts), app/workers/ (background threads), app/editing/ (editing state,
-# undo commands, sessions, keyframes: no widgets).
+# undo commands, sessions, keyframes: no widgets), app/monkey/ (the --monkey random-action mode).
 file(GLOB STUDIO_SOURCES CONFIGURE_DEPENDS app/*.cpp app/*.hpp app/dialogs/*.cpp app/dialogs/*.hpp
      app/panels/*.cpp app/panels/*.hpp app/views/*.cpp app/views/*.hpp app/workers/*.cpp app/workers/*.hpp
-     app/editing/*.cpp app/editing/*.hpp)
+     app/editing/*.cpp app/editing/*.hpp app/monkey/*.cpp app/monkey/*.hpp)
 list(REMOVE_ITEM STUDIO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 # The model session is the only Studio code that calls demea::Model, which demea_nn implements;
 # a build whose demea_nn does not define Model::load yet opens mesh files only.

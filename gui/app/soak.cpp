@@ -8,13 +8,10 @@
 #include <QStandardPaths>
 #include <QUndoStack>
 #include <algorithm>
-#include <malloc.h>
-#include <cstdio>
 #include <functional>
 #include <iostream>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "workers/decode_worker.hpp"
@@ -22,6 +19,7 @@
 #include "event_wait.hpp"
 #include "panels/latent_panel.hpp"
 #include "main_window.hpp"
+#include "memory_floor.hpp"
 #include "views/mesh_view.hpp"
 #include "studio_application.hpp"
 #include "studio_cli.hpp"
@@ -35,61 +33,6 @@ namespace demea::studio {
 namespace {
 
 constexpr int kTimeoutMs = 60000;
-
-// Resident set size from /proc/self/statm, in KiB; -1 if it cannot be read.
-double resident_kib() {
-  std::FILE* file = std::fopen("/proc/self/statm", "r");
-  if (!file) return -1;
-  long size = 0, resident = 0;
-  const bool read = std::fscanf(file, "%ld %ld", &size, &resident) == 2;
-  std::fclose(file);
-  return read ? static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1024.0 : -1;
-}
-
-// Bytes the program holds from malloc (every arena, and mmapped blocks), in KiB: what a leak or an
-// unbounded cache grows, where the resident set also grows with the allocator's fragmentation.
-double heap_in_use_kib() {
-  const struct mallinfo2 info = mallinfo2();
-  return static_cast<double>(info.uordblks + info.hblkhd) / 1024.0;
-}
-
-// Least-squares slope of y over x, per 1000 of x.
-double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y) {
-  const auto n = static_cast<double>(x.size());
-  if (x.size() < 2) return 0;
-  double mx = 0, my = 0;
-  for (size_t i = 0; i < x.size(); ++i) mx += x[i] / n, my += y[i] / n;
-  double sxy = 0, sxx = 0;
-  for (size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
-  return sxx > 0 ? 1000 * sxy / sxx : 0;
-}
-
-// The resident set's jitter after a release, in KiB: with the heap in use flat it still moves by up
-// to 0.2 MiB between samples (partly used heap pages, thread stacks, the renderer's own mappings).
-// A phase's floor must rise by more than this to count as growth at all, so a short phase (100
-// cycles) is not judged by a few pages.
-constexpr double kResidentJitterKib = 256;
-
-// How far the floor of y rose over the samples: from the lowest y of the first quarter of them to
-// the lowest of the last quarter. Memory that a part holds at one sample and not at the next does
-// not move it (inside Mesa's software rasterizer the heap holds about 20 MiB more or less after a
-// quick frame than after a full-resolution one; the samples wait for the full-resolution frame, and
-// the floor is the second guard); memory that stays (a leak, a cache that keeps growing,
-// fragmentation) lifts it. `span` is the distance between the two quarters' middles.
-struct FloorRise {
-  double rise = 0, span = 0;
-  double per_1000() const { return span > 0 ? 1000 * rise / span : 0; }
-  // Growth: a rise beyond the jitter, and faster than `limit_kib` per 1000.
-  bool grows(double limit_kib) const { return rise > kResidentJitterKib && per_1000() > limit_kib; }
-};
-
-FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y) {
-  const size_t n = x.size(), quarter = std::max<size_t>(1, n / 4);
-  if (n < 2) return {};
-  const auto lowest = [&](size_t from) { return *std::min_element(y.begin() + from, y.begin() + from + quarter); };
-  const auto middle = [&](size_t from) { return (x[from] + x[from + quarter - 1]) / 2; };
-  return {lowest(n - quarter) - lowest(0), middle(n - quarter) - middle(0)};
-}
 
 // Blocks the tensor block cache has mapped, in use or free, in KiB (0 without the cache): what of
 // the resident set is tensors' memory.

@@ -20,7 +20,16 @@ class StudioApplication : public QApplication {
 
   IdleMemoryRelease& idleMemoryRelease() { return idle_release_; }
 
+  // The --monkey mode: an exception that escapes an event handler (whose effect Qt leaves
+  // undefined) is caught here, counted and printed with the receiver's class, instead of ending the
+  // program, so that the run can name the action that threw.
+  void setCatchExceptions(bool on) { catch_exceptions_ = on; }
+  long long uncaughtExceptions() const { return uncaught_; }
+
  private:
+  bool deliver(QObject* receiver, QEvent* event);
+  bool catch_exceptions_ = false;
+  long long uncaught_ = 0;
   bool timing_ = false;
   int depth_ = 0;  // nesting of notify on the UI thread; only the outermost delivery counts
   double longest_ms_ = 0;

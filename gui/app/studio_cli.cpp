@@ -18,7 +18,7 @@ void init_studio_resources() { register_studio_resources(); }
 const HelpPage& studio_help_page() {
   static const HelpPage page{
       "demea-studio",
-      "[FILE] [--image PNG | --image-sequence DIR] [--selftest DIR [--dataset DIR]] [--bench BUNDLE [--moves N]] [--soak N [--soak-limit KIB]] [--help] [--man] [--version]",
+      "[FILE] [--image PNG | --image-sequence DIR] [--selftest DIR [--dataset DIR]] [--bench BUNDLE [--moves N]] [--soak N [--soak-limit KIB]] [--monkey N [--seed S] [--monkey-dir DIR] | --monkey-restore --monkey-dir DIR] [--help] [--man] [--version]",
       "explore, compare and edit DEMEA mesh autoencoder models",
       {{"FILE", "", "the shipped demo model", "A model bundle (.demea) or a mesh file (.obj, .ply, .glb, ...) to open"}},
       {{"--image", "PNG", "", "With an image-to-mesh FILE (demea train-image): reconstruct this depth or RGB image, "
@@ -30,7 +30,17 @@ const HelpPage& studio_help_page() {
        {"--bench", "BUNDLE", "", "Measure slider-to-screen latency and event-loop blocking for BUNDLE, print, exit"},
        {"--moves", "N", "100", "Slider moves for --bench"},
        {"--soak", "N", "", "After a warm-up, make N slider moves, N/10 ED-node handle drags and N/100 (at least 10) open/close cycles of FILE or the demo model, sample the resident memory once Studio has gone idle and released its free memory, print each phase's slope, exit"},
-       {"--soak-limit", "KIB", "256", "With --soak: the steepest rise of the resident set's floor that passes, in KiB per 1000 operations (a rise within 256 KiB passes)"},
+       {"--soak-limit", "KIB", "256", "With --soak or --monkey: the steepest rise of the resident set's floor that passes, in KiB per 1000 operations (a rise within 256 KiB passes)"},
+       {"--monkey", "N", "", "Perform N random user actions (menus, buttons, sliders, drags and pins, the latent map, docks, undo/redo, "
+                             "sessions, shipped and deliberately bad files, exports to good, full and read-only folders; dialogs answered "
+                             "at random) on FILE or the demo model, checking after each: no crash, no event-loop block over "
+                             "--monkey-hang-ms, no uncaught exception, the view the decode of the edit's pose, no file written outside "
+                             "the sandbox's folders, the memory floor; HOME and XDG folders point into the sandbox; prints every action, exit 0 if nothing was found"},
+       {"--seed", "S", "1", "With --monkey: the seed; the same seed replays the same actions"},
+       {"--monkey-dir", "DIR", "", "With --monkey or --monkey-restore: the sandbox folder (default: a new one in the temporary folder)"},
+       {"--monkey-hang-ms", "MS", "1000", "With --monkey: the longest event-loop block that passes"},
+       {"--monkey-state-log", "FILE", "", "With --monkey: append a digest of what a crash recovery would restore to FILE at every change"},
+       {"--monkey-restore", "", "", "Start as after a crash in the --monkey-dir sandbox: answer the recovery offer Restore, print RESTORED and a digest of the restored session, exit"},
        {"--help", "", "", "Print this help and exit"},
        {"--man", "", "", "Print the man page (roff) and exit"},
        {"--version", "", "", "Print the version and exit"}},
@@ -81,6 +91,7 @@ int run_studio(QApplication& app) {
                                         QString::fromStdString(option.description),
                                         QString::fromStdString(option.value), QString::fromStdString(option.default_value)));
   }
+  parser.addOption(QCommandLineOption("monkey-restore", "start after a killed --monkey run: restore its autosave"));
   parser.addPositionalArgument("file", QString::fromStdString(studio_help_page().arguments.at(0).description), "[FILE]");
   parser.process(app);
   const QString selftest = parser.value("selftest"), bench = parser.value("bench");
@@ -90,6 +101,17 @@ int run_studio(QApplication& app) {
     return run_selftest(selftest, file, parser.value("dataset"), image.isEmpty() ? image_sequence : image, image.isEmpty());
   if (!bench.isEmpty()) return run_bench(bench, std::max(1, parser.value("moves").toInt()));
   if (parser.isSet("soak")) return run_soak(file, std::max(1, parser.value("soak").toInt()), parser.value("soak-limit").toDouble());
+  if (parser.isSet("monkey-restore")) return run_monkey_restore();
+  if (parser.isSet("monkey")) {
+    MonkeyOptions options;
+    options.actions = std::max(0LL, parser.value("monkey").toLongLong());
+    options.seed = parser.value("seed").toUInt();
+    options.file = file;
+    options.memory_limit_kib = parser.value("soak-limit").toDouble();
+    options.hang_ms = std::max(1, parser.value("monkey-hang-ms").toInt());
+    options.state_log = parser.value("monkey-state-log");
+    return run_monkey(options);
+  }
 
   MainWindow window;
   window.show();

@@ -1,5 +1,5 @@
 #pragma once
-// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`, `--soak N`, `--help`, `--man`.
+// Command line of demea-studio: `demea-studio [FILE]`, `--selftest DIR`, `--bench BUNDLE`, `--soak N`, `--monkey N`, `--help`, `--man`.
 #include <QApplication>
 
 #include "demea/core/help_page.hpp"
@@ -35,5 +35,21 @@ int run_bench(const QString& bundle, int moves);
 // each phase's warm-up (200 moves, 50 drags, 3 cycles); prints each phase's slope and returns 0
 // only if none exceeds `limit_kib` KiB per 1000 operations and every operation finished.
 int run_soak(const QString& file, int moves, double limit_kib);
+
+// --monkey N (monkey/monkey.cpp): N random user actions on the main window, in the sandbox that
+// main() prepared (monkey/monkey_sandbox.hpp), each checked; prints a line per action (seed,
+// index, action, what it did) and a summary; 0 only if nothing was found.
+struct MonkeyOptions {
+  long long actions = 0;
+  unsigned seed = 1;
+  QString file;                   // opened first (empty: the demo model)
+  double memory_limit_kib = 256;  // the soak's floor rule, KiB per 1000 actions
+  int hang_ms = 1000;             // the longest event-loop block that passes
+  QString state_log;              // "STATE <monotonic ms> <digest>" lines for the kill test
+};
+int run_monkey(const MonkeyOptions& options);
+// --monkey-restore: a start after a killed --monkey run (the same --monkey-dir): answers the
+// crash-recovery offer with Restore and prints "RESTORED <digest>" (or "RESTORED none").
+int run_monkey_restore();
 
 }  // namespace demea::studio

@@ -54,6 +54,26 @@ add_test(NAME gui_studio_soak
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio> --soak 300 --soak-limit 131072)
 set_tests_properties(gui_studio_soak PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;LP_NUM_THREADS=0")
 
+# The monkey (issue 31): 300 random user actions with seed 1 on the demo model, their dialogs
+# answered at random, every check after every action (docs/reliability.md, Monkey). The sandbox's
+# full and read-only folders are tmpfs mounts in a private mount namespace where one is allowed.
+if(STUDIO_WITH_MODEL)
+  set(monkey_dir ${CMAKE_CURRENT_BINARY_DIR}/monkey)
+  add_test(NAME gui_studio_monkey
+           COMMAND sh -c "rm -rf '${monkey_dir}' && exec '${XVFB_RUN}' -a -s '-screen 0 1920x1080x24' '$<TARGET_FILE:demea-studio>' --monkey 300 --seed 1 --monkey-dir '${monkey_dir}' --soak-limit 131072")
+  set_tests_properties(gui_studio_monkey PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+  # Crash recovery: the monkey killed with SIGKILL 10 times at random moments; each next start
+  # must restore what the killed one held within its last 10 seconds.
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME gui_studio_monkey_kills
+             COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" ${Python3_EXECUTABLE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/monkey_kill_test.py --studio $<TARGET_FILE:demea-studio>
+                     --dir ${CMAKE_CURRENT_BINARY_DIR}/monkey-kills --kills 10)
+    set_tests_properties(gui_studio_monkey_kills PROPERTIES TIMEOUT 900 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+  endif()
+endif()
+
 # The model panels need a real bundle: a fixture generates a small hand dataset and trains one
 # epoch on 40 samples (about 15 s), and the panel test uses it.
 if(TARGET demea AND STUDIO_WITH_MODEL)

@@ -652,6 +652,18 @@ class EditingTest : public QObject {
     QVERIFY((edit_->state().pins().at(pin[0].get<int>()) - held).norm() < 1e-9);
     QVERIFY(window_->isWindowModified());
     QVERIFY(SessionManager::pendingRecoveries().isEmpty());  // restored: the offer is not repeated
+    // The undo history came back too (issue 31): the pin and the latent change, each undoable.
+    QUndoStack* stack = edit_->undoStack();
+    QCOMPARE(stack->count(), 2);
+    QCOMPARE(stack->index(), 2);
+    stack->undo();
+    QVERIFY(settle(edit_));
+    QCOMPARE(edit_->state().pins().size(), expected.at("pins").size());
+    QVERIFY(edit_->state().pose().latent != expected.at("latent").get<std::vector<float>>());
+    stack->undo();
+    QVERIFY(settle(edit_));
+    QVERIFY(edit_->state().pins().empty());
+    QCOMPARE(edit_->state().pose().latent, window_->session()->meanLatent());
   }
 
   void cleanupTestCase() { window_.reset(); }

@@ -163,3 +163,47 @@ TEST(SessionFileFuzzFindings, MalformedFieldsAreRefusedNamingTheFile) {
 }
 
 }  // namespace
+
+// The undo history an autosave keeps for crash recovery (issue 31): written and read back step for
+// step, snapshots shared between neighbouring steps, and a malformed one refused naming the file.
+TEST(SessionFileHistory, UndoHistoryRoundTripsAndMalformedOnesAreRefused) {
+  EditHistory history;
+  EditSnapshot a, b, c;
+  a.pose.latent = {0.f, 1.f};
+  b = a;
+  b.pose.latent[1] = 2.5f;
+  b.pins[3] = Eigen::Vector3d(0.1, 0.2, 0.3);
+  c = b;
+  c.handles[7] = Eigen::Vector3d(1, 2, 3);
+  c.pose.ed = demea::edit::NodeTransforms::identity(9);
+  c.solver.kind = demea::edit::SolverKind::Hybrid;
+  history.steps.push_back({"Change latent", false, a, b, {}, {}});
+  history.steps.push_back({"Drag 1 node", false, b, c, {}, {}});
+  Keyframe key;
+  key.time = 0.5;
+  key.pose = c.pose;
+  history.steps.push_back({"Add keyframe at 0.50 s", true, {}, {}, {}, {key}});
+  history.index = 2;
+  const nlohmann::json j = history_to_json(history);
+  EXPECT_EQ(j.at("snapshots").size(), 3u);  // a, b, c once each
+  const EditHistory read = history_from_json(nlohmann::json::parse(j.dump()), "x.autosave");
+  ASSERT_EQ(read.steps.size(), 3u);
+  EXPECT_EQ(read.index, 2);
+  EXPECT_EQ(read.steps[0].text, "Change latent");
+  EXPECT_TRUE(read.steps[0].edit_before == a && read.steps[0].edit_after == b);
+  EXPECT_TRUE(read.steps[1].edit_before == b && read.steps[1].edit_after == c);
+  EXPECT_TRUE(read.steps[2].keyframes);
+  ASSERT_EQ(read.steps[2].keys_after.size(), 1u);
+  EXPECT_EQ(read.steps[2].keys_after[0].time, 0.5);
+  EXPECT_TRUE(read.steps[2].keys_after[0].pose == c.pose);
+  for (const char* bad : {R"({"snapshots": [], "steps": [{"before": 0, "after": 0}], "index": 0})",
+                          R"({"snapshots": [], "steps": [], "index": 1})", R"({"steps": [], "index": 0})",
+                          R"({"snapshots": {}, "steps": [], "index": 0})", R"({"snapshots": [], "steps": [], "index": -1})"}) {
+    try {
+      history_from_json(nlohmann::json::parse(bad), "x.autosave");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const demea::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("x.autosave"), std::string::npos) << e.what();
+    }
+  }
+}

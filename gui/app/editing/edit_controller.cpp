@@ -214,6 +214,10 @@ void EditController::onSliderGestureFinished() {
   if (state_.snapshot() != slider_before_) push(tr("Slide latent"), slider_before_);
 }
 
+QUndoCommand* EditController::restoredStep(const QString& text, EditSnapshot before, EditSnapshot after) {
+  return new EditStepCommand(text, std::move(before), std::move(after), [this](const EditSnapshot& s) { apply(s); });
+}
+
 void EditController::push(const QString& text, const EditSnapshot& before) {
   undo_.push(new EditStepCommand(text, before, state_.snapshot(), [this](const EditSnapshot& s) { apply(s); }));
 }

@@ -56,6 +56,11 @@ class EditController : public QObject {
 
   // Replaces the whole edit (a restored session): no undo step, the stack's clean state moves here.
   void loadSnapshot(const EditSnapshot& snapshot);
+  // Shows `snapshot` as the edit (state, panels, view) without touching the undo stack.
+  void showSnapshot(const EditSnapshot& snapshot) { apply(snapshot); }
+  // An undo step of this controller from `before` to `after`, for an undo history rebuilt from an
+  // autosave; its first redo does nothing, like every pushed step.
+  QUndoCommand* restoredStep(const QString& text, EditSnapshot before, EditSnapshot after);
 
   // The steps of the edit history as an animation: the pose before the first step, then the pose
   // after each step up to the current one (undone steps are left out, and steps that did not move

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 
 #include "demea/io/atomic_file.hpp"
 #include "demea/core/error.hpp"
@@ -110,24 +111,32 @@ Pose pose_from_json(const json& j, const std::string& where) {
   return pose;
 }
 
-json session_to_json(const EditingSession& session) {
+json snapshot_to_json(const EditSnapshot& snapshot) {
   json j;
-  j["format"] = kSessionFormat;
-  j["version"] = kSessionVersion;
-  j["bundle"] = {{"path", session.bundle_path}, {"sha256", session.bundle_sha256}};
-  j["pose"] = pose_to_json(session.edit.pose);
-  j["handles"] = node_map_to_json(session.edit.handles, "target");
-  j["pins"] = node_map_to_json(session.edit.pins, "position");
-  j["solver"] = {{"kind", edit::solver_kind_name(session.edit.solver.kind)},
-                 {"prior_weight", session.edit.solver.prior_weight}};
-  if (session.edit.solver.mirror) j["solver"]["mirror"] = edit::mirror_choice_name(*session.edit.solver.mirror);
+  j["pose"] = pose_to_json(snapshot.pose);
+  j["handles"] = node_map_to_json(snapshot.handles, "target");
+  j["pins"] = node_map_to_json(snapshot.pins, "position");
+  j["solver"] = {{"kind", edit::solver_kind_name(snapshot.solver.kind)}, {"prior_weight", snapshot.solver.prior_weight}};
+  if (snapshot.solver.mirror) j["solver"]["mirror"] = edit::mirror_choice_name(*snapshot.solver.mirror);
+  return j;
+}
+
+json keyframes_to_json(const std::vector<Keyframe>& keys) {
   json keyframes = json::array();
-  for (const Keyframe& key : session.keyframes) {
+  for (const Keyframe& key : keys) {
     json k = pose_to_json(key.pose);
     k["time"] = key.time;
     keyframes.push_back(k);
   }
-  j["keyframes"] = keyframes;
+  return keyframes;
+}
+
+json session_to_json(const EditingSession& session) {
+  json j = snapshot_to_json(session.edit);
+  j["format"] = kSessionFormat;
+  j["version"] = kSessionVersion;
+  j["bundle"] = {{"path", session.bundle_path}, {"sha256", session.bundle_sha256}};
+  j["keyframes"] = keyframes_to_json(session.keyframes);
   if (session.camera)
     j["camera"] = {{"position", vector3(session.camera->position)},
                    {"focal_point", vector3(session.camera->focal_point)},
@@ -136,6 +145,108 @@ json session_to_json(const EditingSession& session) {
   else
     j["camera"] = nullptr;
   return j;
+}
+
+EditSnapshot snapshot_from_json(const json& j, const std::string& where) {
+  EditSnapshot snapshot;
+  snapshot.pose = pose_from_json(field(j, "pose", where), where + " pose");
+  snapshot.handles = node_map_from_json(field(j, "handles", where), "target", where + " handles");
+  snapshot.pins = node_map_from_json(field(j, "pins", where), "position", where + " pins");
+  const json& solver = field(j, "solver", where);
+  if (!field(solver, "kind", where + " solver").is_string()) throw Error(where, "\"solver\".\"kind\" must be text");
+  try {
+    snapshot.solver.kind = edit::parse_solver_kind(solver.at("kind").get<std::string>());
+  } catch (const Error& e) {
+    throw Error(where, e.what());
+  }
+  if (solver.contains("prior_weight")) {
+    if (!solver.at("prior_weight").is_number() || solver.at("prior_weight").get<double>() < 0)
+      throw Error(where, "\"solver\".\"prior_weight\" must be a number >= 0");
+    snapshot.solver.prior_weight = solver.at("prior_weight").get<double>();
+  }
+  if (solver.contains("mirror")) {
+    if (!solver.at("mirror").is_string()) throw Error(where, "\"solver\".\"mirror\" must be auto, x, y or z");
+    try {
+      snapshot.solver.mirror = edit::parse_mirror_choice(solver.at("mirror").get<std::string>());
+    } catch (const Error& e) {
+      throw Error(where, e.what());
+    }
+  }
+  return snapshot;
+}
+
+std::vector<Keyframe> keyframes_from_json(const json& keys, const std::string& where) {
+  if (!keys.is_array()) throw Error(where, "\"keyframes\" must be a list");
+  std::vector<Keyframe> keyframes;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const std::string entry = where + " keyframe " + std::to_string(k);
+    Keyframe key;
+    key.pose = pose_from_json(keys[k], entry);
+    if (!field(keys[k], "time", entry).is_number()) throw Error(entry, "\"time\" must be a number");
+    key.time = keys[k].at("time").get<double>();
+    keyframes.push_back(std::move(key));
+  }
+  return keyframes;
+}
+
+json history_to_json(const EditHistory& history) {
+  // Snapshots are stored once each: a step's "after" is nearly always the next step's "before".
+  json snapshots = json::array(), steps = json::array();
+  std::optional<EditSnapshot> last;
+  const auto snapshot_index = [&](const EditSnapshot& s) {
+    if (!last || *last != s) {
+      snapshots.push_back(snapshot_to_json(s));
+      last = s;
+    }
+    return snapshots.size() - 1;
+  };
+  for (const HistoryStep& step : history.steps) {
+    json entry = {{"text", step.text}};
+    if (step.keyframes) {
+      entry["keyframes_before"] = keyframes_to_json(step.keys_before);
+      entry["keyframes_after"] = keyframes_to_json(step.keys_after);
+    } else {
+      entry["before"] = snapshot_index(step.edit_before);
+      entry["after"] = snapshot_index(step.edit_after);
+    }
+    steps.push_back(entry);
+  }
+  return {{"snapshots", snapshots}, {"steps", steps}, {"index", history.index}};
+}
+
+EditHistory history_from_json(const json& j, const std::string& where) {
+  const std::string at = where + " history";
+  const json& snapshots = field(j, "snapshots", at);
+  const json& steps = field(j, "steps", at);
+  if (!snapshots.is_array() || !steps.is_array()) throw Error(at, "\"snapshots\" and \"steps\" must be lists");
+  std::vector<EditSnapshot> states;
+  for (size_t k = 0; k < snapshots.size(); ++k) states.push_back(snapshot_from_json(snapshots[k], at + " snapshot " + std::to_string(k)));
+  const auto state = [&](const json& entry, const char* name, const std::string& step_at) {
+    const json& index = field(entry, name, step_at);
+    if (!index.is_number_unsigned() || index.get<double>() >= static_cast<double>(states.size()))
+      throw Error(step_at, std::string("\"") + name + "\" must name one of the snapshots");
+    return states[index.get<size_t>()];
+  };
+  EditHistory history;
+  for (size_t k = 0; k < steps.size(); ++k) {
+    const std::string step_at = at + " step " + std::to_string(k);
+    HistoryStep step;
+    step.text = optional_field(steps[k], "text", std::string(), step_at);
+    step.keyframes = steps[k].is_object() && steps[k].contains("keyframes_before");
+    if (step.keyframes) {
+      step.keys_before = keyframes_from_json(steps[k].at("keyframes_before"), step_at);
+      step.keys_after = keyframes_from_json(field(steps[k], "keyframes_after", step_at), step_at);
+    } else {
+      step.edit_before = state(steps[k], "before", step_at);
+      step.edit_after = state(steps[k], "after", step_at);
+    }
+    history.steps.push_back(std::move(step));
+  }
+  const json& index = field(j, "index", at);
+  if (!index.is_number_integer() || index.get<double>() < 0 || index.get<double>() > static_cast<double>(history.steps.size()))
+    throw Error(at, "\"index\" must be a step count between 0 and the number of steps");
+  history.index = index.get<int>();
+  return history;
 }
 
 EditingSession session_from_json(const json& j, const std::string& where) {
@@ -151,41 +262,8 @@ EditingSession session_from_json(const json& j, const std::string& where) {
   if (!field(bundle, "path", where + " bundle").is_string()) throw Error(where, "\"bundle\".\"path\" must be text");
   session.bundle_path = bundle.at("path").get<std::string>();
   session.bundle_sha256 = optional_field(bundle, "sha256", std::string(), where + " bundle");
-  session.edit.pose = pose_from_json(field(j, "pose", where), where + " pose");
-  session.edit.handles = node_map_from_json(field(j, "handles", where), "target", where + " handles");
-  session.edit.pins = node_map_from_json(field(j, "pins", where), "position", where + " pins");
-  const json& solver = field(j, "solver", where);
-  if (!field(solver, "kind", where + " solver").is_string()) throw Error(where, "\"solver\".\"kind\" must be text");
-  try {
-    session.edit.solver.kind = edit::parse_solver_kind(solver.at("kind").get<std::string>());
-  } catch (const Error& e) {
-    throw Error(where, e.what());
-  }
-  if (solver.contains("prior_weight")) {
-    if (!solver.at("prior_weight").is_number() || solver.at("prior_weight").get<double>() < 0)
-      throw Error(where, "\"solver\".\"prior_weight\" must be a number >= 0");
-    session.edit.solver.prior_weight = solver.at("prior_weight").get<double>();
-  }
-  if (solver.contains("mirror")) {
-    if (!solver.at("mirror").is_string()) throw Error(where, "\"solver\".\"mirror\" must be auto, x, y or z");
-    try {
-      session.edit.solver.mirror = edit::parse_mirror_choice(solver.at("mirror").get<std::string>());
-    } catch (const Error& e) {
-      throw Error(where, e.what());
-    }
-  }
-  if (j.contains("keyframes")) {
-    const json& keys = j.at("keyframes");
-    if (!keys.is_array()) throw Error(where, "\"keyframes\" must be a list");
-    for (size_t k = 0; k < keys.size(); ++k) {
-      const std::string entry = where + " keyframe " + std::to_string(k);
-      Keyframe key;
-      key.pose = pose_from_json(keys[k], entry);
-      if (!field(keys[k], "time", entry).is_number()) throw Error(entry, "\"time\" must be a number");
-      key.time = keys[k].at("time").get<double>();
-      session.keyframes.push_back(std::move(key));
-    }
-  }
+  session.edit = snapshot_from_json(j, where);
+  if (j.contains("keyframes")) session.keyframes = keyframes_from_json(j.at("keyframes"), where);
   if (j.contains("camera") && !j.at("camera").is_null()) {
     const json& c = j.at("camera");
     CameraState camera;

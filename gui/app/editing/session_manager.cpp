@@ -1,6 +1,10 @@
 #include "editing/session_manager.hpp"
 
 #include <QCoreApplication>
+#include <QDateTime>
+#include <QUndoStack>
+#include <algorithm>
+#include <optional>
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
@@ -14,6 +18,7 @@
 
 #include "demea/io/atomic_file.hpp"
 #include "demea/core/error.hpp"
+#include "editing/edit_commands.hpp"
 #include "editing/edit_controller.hpp"
 #include "views/mesh_view.hpp"
 
@@ -32,6 +37,9 @@ void index_autosave(const QString& path, bool add) {
   if (add) paths.prepend(path);
   settings.setValue(kRecoveryIndexKey, paths);
 }
+
+// The quick autosave runs unless its interval is 0 (DEMEA_STUDIO_QUICK_AUTOSAVE_MS=0).
+bool ok_to_quick_autosave(const QTimer& timer) { return timer.interval() > 0; }
 
 QString autosave_folder() {
   return QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation)).filePath("autosave");
@@ -61,15 +69,28 @@ SessionManager::SessionManager(EditController* edit, MeshView* view, std::functi
   bool ok = false;
   const int interval = qEnvironmentVariableIntValue("DEMEA_STUDIO_AUTOSAVE_MS", &ok);
   timer_.setInterval(ok && interval > 0 ? interval : kDefaultAutosaveMs);
-  connect(&timer_, &QTimer::timeout, this, [this] {
+  const int quick = qEnvironmentVariableIntValue("DEMEA_STUDIO_QUICK_AUTOSAVE_MS", &ok);
+  quick_timer_.setInterval(ok && quick >= 0 ? quick : kQuickAutosaveMs);
+  quick_timer_.setSingleShot(true);
+  const auto autosave = [this] {
     try {
       autosaveNow();
     } catch (const std::exception& e) {
       emit failed(tr("Autosave failed"), QString::fromStdString(e.what()));
     }
-  });
-  connect(edit_, &EditController::edited, this, [this] { dirty_since_autosave_ = true; });
+  };
+  connect(&timer_, &QTimer::timeout, this, autosave);
+  connect(&quick_timer_, &QTimer::timeout, this, autosave);
+  connect(edit_, &EditController::edited, this, &SessionManager::changed);
+  // Undo and redo of a step that changed nothing in the state still move the history.
+  connect(edit_->undoStack(), &QUndoStack::indexChanged, this, &SessionManager::changed);
   timer_.start();
+}
+
+void SessionManager::changed() {
+  dirty_since_autosave_ = true;
+  if (!ok_to_quick_autosave(quick_timer_)) return;
+  if (!quick_timer_.isActive()) quick_timer_.start();
 }
 
 SessionManager::~SessionManager() { removeAutosave(); }
@@ -78,7 +99,7 @@ EditingSession SessionManager::current() const {
   EditingSession session;
   session.bundle_path = QFileInfo(bundle_path_()).absoluteFilePath().toStdString();
   try {
-    session.bundle_sha256 = file_sha256(session.bundle_path);
+    session.bundle_sha256 = bundleSha256(session.bundle_path);
   } catch (const std::exception&) {
     session.bundle_sha256.clear();  // the bundle went away: the session still records its path
   }
@@ -92,6 +113,61 @@ EditingSession SessionManager::current() const {
   camera.view_angle = c->GetViewAngle();
   session.camera = camera;
   return session;
+}
+
+std::string SessionManager::bundleSha256(const std::string& path) const {
+  // The autosave runs every few seconds while editing: the bundle (megabytes) is hashed once, and
+  // again only when its size or time changes.
+  const QFileInfo info(QString::fromStdString(path));
+  const std::string key = path + "|" + std::to_string(info.size()) + "|" +
+                          std::to_string(info.lastModified().toMSecsSinceEpoch());
+  if (key != sha_key_ || sha_.empty()) {
+    sha_ = file_sha256(path);
+    sha_key_ = key;
+  }
+  return sha_;
+}
+
+EditHistory SessionManager::history(int max_steps) const {
+  EditHistory history;
+  const QUndoStack* stack = edit_->undoStack();
+  const int first = std::max(0, stack->count() - max_steps);
+  for (int i = first; i < stack->count(); ++i) {
+    HistoryStep step;
+    step.text = stack->text(i).toStdString();
+    if (const auto* e = dynamic_cast<const EditStepCommand*>(stack->command(i))) {
+      step.edit_before = e->before();
+      step.edit_after = e->after();
+    } else if (const auto* k = dynamic_cast<const KeyframesStepCommand*>(stack->command(i))) {
+      step.keyframes = true;
+      step.keys_before = k->before();
+      step.keys_after = k->after();
+    } else {
+      continue;
+    }
+    history.steps.push_back(std::move(step));
+  }
+  history.index = std::clamp(stack->index() - first, 0, static_cast<int>(history.steps.size()));
+  return history;
+}
+
+void SessionManager::rebuildHistory(const EditHistory& history, const EditSnapshot& current) {
+  QUndoStack* stack = edit_->undoStack();
+  stack->clear();
+  for (const HistoryStep& step : history.steps) {
+    if (step.keyframes)
+      stack->push(new KeyframesStepCommand(QString::fromStdString(step.text), step.keys_before, step.keys_after,
+                                           [this](const std::vector<Keyframe>& k) { setKeyframes(k); }));
+    else
+      stack->push(edit_->restoredStep(QString::fromStdString(step.text), step.edit_before, step.edit_after));
+  }
+  // Pushing did nothing (a step's first redo is the edit that already happened); undoing the steps
+  // after the index shows their earlier values, which must end at the autosaved edit.
+  const std::vector<Keyframe> keys = keyframes_;
+  stack->setIndex(history.index);
+  edit_->showSnapshot(current);
+  keyframes_ = keys;
+  emit keyframesChanged();
 }
 
 void SessionManager::save(const QString& path) {
@@ -151,10 +227,18 @@ QString SessionManager::autosavePath() const {
 void SessionManager::setAutosaveInterval(int milliseconds) { timer_.setInterval(milliseconds); }
 
 bool SessionManager::autosaveNow() {
-  if (!edit_->active() || !dirty_since_autosave_ || edit_->undoStack()->isClean()) return false;
+  if (!edit_->active() || !dirty_since_autosave_) return false;
+  if (edit_->undoStack()->isClean()) {
+    // Back where the session was saved (or the bundle opened): nothing is left to recover, and an
+    // older autosave would offer a state the artist has undone.
+    removeAutosave();
+    dirty_since_autosave_ = false;
+    return false;
+  }
   const QString path = autosavePath();
   QDir().mkpath(QFileInfo(path).absolutePath());
   nlohmann::json j = session_to_json(current());
+  j["history"] = history_to_json(history());
   j["autosave_of"] = session_path_.isEmpty() ? nlohmann::json(nullptr) : nlohmann::json(session_path_.toStdString());
   j["autosave_pid"] = static_cast<long long>(getpid());
   const std::string text = j.dump(2) + "\n";
@@ -201,7 +285,11 @@ QStringList SessionManager::pendingRecoveries() {
 
 void SessionManager::restore(const QString& autosave_path) {
   const nlohmann::json j = read_json(autosave_path);
-  applySession(session_from_json(j, autosave_path.toStdString()));
+  const EditingSession session = session_from_json(j, autosave_path.toStdString());
+  std::optional<EditHistory> history;
+  if (j.contains("history")) history = history_from_json(j.at("history"), autosave_path.toStdString());
+  applySession(session);
+  if (history) rebuildHistory(*history, session.edit);
   session_path_ = j.contains("autosave_of") && j.at("autosave_of").is_string()
                       ? QString::fromStdString(j.at("autosave_of").get<std::string>())
                       : QString();

@@ -4,6 +4,9 @@
 // ("<session>.autosave"); that of an unsaved one in the user's data folder
 // (QStandardPaths::AppDataLocation/autosave). A clean shutdown removes it, so an autosave found at
 // start-up whose writer is gone was left by a crash and is offered for Restore or Discard.
+// Besides the periodic autosave, a change is autosaved a few seconds after it happened
+// (kQuickAutosaveMs), so a crash loses at most those seconds; the autosave also holds the undo
+// history (its last kAutosavedSteps steps), which Restore rebuilds.
 #include <QObject>
 #include <QString>
 #include <QStringList>
@@ -21,6 +24,11 @@ class SessionManager : public QObject {
   Q_OBJECT
  public:
   static constexpr int kDefaultAutosaveMs = 2 * 60 * 1000;
+  // A change is autosaved this long after it (DEMEA_STUDIO_QUICK_AUTOSAVE_MS overrides; 0 turns
+  // it off): the first change starts the wait, later ones ride along, so a long drag is still
+  // saved every few seconds.
+  static constexpr int kQuickAutosaveMs = 3000;
+  static constexpr int kAutosavedSteps = 50;
   // open_bundle opens a bundle in the window (false after it has shown why not); bundle_path
   // names the open one ("" for none).
   SessionManager(EditController* edit, MeshView* view, std::function<bool(const QString&)> open_bundle,
@@ -32,6 +40,9 @@ class SessionManager : public QObject {
   void open(const QString& path);
   const QString& sessionPath() const { return session_path_; }
   EditingSession current() const;
+  // The undo stack's steps, the last max_steps of them (fewer when older ones fall off), and how
+  // many of those are done.
+  EditHistory history(int max_steps = kAutosavedSteps) const;
 
   QString autosavePath() const;
   void setAutosaveInterval(int milliseconds);
@@ -59,7 +70,10 @@ class SessionManager : public QObject {
 
  private:
   void applySession(const EditingSession& session);
+  void rebuildHistory(const EditHistory& history, const EditSnapshot& current);
   void removeAutosave();
+  void changed();  // something to autosave: starts the quick autosave's wait
+  std::string bundleSha256(const std::string& path) const;  // cached per file, size and time
 
   EditController* edit_;
   MeshView* view_;
@@ -69,7 +83,8 @@ class SessionManager : public QObject {
   QString written_autosave_;  // the autosave file this instance wrote last
   std::vector<Keyframe> keyframes_;
   bool dirty_since_autosave_ = false;
-  QTimer timer_;
+  QTimer timer_, quick_timer_;
+  mutable std::string sha_key_, sha_;
 };
 
 }  // namespace demea::studio

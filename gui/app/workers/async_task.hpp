@@ -18,14 +18,25 @@
 
 namespace demea::studio {
 
+// How many run_in_background tasks are still running (the --monkey mode waits for none before its
+// checks).
+inline std::atomic<int>& background_tasks_running() {
+  static std::atomic<int> running{0};
+  return running;
+}
+
 // Returns the worker thread, which deletes itself when it finishes (hold it in a QPointer to wait
 // for it).
 template <class Result>
 QThread* run_in_background(QObject* context, std::function<Result()> work, std::function<void(Result)> done,
                            std::function<void(const QString&)> failed) {
   QPointer<QObject> guard(context);
+  ++background_tasks_running();
   QThread* thread = QThread::create([guard, work = std::move(work), done = std::move(done),
                                      failed = std::move(failed)] {
+    struct Finished {
+      ~Finished() { --background_tasks_running(); }
+    } finished;
     try {
       auto result = std::make_shared<Result>(work());
       QMetaObject::invokeMethod(qApp, [guard, done, result] { if (guard) done(std::move(*result)); });

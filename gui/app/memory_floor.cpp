@@ -1,0 +1,42 @@
+#include "memory_floor.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <malloc.h>
+#include <unistd.h>
+
+namespace demea::studio {
+
+double resident_kib() {
+  std::FILE* file = std::fopen("/proc/self/statm", "r");
+  if (!file) return -1;
+  long size = 0, resident = 0;
+  const bool read = std::fscanf(file, "%ld %ld", &size, &resident) == 2;
+  std::fclose(file);
+  return read ? static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1024.0 : -1;
+}
+
+double heap_in_use_kib() {
+  const struct mallinfo2 info = mallinfo2();
+  return static_cast<double>(info.uordblks + info.hblkhd) / 1024.0;
+}
+
+double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y) {
+  const auto n = static_cast<double>(x.size());
+  if (x.size() < 2) return 0;
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < x.size(); ++i) mx += x[i] / n, my += y[i] / n;
+  double sxy = 0, sxx = 0;
+  for (size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
+  return sxx > 0 ? 1000 * sxy / sxx : 0;
+}
+
+FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y) {
+  const size_t n = x.size(), quarter = std::max<size_t>(1, n / 4);
+  if (n < 2) return {};
+  const auto lowest = [&](size_t from) { return *std::min_element(y.begin() + from, y.begin() + from + quarter); };
+  const auto middle = [&](size_t from) { return (x[from] + x[from + quarter - 1]) / 2; };
+  return {lowest(n - quarter) - lowest(0), middle(n - quarter) - middle(0)};
+}
+
+}  // namespace demea::studio

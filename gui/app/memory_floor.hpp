@@ -1,0 +1,39 @@
+#pragma once
+// The soak's memory measures and its verdict (issue 17), shared by --soak and --monkey: the
+// resident set, the heap in use, and how far the resident set's floor rose over a run of samples.
+#include <vector>
+
+namespace demea::studio {
+
+// Resident set size from /proc/self/statm, in KiB; -1 if it cannot be read.
+double resident_kib();
+
+// Bytes the program holds from malloc (every arena, and mmapped blocks), in KiB: what a leak or an
+// unbounded cache grows, where the resident set also grows with the allocator's fragmentation.
+double heap_in_use_kib();
+
+// Least-squares slope of y over x, per 1000 of x.
+double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y);
+
+// The resident set's jitter after a release, in KiB: with the heap in use flat it still moves by up
+// to 0.2 MiB between samples (partly used heap pages, thread stacks, the renderer's own mappings).
+// A phase's floor must rise by more than this to count as growth at all, so a short phase (100
+// cycles) is not judged by a few pages.
+inline constexpr double kResidentJitterKib = 256;
+
+// How far the floor of y rose over the samples: from the lowest y of the first quarter of them to
+// the lowest of the last quarter. Memory that a part holds at one sample and not at the next does
+// not move it (inside Mesa's software rasterizer the heap holds about 20 MiB more or less after a
+// quick frame than after a full-resolution one; the samples wait for the full-resolution frame, and
+// the floor is the second guard); memory that stays (a leak, a cache that keeps growing,
+// fragmentation) lifts it. `span` is the distance between the two quarters' middles.
+struct FloorRise {
+  double rise = 0, span = 0;
+  double per_1000() const { return span > 0 ? 1000 * rise / span : 0; }
+  // Growth: a rise beyond the jitter, and faster than `limit_kib` per 1000.
+  bool grows(double limit_kib) const { return rise > kResidentJitterKib && per_1000() > limit_kib; }
+};
+
+FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y);
+
+}  // namespace demea::studio
