@@ -39,6 +39,7 @@ const HelpPage& studio_help_page() {
        {"--seed", "S", "1", "With --monkey: the seed; the same seed replays the same actions"},
        {"--monkey-dir", "DIR", "", "With --monkey or --monkey-restore: the sandbox folder (default: a new one in the temporary folder)"},
        {"--monkey-hang-ms", "MS", "1000", "With --monkey: the longest event-loop block that passes"},
+       {"--monkey-pause-ms", "MS", "0", "With --monkey: pause this long after each action, as a user does"},
        {"--monkey-state-log", "FILE", "", "With --monkey: append a digest of what a crash recovery would restore to FILE at every change"},
        {"--monkey-restore", "", "", "Start as after a crash in the --monkey-dir sandbox: answer the recovery offer Restore, print RESTORED and a digest of the restored session, exit"},
        {"--help", "", "", "Print this help and exit"},
@@ -110,6 +111,7 @@ int run_studio(QApplication& app) {
     options.memory_limit_kib = parser.value("soak-limit").toDouble();
     options.hang_ms = std::max(1, parser.value("monkey-hang-ms").toInt());
     options.state_log = parser.value("monkey-state-log");
+    options.pause_ms = std::max(0, parser.value("monkey-pause-ms").toInt());
     return run_monkey(options);
   }
 

@@ -46,6 +46,7 @@ struct MonkeyOptions {
   double memory_limit_kib = 256;  // the soak's floor rule, KiB per 1000 actions
   int hang_ms = 1000;             // the longest event-loop block that passes
   QString state_log;              // "STATE <monotonic ms> <digest>" lines for the kill test
+  int pause_ms = 0;               // a user's pause after each action
 };
 int run_monkey(const MonkeyOptions& options);
 // --monkey-restore: a start after a killed --monkey run (the same --monkey-dir): answers the

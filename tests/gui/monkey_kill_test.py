@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Crash recovery under a monkey (issue 31): `demea-studio --monkey` is killed with SIGKILL at a
-random moment, `--kills` times; after each kill a fresh Studio (`--monkey-restore`, the same
+random moment, `--kills` times (the monkey pausing `--pause-ms` between actions, as a user does); after each kill a fresh Studio (`--monkey-restore`, the same
 sandbox) must offer the autosave and restore a state that the killed Studio held at some moment
 of the last 10 seconds before the kill: the model, the latent, the handles, pins, keyframes and
 the undo history, compared as the digest the killed run logged at every change
@@ -52,6 +52,8 @@ def main():
     parser.add_argument("--seed", type=int, default=100)
     parser.add_argument("--min-seconds", type=float, default=2)
     parser.add_argument("--max-seconds", type=float, default=20)
+    # A user pauses between actions: edits then live long enough to be autosaved.
+    parser.add_argument("--pause-ms", type=int, default=700)
     args = parser.parse_args()
     shutil.rmtree(args.dir, ignore_errors=True)
     os.makedirs(args.dir)
@@ -64,7 +66,8 @@ def main():
         out_path = os.path.join(args.dir, f"monkey-{kill}.out")
         with open(out_path, "w") as out:
             child = subprocess.Popen([args.studio, "--monkey", "1000000", "--seed", str(seed), "--monkey-dir", sandbox,
-                                      "--monkey-state-log", log], stdout=out, stderr=subprocess.STDOUT)
+                                      "--monkey-state-log", log, "--monkey-pause-ms", str(args.pause_ms)],
+                                     stdout=out, stderr=subprocess.STDOUT)
         give_up = time.monotonic() + 180
         while not states_of(log) and child.poll() is None and time.monotonic() < give_up:
             time.sleep(0.1)
@@ -92,9 +95,15 @@ def main():
         at = [t for t, d in states if d == restored]
         age = f", {(kill_ms - max(at)) / 1000:.1f} s before the kill" if at and restored != "none" else ""
         ok = restored in allowed
+        # The last state held long enough for its autosave (3 s after a change, plus the write):
+        # the restore must bring back exactly that one.
+        last_t, last = states[-1] if states else (0, "none")
+        held = (kill_ms - last_t) / 1000
+        if held > 5 and restored != last:
+            ok = False
         restored_count += restored not in (None, "none")
         print(f"kill {kill}: seed {seed}, after {delay:.1f} s, {len(states)} states logged, offered {pending}, restored "
-              f"{restored}{age}: {'ok' if ok else 'WRONG'} (in effect in the last 10 s: {sorted(allowed)}); last action: "
+              f"{restored}{age}, the last state held {held:.1f} s: {'ok' if ok else 'WRONG'} (in effect in the last 10 s: {sorted(allowed)}); last action: "
               f"{last_action[:160]}", flush=True)
         if not ok:
             failures.append(f"kill {kill}: restored {restored}, expected one of {sorted(allowed)}\n{restore.stdout}\n{restore.stderr[-3000:]}")

@@ -8,8 +8,10 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <future>
 #include <fstream>
 #include <iterator>
 
@@ -206,4 +208,42 @@ TEST(SessionFileHistory, UndoHistoryRoundTripsAndMalformedOnesAreRefused) {
       EXPECT_NE(std::string(e.what()).find("x.autosave"), std::string::npos) << e.what();
     }
   }
+}
+
+// Found by --monkey (issue 31): a FIFO named like a session froze Studio in open(); a session, an
+// autosave or a bundle to hash that is a FIFO or a folder is refused at once, naming it.
+TEST(SessionFileSpecialFiles, AFifoOrAFolderIsRefusedAtOnceNamingIt) {
+  const fs::path dir = fs::temp_directory_path() / "demea_session_special";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "folder.demea-session");
+  const std::string fifo = (dir / "fifo.demea-session").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  for (const std::string& path : {fifo, (dir / "folder.demea-session").string()}) {
+    auto session = std::async(std::launch::async, [path] {
+      try {
+        load_session(path);
+      } catch (const demea::Error& e) {
+        return std::string(e.what());
+      }
+      return std::string("accepted");
+    });
+    auto sha = std::async(std::launch::async, [path] {
+      try {
+        file_sha256(path);
+      } catch (const demea::Error& e) {
+        return std::string(e.what());
+      }
+      return std::string("accepted");
+    });
+    const bool ready = session.wait_for(std::chrono::seconds(10)) == std::future_status::ready &&
+                       sha.wait_for(std::chrono::seconds(10)) == std::future_status::ready;
+    if (!ready) {
+      std::ofstream unblock(path);  // lets the blocked reader end
+      std::ofstream again(path);
+      FAIL() << path << ": a reader blocked";
+    }
+    EXPECT_NE(session.get().find(path), std::string::npos);
+    EXPECT_NE(sha.get().find("not a regular file"), std::string::npos);
+  }
+  fs::remove_all(dir);
 }

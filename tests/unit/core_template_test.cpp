@@ -1,11 +1,17 @@
 // The template pipeline end to end: Table 1 sizes, the graph level, serialisation round trip.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <future>
 
 #include "demea/core/error.hpp"
 #include "demea/io/tensor_file.hpp"
+#include "demea/render/image.hpp"
 #include "demea/template/template.hpp"
 #include "test_meshes.hpp"
 
@@ -143,3 +149,38 @@ TEST(TensorFile, HeaderIsValidatedAgainstTheFile) {
 }
 
 }  // namespace
+
+// Found by Studio's --monkey (issue 31): a FIFO named like a bundle blocked TensorFile::load in
+// open() until a writer came, which froze Studio for good; a FIFO, a folder and a PNG reader's
+// FIFO are now refused at once, naming the file.
+TEST(TensorFile, AFifoOrAFolderIsRefusedAtOnceNamingIt) {
+  namespace fs = std::filesystem;
+  const fs::path dir = temp_path("special");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "folder.demea");
+  const std::string fifo = (dir / "fifo.demea").string(), png = (dir / "fifo.png").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  ASSERT_EQ(::mkfifo(png.c_str(), 0644), 0);
+  const auto refused = [](const std::function<void()>& read, const std::string& path) {
+    auto done = std::async(std::launch::async, [&] {
+      try {
+        read();
+      } catch (const Error& e) {
+        return std::string(e.what());
+      }
+      return std::string("accepted");
+    });
+    if (done.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+      // Unblock the reader so the test can end: open the FIFO for writing.
+      std::ofstream unblock(path);
+      ADD_FAILURE() << path << ": the reader blocked";
+      return std::string();
+    }
+    return done.get();
+  };
+  EXPECT_NE(refused([&] { TensorFile::load(fifo); }, fifo).find("not a regular file"), std::string::npos);
+  EXPECT_FALSE(TensorFile::starts_like_tensor_file(fifo));
+  EXPECT_NE(refused([&] { TensorFile::load((dir / "folder.demea").string()); }, "").find("folder.demea"), std::string::npos);
+  EXPECT_NE(refused([&] { render::read_depth_png(png); }, png).find(png), std::string::npos);
+  fs::remove_all(dir);
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "demea/io/atomic_file.hpp"
@@ -169,7 +170,16 @@ void TensorFile::save(const std::string& path) const {
   });
 }
 
+// A FIFO (or a device) would block the reader forever in open(), and a folder reads as nothing:
+// refused by name first (found by Studio's --monkey, issue 31).
+static void refuse_special_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error))
+    throw Error(path, "is not a regular file (a folder, a FIFO or a device)");
+}
+
 TensorFile TensorFile::load(const std::string& path) {
+  refuse_special_file(path);
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(path, "cannot open file (missing or unreadable)");
   const std::streamoff size = in.tellg();
@@ -182,6 +192,8 @@ TensorFile TensorFile::load(const std::string& path) {
 }
 
 bool TensorFile::starts_like_tensor_file(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return false;
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return false;
   const std::streamoff size = in.tellg();

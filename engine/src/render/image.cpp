@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -15,6 +16,10 @@ namespace demea::render {
 namespace {
 
 std::vector<uint8_t> read_bytes(const std::string& path) {
+  // A FIFO would block open() forever (issue 31's --monkey found it through Studio).
+  std::error_code error;
+  if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error))
+    throw Error(path, "is not a regular file (a folder, a FIFO or a device)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "cannot open the image");
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {});

@@ -3,6 +3,7 @@
 #include <QCryptographicHash>
 #include <QFile>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -63,6 +64,12 @@ std::map<int, Eigen::Vector3d> node_map_from_json(const json& j, const char* pos
 }
 
 }  // namespace
+
+void refuse_special_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error))
+    throw Error(path, "is not a regular file (a folder, a FIFO or a device)");
+}
 
 json pose_to_json(const Pose& pose) {
   json j = {{"latent", pose.latent}};
@@ -282,6 +289,7 @@ void save_session(const std::string& path, const EditingSession& session) {
 }
 
 EditingSession load_session(const std::string& path) {
+  refuse_special_file(path);
   std::ifstream in(path);
   if (!in) throw Error(path, "cannot be read");
   json j;
@@ -294,6 +302,7 @@ EditingSession load_session(const std::string& path) {
 }
 
 std::string file_sha256(const std::string& path) {
+  refuse_special_file(path);
   QFile file(QString::fromStdString(path));
   if (!file.open(QIODevice::ReadOnly)) throw Error(path, "cannot be read");
   QCryptographicHash hash(QCryptographicHash::Sha256);

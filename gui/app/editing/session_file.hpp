@@ -63,6 +63,10 @@ EditHistory history_from_json(const nlohmann::json& j, const std::string& where)
 void save_session(const std::string& path, const EditingSession& session);  // atomic; throws demea::Error(path, ...)
 EditingSession load_session(const std::string& path);                      // throws demea::Error(path, ...)
 
+// Throws demea::Error(path, ...) for a folder, a FIFO or a device: opening a FIFO to read blocks until
+// a writer comes, which froze Studio (found by --monkey, issue 31).
+void refuse_special_file(const std::string& path);
+
 // SHA-256 of a file as lower-case hex; throws demea::Error(path, ...) if it cannot be read.
 std::string file_sha256(const std::string& path);
 

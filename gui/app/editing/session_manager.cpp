@@ -52,6 +52,7 @@ bool writer_alive(const nlohmann::json& j) {
 }
 
 nlohmann::json read_json(const QString& path) {
+  refuse_special_file(path.toStdString());
   std::ifstream in(path.toStdString());
   if (!in) throw Error(path.toStdString(), "cannot be read");
   try {

@@ -5,6 +5,7 @@
 #include <QComboBox>
 #include <QFileDialog>
 #include <QInputDialog>
+#include <QMenu>
 #include <QMessageBox>
 #include <QProgressDialog>
 #include <QRegularExpression>
@@ -62,6 +63,30 @@ void DialogAnswerer::cancelProgress() {
 
 void DialogAnswerer::tick() {
   cancelProgress();
+  // A popup menu (a tool button's menu, a combo box's list) runs its own event loop too: a user picks
+  // one of its entries or clicks away.
+  if (QWidget* popup = QApplication::activePopupWidget()) {
+    if (popup != current_) {
+      current_ = popup;
+      ticks_seen_ = 0;
+      ticks_to_wait_ = std::uniform_int_distribution<int>(0, 4)(rng_);
+    }
+    if (ticks_seen_++ < ticks_to_wait_) return;
+    ++answered_["popup"];
+    QAction* chosen = nullptr;
+    if (auto* menu = qobject_cast<QMenu*>(popup)) {
+      std::vector<QAction*> entries;
+      for (QAction* action : menu->actions())
+        if (action->isEnabled() && action->isVisible() && !action->isSeparator() && !action->menu()) entries.push_back(action);
+      if (!entries.empty() && std::uniform_int_distribution<int>(0, 3)(rng_) > 0)
+        chosen = entries[std::uniform_int_distribution<size_t>(0, entries.size() - 1)(rng_)];
+    }
+    std::cout << "  dialog: popup " << popup->metaObject()->className() << " -> "
+              << (chosen ? text_of(chosen->text()) : std::string("closed")) << std::endl;
+    popup->close();
+    if (chosen) QTimer::singleShot(0, chosen, &QAction::trigger);
+    return;
+  }
   QWidget* modal = QApplication::activeModalWidget();
   if (!modal || !modal->isVisible() || qobject_cast<QProgressDialog*>(modal)) return;
   if (modal != current_) {

@@ -213,13 +213,29 @@ int run_monkey(const MonkeyOptions& options) {
   release.setDelay(200);
   EventLoopWatchdog watchdog(options.hang_ms, 60000);
 
+  // An action that never returns while the event loop still runs (a nested loop nobody answers) is
+  // reported with what the screen holds, and ends the run (the crash handler names the action).
+  QElapsedTimer action_clock;
+  action_clock.start();
+  QTimer stuck;
+  stuck.setInterval(1000);
+  QObject::connect(&stuck, &QTimer::timeout, &window, [&action_clock] {
+    if (action_clock.elapsed() < 120000) return;
+    QWidget* modal = QApplication::activeModalWidget();
+    QWidget* popup = QApplication::activePopupWidget();
+    std::cerr << "\nSTUCK: the action has not returned for 120 s; modal: "
+              << (modal ? modal->metaObject()->className() + (" \"" + modal->windowTitle().toStdString() + "\"") : "none")
+              << ", popup: " << (popup ? popup->metaObject()->className() : "none") << std::endl;
+    std::abort();
+  });
+  stuck.start();
   const std::vector<MonkeyAction> actions = monkey_actions();
   std::vector<int> weights;
   for (const MonkeyAction& action : actions) weights.push_back(action.weight);
   std::map<std::string, long long> counts;
   long long decode_checks = 0, decode_failures = 0, not_idle = 0, write_failures = 0;
   std::vector<std::string> findings;
-  std::vector<double> memory_at, memory_kib;
+  std::vector<double> memory_at, memory_kib, memory_heap_kib;
   const long long sample_every = std::max<long long>(5, options.actions / 40);
   QElapsedTimer clock;
   clock.start();
@@ -234,13 +250,15 @@ int run_monkey(const MonkeyOptions& options) {
     answerer.reseed(static_cast<unsigned>(rng()));
     ++counts[action.name];
     set_monkey_action(i, action.name);
-    std::cout << "monkey seed " << options.seed << " action " << i << ": " << action.name << std::flush;
+    std::cout << "monkey seed " << options.seed << " action " << i << ": " << action.name << std::endl;
     QElapsedTimer took;
     took.start();
+    action_clock.restart();
     MonkeyContext context{window, rng, files, *sandbox, {}};
     action.run(context);
-    std::cout << ": " << context.detail << " (" << took.elapsed() << " ms)" << std::endl;
+    std::cout << "  did: " << context.detail << " (" << took.elapsed() << " ms)" << std::endl;
     set_monkey_action(i, action.name + ": " + context.detail);
+    action_clock.restart();
 
     // Most actions are waited for, so the checks see the result; the others overlap the next one.
     bool idle = false;
@@ -283,11 +301,13 @@ int run_monkey(const MonkeyOptions& options) {
     }
     watchdog.resume();
     if (state_log.active()) state_log.note();
+    if (options.pause_ms > 0) settle(options.pause_ms);
     if (idle && (i + 1) % sample_every == 0) {
       const long long before = release.releases();
       if (wait_until([&] { return release.releases() > before; }, 3000)) {
         memory_at.push_back(static_cast<double>(i + 1));
         memory_kib.push_back(resident_kib());
+        memory_heap_kib.push_back(heap_in_use_kib());
       }
     }
   }
@@ -316,6 +336,9 @@ int run_monkey(const MonkeyOptions& options) {
             << options.memory_limit_kib << ") " << (grows ? "TOO STEEP" : "ok") << "\nmonkey: dialogs answered: "
             << answered_text(answerer) << "\nmonkey: actions:";
   for (const auto& [name, count] : counts) std::cout << " " << name << " " << count << ";";
+  std::cout << "\nmonkey: after action: resident MiB / heap in use MiB:";
+  for (size_t k = 0; k < memory_at.size(); ++k)
+    std::cout << " " << memory_at[k] << ":" << memory_kib[k] / 1024 << "/" << memory_heap_kib[k] / 1024;
   std::cout << "\n";
   for (const std::string& finding : findings) std::cout << "FINDING: " << finding << "\n";
   const bool passed = findings.empty();
