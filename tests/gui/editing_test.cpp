@@ -36,6 +36,7 @@
 #include "editing/session_manager.hpp"
 #include "panels/latent_panel.hpp"
 #include "main_window.hpp"
+#include "views/edit_overlay.hpp"
 #include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/timeline_panel.hpp"
@@ -604,6 +605,22 @@ class EditingTest : public QObject {
     settings.mirror.reset();
     edit_->setSolver(settings);
     QVERIFY(status->text().isEmpty());
+  }
+
+  // Found by --monkey (issue 31): 629 nodes box-selected and dragged drew 629 residual labels, and
+  // the drag's frames blocked the event loop for up to 0.9 s each on the software renderer; only
+  // the largest residuals are labelled now.
+  void aDragOfHundredsOfNodesLabelsOnlyTheLargestResiduals() {
+    EditOverlay overlay(view_->renderer());
+    const Vertices nodes = Vertices::Random(300, 3);
+    EditMarkers markers;
+    for (int l = 0; l < 300; ++l)
+      markers.handles.push_back({l, Eigen::Vector3d(nodes.row(l).transpose()) + Eigen::Vector3d(0.001 * l, 0, 0), 0.001 * l});
+    overlay.show(nodes, markers, 0.01);
+    QCOMPARE(overlay.labelCount(), static_cast<int>(EditOverlay::kMaxResidualLabels));
+    markers.handles.resize(5);
+    overlay.show(nodes, markers, 0.01);
+    QCOMPARE(overlay.labelCount(), 5);
   }
 
   void crashRecoveryOffersTheAutosaveAfterSigkill() {

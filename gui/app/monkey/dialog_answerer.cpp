@@ -84,7 +84,7 @@ void DialogAnswerer::tick() {
     std::cout << "  dialog: popup " << popup->metaObject()->className() << " -> "
               << (chosen ? text_of(chosen->text()) : std::string("closed")) << std::endl;
     popup->close();
-    if (chosen) QTimer::singleShot(0, chosen, &QAction::trigger);
+    if (chosen) QTimer::singleShot(0, chosen, &QAction::trigger);  // its dialogs, if any, outside this slot
     return;
   }
   QWidget* modal = QApplication::activeModalWidget();
@@ -97,7 +97,12 @@ void DialogAnswerer::tick() {
   if (ticks_seen_++ < ticks_to_wait_) return;
   ticks_seen_ = 0;
   ++attempts_;
-  answer(modal);
+  // Answered from a single-shot timer, not inside this one's slot: an answer may open a dialog of
+  // its own (a file dialog's "replace it?"), whose event loop would otherwise never see this timer
+  // again (Qt does not deliver a timer to its slot while that slot runs).
+  QTimer::singleShot(0, this, [this, dialog = QPointer<QWidget>(modal)] {
+    if (dialog && dialog->isVisible()) answer(dialog);
+  });
 }
 
 void DialogAnswerer::answer(QWidget* dialog) {

@@ -214,7 +214,8 @@ void view_gesture(MonkeyContext& c) {
     if (kind == 0) {
       const QPoint to = from + QPoint(uniform(c.rng, -60, 60), uniform(c.rng, -60, 60));
       drag(view, from, to, Qt::NoModifier, uniform(c.rng, 1, 8));
-      c.detail = "drag node " + std::to_string(node) + " by (" + std::to_string(to.x() - from.x()) + ", " +
+      c.detail = "drag node " + std::to_string(node) + " with " + std::to_string(c.window.editController()->state().selection().size()) +
+                 " selected by (" + std::to_string(to.x() - from.x()) + ", " +
                  std::to_string(to.y() - from.y()) + ") px";
     } else if (kind == 1) {
       send_mouse(view, QEvent::MouseButtonPress, from, Qt::LeftButton, Qt::LeftButton, Qt::ShiftModifier);
@@ -223,7 +224,7 @@ void view_gesture(MonkeyContext& c) {
     } else {
       const QPoint a = random_point(c.rng, view), b = random_point(c.rng, view);
       drag(view, a, b, Qt::ControlModifier, 3);
-      c.detail = "box select";
+      c.detail = "box select: " + std::to_string(c.window.editController()->state().selection().size()) + " nodes selected";
     }
   } else if (kind == 3) {
     drag(view, random_point(c.rng, view), random_point(c.rng, view), Qt::NoModifier, uniform(c.rng, 1, 6));

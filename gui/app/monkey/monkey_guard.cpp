@@ -1,5 +1,7 @@
 #include "monkey/monkey_guard.hpp"
 
+#include <execinfo.h>
+#include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -41,6 +43,16 @@ class SpinLock {
 
 std::atomic<long long> g_action_index{-1};
 
+// The watchdog asks the GUI thread for its stack (SIGUSR2) once a block passes the limit: where
+// the event loop is stuck, printed while it is (addresses: addr2line -e demea-studio -f -C).
+void on_stack_request(int) {
+  void* frames[64];
+  const int n = ::backtrace(frames, 64);
+  const char header[] = "HANG: the GUI thread's stack while blocked:\n";
+  (void)!::write(STDERR_FILENO, header, sizeof header - 1);
+  ::backtrace_symbols_fd(frames, n, STDERR_FILENO);
+}
+
 }  // namespace
 
 void set_monkey_action(long long index, const std::string& text) {
@@ -56,6 +68,10 @@ void install_monkey_crash_handler(unsigned seed) {
 EventLoopWatchdog::EventLoopWatchdog(int hang_ms, int fatal_ms, QObject* parent)
     : QObject(parent), hang_ms_(hang_ms), fatal_ms_(fatal_ms) {
   last_beat_ = now_ms();
+  gui_thread_ = ::pthread_self();
+  void* warm[1];
+  ::backtrace(warm, 1);  // loads the unwinder now, not inside the signal handler
+  ::signal(SIGUSR2, on_stack_request);
   beat_.setInterval(20);
   connect(&beat_, &QTimer::timeout, this, [this] { last_beat_ = now_ms(); });
   beat_.start();
@@ -92,6 +108,7 @@ EventLoopWatchdog::Block EventLoopWatchdog::longest() const {
 void EventLoopWatchdog::watch() {
   // One block is one stretch without a beat: reported once, when it ends, with its length.
   long long block_start = -1, block_action = -1;
+  bool stack_asked = false;
   std::string block_text;
   double block_ms = 0;
   while (!stop_) {
@@ -101,10 +118,15 @@ void EventLoopWatchdog::watch() {
     if (gap > 100) {
       if (block_start != beat) {
         block_start = beat;
+        stack_asked = false;
         block_action = g_action_index;
         block_text = g_action;
       }
       block_ms = gap;
+      if (gap > hang_ms_ && !stack_asked) {
+        stack_asked = true;
+        ::pthread_kill(static_cast<pthread_t>(gui_thread_), SIGUSR2);
+      }
       if (gap > fatal_ms_) {
         std::fprintf(stderr, "\nHANG: the event loop has been blocked for %.0f ms in monkey action %s; aborting\n", gap,
                      block_text.c_str());
@@ -122,6 +144,7 @@ void EventLoopWatchdog::watch() {
     if (block_ms > hang_ms_)
       std::fprintf(stderr, "HANG: the event loop was blocked for %.0f ms in monkey action %s\n", block_ms, block_text.c_str());
     block_start = -1;
+    stack_asked = false;
   }
 }
 

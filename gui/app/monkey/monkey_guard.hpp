@@ -20,7 +20,7 @@ void set_monkey_action(long long index, const std::string& text);
 void install_monkey_crash_handler(unsigned seed);
 
 // A heartbeat every 20 ms on the GUI thread, and a thread that reports each time it stopped for
-// longer than `hang_ms` (the event loop blocked). Blocks longer than `fatal_ms` abort the run (the
+// longer than `hang_ms` (the event loop blocked), with the GUI thread's stack while blocked. Blocks longer than `fatal_ms` abort the run (the
 // crash handler names the action).
 class EventLoopWatchdog : public QObject {
  public:
@@ -44,6 +44,7 @@ class EventLoopWatchdog : public QObject {
   static long long now_ms();
 
   int hang_ms_, fatal_ms_;
+  unsigned long gui_thread_ = 0;  // pthread_t
   QTimer beat_;
   std::atomic<long long> last_beat_{0};
   std::atomic<bool> paused_{false}, stop_{false};

@@ -121,6 +121,14 @@ void EditOverlay::show(const Vertices& nodes, const EditMarkers& markers, double
   set_glyph_size(pinned_actor_, node_size * 2.2);
   set_glyph_size(target_actor_, node_size * 2.0);
 
+  // Residual labels for the handles furthest from their targets only: a box selection of hundreds
+  // of nodes dragged at once made as many text actors, and each frame then took up to a second on
+  // the software renderer (found by --monkey, issue 31). The rest keep their target and link.
+  if (shown.size() > kMaxResidualLabels) {
+    std::partial_sort(shown.begin(), shown.begin() + kMaxResidualLabels, shown.end(),
+                      [](const HandleMarker* a, const HandleMarker* b) { return a->residual > b->residual; });
+    shown.resize(kMaxResidualLabels);
+  }
   while (labels_.size() < shown.size()) {
     auto label = vtkSmartPointer<vtkTextActor>::New();
     label->GetTextProperty()->SetFontSize(16);

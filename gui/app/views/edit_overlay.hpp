@@ -45,6 +45,8 @@ class EditOverlay {
   void show(const Vertices& nodes, const EditMarkers& markers, double node_size);
   void setVisible(bool on);
   int labelCount() const { return visible_labels_; }
+  // Handles beyond this many get no residual label (those with the largest residuals keep theirs).
+  static constexpr size_t kMaxResidualLabels = 16;
 
  private:
   vtkRenderer* scene_;
