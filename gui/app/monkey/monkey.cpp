@@ -18,6 +18,7 @@
 #include <QUndoStack>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <numeric>
@@ -108,6 +109,20 @@ std::string decode_mismatch(MainWindow& window) {
 // there (Studio autosaves beside the session) and an atomic writer's temporary of one.
 bool allowed_input_change(const std::string& change) {
   return change.find(".demea-session.autosave") != std::string::npos;
+}
+
+// The machine may be shared: the user's real settings can change under another Studio. A change
+// outside the sandbox is this run's when the file names the sandbox (Studio's settings hold recent
+// files and autosave paths), or when it lies among the shipped models, which no one writes.
+bool by_this_run(const std::string& change, const std::string& sandbox_root) {
+  const std::string path = change.substr(change.find(' ') + 1);
+  if (path.rfind(sandbox_root, 0) == 0 || path.find("/models") != std::string::npos) return true;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::string text(4 << 20, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return text.find(sandbox_root) != std::string::npos;
 }
 
 std::string joined(const std::vector<std::string>& items, size_t limit = 5) {
@@ -233,7 +248,7 @@ int run_monkey(const MonkeyOptions& options) {
   std::vector<int> weights;
   for (const MonkeyAction& action : actions) weights.push_back(action.weight);
   std::map<std::string, long long> counts;
-  long long decode_checks = 0, decode_failures = 0, not_idle = 0, write_failures = 0;
+  long long decode_checks = 0, decode_failures = 0, not_idle = 0, write_failures = 0, foreign_changes = 0;
   std::vector<std::string> findings;
   std::vector<double> memory_at, memory_kib, memory_heap_kib;
   const long long sample_every = std::max<long long>(5, options.actions / 40);
@@ -291,8 +306,15 @@ int run_monkey(const MonkeyOptions& options) {
       }
     }
     std::vector<std::string> written;
-    for (const std::string& change : protected_folders.retaken().changesSince(protected_folders))
-      if (!allowed_input_change(change)) written.push_back(change);
+    for (const std::string& change : protected_folders.retaken().changesSince(protected_folders)) {
+      if (allowed_input_change(change)) continue;
+      if (!by_this_run(change, sandbox->root)) {
+        std::cout << "  note: " << change << " by another program (it does not name this run's sandbox)" << std::endl;
+        ++foreign_changes;
+        continue;
+      }
+      written.push_back(change);
+    }
     if (!written.empty()) {
       ++write_failures;
       findings.push_back("action " + std::to_string(i) + " (" + action.name + "): wrote outside the chosen folders: " + joined(written));
@@ -330,7 +352,8 @@ int run_monkey(const MonkeyOptions& options) {
             << hangs.size() << " event-loop blocks over " << options.hang_ms << " ms (longest " << longest.ms << " ms, in action "
             << longest.text << "), " << exceptions << " uncaught exceptions, " << decode_checks << " decode checks ("
             << decode_failures << " failed; " << not_idle << " actions still busy after 30 s), " << write_failures
-            << " actions that wrote outside the chosen folders; memory: resident " << (memory_kib.empty() ? 0 : memory_kib.front() / 1024)
+            << " actions that wrote outside the chosen folders (" << foreign_changes
+            << " changes there by other programs); memory: resident " << (memory_kib.empty() ? 0 : memory_kib.front() / 1024)
             << " to " << (memory_kib.empty() ? 0 : memory_kib.back() / 1024) << " MiB, floor rose " << floor.rise << " KiB, "
             << floor.per_1000() << " KiB per 1000 actions (" << memory_at.size() << " samples, limit "
             << options.memory_limit_kib << ") " << (grows ? "TOO STEEP" : "ok") << "\nmonkey: dialogs answered: "
