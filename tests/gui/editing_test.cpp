@@ -607,6 +607,32 @@ class EditingTest : public QObject {
     QVERIFY(status->text().isEmpty());
   }
 
+  // Found by --monkey (issue 31): a session whose latent is 3e38 in every dimension opened and drew
+  // a mesh of NaNs; sessions that no model can show are refused naming the file, the edit kept.
+  void sessionsNoModelCanShowAreRefusedNamingTheFile() {
+    QTemporaryDir dir;
+    EditingSession session;
+    session.bundle_path = MainWindow::shippedModelPath("hand-demea-8.demea").toStdString();
+    session.edit.pose.latent.assign(8, 3.0e38f);
+    const std::string huge = dir.filePath("huge.demea-session").toStdString();
+    save_session(huge, session);
+    session.edit.pose.latent.assign(8, 0.5f);
+    session.edit.pins[999999] = Eigen::Vector3d::Zero();
+    const std::string pins = dir.filePath("pins.demea-session").toStdString();
+    save_session(pins, session);
+    session.edit.pins.clear();
+    session.keyframes.push_back({1.0, Pose{std::vector<float>(8, -3.0e38f), std::nullopt}});
+    const std::string keys = dir.filePath("keys.demea-session").toStdString();
+    save_session(keys, session);
+    for (const std::string& path : {huge, pins, keys}) {
+      const std::vector<float> before = edit_->state().pose().latent;
+      QVERIFY(!window_->openSession(QString::fromStdString(path)));
+      QVERIFY2(window_->lastError().contains(QString::fromStdString(path)), qPrintable(window_->lastError()));
+      QVERIFY(edit_->state().pose().latent == before || edit_->state().pose().latent == window_->session()->meanLatent());
+      QVERIFY(view_->positions().allFinite());
+    }
+  }
+
   // Found by --monkey (issue 31): 629 nodes box-selected and dragged drew 629 residual labels, and
   // the drag's frames blocked the event loop for up to 0.9 s each on the software renderer; only
   // the largest residuals are labelled now.

@@ -214,6 +214,28 @@ void EditController::onSliderGestureFinished() {
   if (state_.snapshot() != slider_before_) push(tr("Slide latent"), slider_before_);
 }
 
+bool EditController::decodesFinite(const Pose& pose) const {
+  if (!session_) return true;
+  try {
+    const PoseUpdate update = evaluate_pose(session_->model(), pose);
+    return update.vertices.allFinite() && update.nodes.allFinite();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string EditController::unusableReason(const EditSnapshot& snapshot) const {
+  if (!session_) return {};
+  const int nodes = session_->hasGraph() ? static_cast<int>(session_->meshTemplate().graph.num_nodes()) : 0;
+  for (const auto* marks : {&snapshot.pins, &snapshot.handles})
+    for (const auto& [node, position] : *marks)
+      if (node >= nodes)
+        return (marks == &snapshot.pins ? "a pin on node " : "a handle on node ") + std::to_string(node) + ", the model's ED graph has " +
+               std::to_string(nodes) + " nodes";
+  if (!decodesFinite(snapshot.pose)) return "its latent decodes to a mesh with coordinates that are not finite";
+  return {};
+}
+
 QUndoCommand* EditController::restoredStep(const QString& text, EditSnapshot before, EditSnapshot after) {
   return new EditStepCommand(text, std::move(before), std::move(after), [this](const EditSnapshot& s) { apply(s); });
 }

@@ -56,6 +56,11 @@ class EditController : public QObject {
 
   // Replaces the whole edit (a restored session): no undo step, the stack's clean state moves here.
   void loadSnapshot(const EditSnapshot& snapshot);
+  // Whether the model decodes `pose` to finite coordinates (a latent of 3e38 does not).
+  bool decodesFinite(const Pose& pose) const;
+  // Why this model cannot show `snapshot` (its pose does not decode to finite coordinates, a pin or
+  // handle names a node its graph does not have); empty when it can.
+  std::string unusableReason(const EditSnapshot& snapshot) const;
   // Shows `snapshot` as the edit (state, panels, view) without touching the undo stack.
   void showSnapshot(const EditSnapshot& snapshot) { apply(snapshot); }
   // An undo step of this controller from `before` to `after`, for an undo history rebuilt from an

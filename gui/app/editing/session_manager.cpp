@@ -181,7 +181,7 @@ void SessionManager::save(const QString& path) {
   emit saved(session_path_);
 }
 
-void SessionManager::applySession(const EditingSession& session) {
+void SessionManager::applySession(const EditingSession& session, const std::string& where) {
   const QString bundle = QString::fromStdString(session.bundle_path);
   if (!QFileInfo::exists(bundle))
     throw Error(bundle.toStdString(), "(the session's model bundle) does not exist");
@@ -193,6 +193,13 @@ void SessionManager::applySession(const EditingSession& session) {
   if (snapshot.pose.latent.size() != edit_->state().pose().latent.size())
     throw Error(bundle.toStdString(), "has latent size " + std::to_string(edit_->state().pose().latent.size()) +
                                           ", the session's latent has " + std::to_string(snapshot.pose.latent.size()));
+  // What a session file may say but no model can show (found by --monkey, issue 31): a latent whose
+  // decode is not finite (3e38 in every dimension drew a mesh of NaNs), pins and handles on nodes
+  // the graph does not have.
+  if (const std::string why = edit_->unusableReason(snapshot); !why.empty()) throw Error(where, why);
+  for (size_t k = 0; k < session.keyframes.size(); ++k)
+    if (!edit_->decodesFinite(session.keyframes[k].pose))
+      throw Error(where, "keyframe " + std::to_string(k) + " decodes to a mesh with coordinates that are not finite");
   edit_->loadSnapshot(snapshot);
   keyframes_ = session.keyframes;
   emit keyframesChanged();
@@ -215,7 +222,7 @@ void SessionManager::setKeyframes(std::vector<Keyframe> keys) {
 
 void SessionManager::open(const QString& path) {
   const EditingSession session = load_session(path.toStdString());
-  applySession(session);
+  applySession(session, path.toStdString());
   session_path_ = QFileInfo(path).absoluteFilePath();
   dirty_since_autosave_ = false;
 }
@@ -289,7 +296,7 @@ void SessionManager::restore(const QString& autosave_path) {
   const EditingSession session = session_from_json(j, autosave_path.toStdString());
   std::optional<EditHistory> history;
   if (j.contains("history")) history = history_from_json(j.at("history"), autosave_path.toStdString());
-  applySession(session);
+  applySession(session, autosave_path.toStdString());
   if (history) rebuildHistory(*history, session.edit);
   session_path_ = j.contains("autosave_of") && j.at("autosave_of").is_string()
                       ? QString::fromStdString(j.at("autosave_of").get<std::string>())

@@ -69,7 +69,7 @@ class SessionManager : public QObject {
   void failed(const QString& title, const QString& message);
 
  private:
-  void applySession(const EditingSession& session);
+  void applySession(const EditingSession& session, const std::string& where);  // throws Error(where, ...)
   void rebuildHistory(const EditHistory& history, const EditSnapshot& current);
   void removeAutosave();
   void changed();  // something to autosave: starts the quick autosave's wait
