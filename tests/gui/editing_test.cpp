@@ -36,6 +36,7 @@
 #include "editing/session_manager.hpp"
 #include "panels/latent_panel.hpp"
 #include "main_window.hpp"
+#include "views/edit_overlay.hpp"
 #include "views/mesh_view.hpp"
 #include "model_session.hpp"
 #include "panels/timeline_panel.hpp"
@@ -606,6 +607,48 @@ class EditingTest : public QObject {
     QVERIFY(status->text().isEmpty());
   }
 
+  // Found by --monkey (issue 31): a session whose latent is 3e38 in every dimension opened and drew
+  // a mesh of NaNs; sessions that no model can show are refused naming the file, the edit kept.
+  void sessionsNoModelCanShowAreRefusedNamingTheFile() {
+    QTemporaryDir dir;
+    EditingSession session;
+    session.bundle_path = MainWindow::shippedModelPath("hand-demea-8.demea").toStdString();
+    session.edit.pose.latent.assign(8, 3.0e38f);
+    const std::string huge = dir.filePath("huge.demea-session").toStdString();
+    save_session(huge, session);
+    session.edit.pose.latent.assign(8, 0.5f);
+    session.edit.pins[999999] = Eigen::Vector3d::Zero();
+    const std::string pins = dir.filePath("pins.demea-session").toStdString();
+    save_session(pins, session);
+    session.edit.pins.clear();
+    session.keyframes.push_back({1.0, Pose{std::vector<float>(8, -3.0e38f), std::nullopt}});
+    const std::string keys = dir.filePath("keys.demea-session").toStdString();
+    save_session(keys, session);
+    for (const std::string& path : {huge, pins, keys}) {
+      const std::vector<float> before = edit_->state().pose().latent;
+      QVERIFY(!window_->openSession(QString::fromStdString(path)));
+      QVERIFY2(window_->lastError().contains(QString::fromStdString(path)), qPrintable(window_->lastError()));
+      QVERIFY(edit_->state().pose().latent == before || edit_->state().pose().latent == window_->session()->meanLatent());
+      QVERIFY(view_->positions().allFinite());
+    }
+  }
+
+  // Found by --monkey (issue 31): 629 nodes box-selected and dragged drew 629 residual labels, and
+  // the drag's frames blocked the event loop for up to 0.9 s each on the software renderer; only
+  // the largest residuals are labelled now.
+  void aDragOfHundredsOfNodesLabelsOnlyTheLargestResiduals() {
+    EditOverlay overlay(view_->renderer());
+    const Vertices nodes = Vertices::Random(300, 3);
+    EditMarkers markers;
+    for (int l = 0; l < 300; ++l)
+      markers.handles.push_back({l, Eigen::Vector3d(nodes.row(l).transpose()) + Eigen::Vector3d(0.001 * l, 0, 0), 0.001 * l});
+    overlay.show(nodes, markers, 0.01);
+    QCOMPARE(overlay.labelCount(), static_cast<int>(EditOverlay::kMaxResidualLabels));
+    markers.handles.resize(5);
+    overlay.show(nodes, markers, 0.01);
+    QCOMPARE(overlay.labelCount(), 5);
+  }
+
   void crashRecoveryOffersTheAutosaveAfterSigkill() {
     for (const QString& stale : SessionManager::pendingRecoveries()) SessionManager::discard(stale);
     QProcess child;
@@ -652,6 +695,18 @@ class EditingTest : public QObject {
     QVERIFY((edit_->state().pins().at(pin[0].get<int>()) - held).norm() < 1e-9);
     QVERIFY(window_->isWindowModified());
     QVERIFY(SessionManager::pendingRecoveries().isEmpty());  // restored: the offer is not repeated
+    // The undo history came back too (issue 31): the pin and the latent change, each undoable.
+    QUndoStack* stack = edit_->undoStack();
+    QCOMPARE(stack->count(), 2);
+    QCOMPARE(stack->index(), 2);
+    stack->undo();
+    QVERIFY(settle(edit_));
+    QCOMPARE(edit_->state().pins().size(), expected.at("pins").size());
+    QVERIFY(edit_->state().pose().latent != expected.at("latent").get<std::vector<float>>());
+    stack->undo();
+    QVERIFY(settle(edit_));
+    QVERIFY(edit_->state().pins().empty());
+    QCOMPARE(edit_->state().pose().latent, window_->session()->meanLatent());
   }
 
   void cleanupTestCase() { window_.reset(); }

@@ -8,8 +8,10 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <future>
 #include <fstream>
 #include <iterator>
 
@@ -163,3 +165,85 @@ TEST(SessionFileFuzzFindings, MalformedFieldsAreRefusedNamingTheFile) {
 }
 
 }  // namespace
+
+// The undo history an autosave keeps for crash recovery (issue 31): written and read back step for
+// step, snapshots shared between neighbouring steps, and a malformed one refused naming the file.
+TEST(SessionFileHistory, UndoHistoryRoundTripsAndMalformedOnesAreRefused) {
+  EditHistory history;
+  EditSnapshot a, b, c;
+  a.pose.latent = {0.f, 1.f};
+  b = a;
+  b.pose.latent[1] = 2.5f;
+  b.pins[3] = Eigen::Vector3d(0.1, 0.2, 0.3);
+  c = b;
+  c.handles[7] = Eigen::Vector3d(1, 2, 3);
+  c.pose.ed = demea::edit::NodeTransforms::identity(9);
+  c.solver.kind = demea::edit::SolverKind::Hybrid;
+  history.steps.push_back({"Change latent", false, a, b, {}, {}});
+  history.steps.push_back({"Drag 1 node", false, b, c, {}, {}});
+  Keyframe key;
+  key.time = 0.5;
+  key.pose = c.pose;
+  history.steps.push_back({"Add keyframe at 0.50 s", true, {}, {}, {}, {key}});
+  history.index = 2;
+  const nlohmann::json j = history_to_json(history);
+  EXPECT_EQ(j.at("snapshots").size(), 3u);  // a, b, c once each
+  const EditHistory read = history_from_json(nlohmann::json::parse(j.dump()), "x.autosave");
+  ASSERT_EQ(read.steps.size(), 3u);
+  EXPECT_EQ(read.index, 2);
+  EXPECT_EQ(read.steps[0].text, "Change latent");
+  EXPECT_TRUE(read.steps[0].edit_before == a && read.steps[0].edit_after == b);
+  EXPECT_TRUE(read.steps[1].edit_before == b && read.steps[1].edit_after == c);
+  EXPECT_TRUE(read.steps[2].keyframes);
+  ASSERT_EQ(read.steps[2].keys_after.size(), 1u);
+  EXPECT_EQ(read.steps[2].keys_after[0].time, 0.5);
+  EXPECT_TRUE(read.steps[2].keys_after[0].pose == c.pose);
+  for (const char* bad : {R"({"snapshots": [], "steps": [{"before": 0, "after": 0}], "index": 0})",
+                          R"({"snapshots": [], "steps": [], "index": 1})", R"({"steps": [], "index": 0})",
+                          R"({"snapshots": {}, "steps": [], "index": 0})", R"({"snapshots": [], "steps": [], "index": -1})"}) {
+    try {
+      history_from_json(nlohmann::json::parse(bad), "x.autosave");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const demea::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("x.autosave"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Found by --monkey (issue 31): a FIFO named like a session froze Studio in open(); a session, an
+// autosave or a bundle to hash that is a FIFO or a folder is refused at once, naming it.
+TEST(SessionFileSpecialFiles, AFifoOrAFolderIsRefusedAtOnceNamingIt) {
+  const fs::path dir = fs::temp_directory_path() / "demea_session_special";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "folder.demea-session");
+  const std::string fifo = (dir / "fifo.demea-session").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  for (const std::string& path : {fifo, (dir / "folder.demea-session").string()}) {
+    auto session = std::async(std::launch::async, [path] {
+      try {
+        load_session(path);
+      } catch (const demea::Error& e) {
+        return std::string(e.what());
+      }
+      return std::string("accepted");
+    });
+    auto sha = std::async(std::launch::async, [path] {
+      try {
+        file_sha256(path);
+      } catch (const demea::Error& e) {
+        return std::string(e.what());
+      }
+      return std::string("accepted");
+    });
+    const bool ready = session.wait_for(std::chrono::seconds(10)) == std::future_status::ready &&
+                       sha.wait_for(std::chrono::seconds(10)) == std::future_status::ready;
+    if (!ready) {
+      std::ofstream unblock(path);  // lets the blocked reader end
+      std::ofstream again(path);
+      FAIL() << path << ": a reader blocked";
+    }
+    EXPECT_NE(session.get().find(path), std::string::npos);
+    EXPECT_NE(sha.get().find("not a regular file"), std::string::npos);
+  }
+  fs::remove_all(dir);
+}
