@@ -39,4 +39,14 @@ FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y)
   return {lowest(n - quarter) - lowest(0), middle(n - quarter) - middle(0)};
 }
 
+FloorRise half_floor_rise(const std::vector<double>& x, const std::vector<double>& y, bool second) {
+  const size_t middle = x.size() / 2, from = second ? middle : 0, to = second ? x.size() : std::min(x.size(), middle + 1);
+  return floor_rise({x.begin() + from, x.begin() + to}, {y.begin() + from, y.begin() + to});
+}
+
+bool floor_keeps_rising(const std::vector<double>& x, const std::vector<double>& y, double limit_kib) {
+  return floor_rise(x, y).grows(limit_kib) && half_floor_rise(x, y, false).grows(limit_kib) &&
+         half_floor_rise(x, y, true).grows(limit_kib);
+}
+
 }  // namespace demea::studio

@@ -36,4 +36,13 @@ struct FloorRise {
 
 FloorRise floor_rise(const std::vector<double>& x, const std::vector<double>& y);
 
+// The floor over the first or the second half of the samples (they share the middle one).
+FloorRise half_floor_rise(const std::vector<double>& x, const std::vector<double>& y, bool second);
+
+// The verdict: growth that goes on, the floor rising faster than `limit_kib` per 1000 over all the
+// samples and over each half. A leak or a cache that keeps growing lifts both halves; memory taken
+// once, at a moment that depends on the machine's load, lifts one (measured: 3.8 MiB at the first
+// of ten bundle cycles in a loaded full ctest run, none in the same build's run alone).
+bool floor_keeps_rising(const std::vector<double>& x, const std::vector<double>& y, double limit_kib);
+
 }  // namespace demea::studio

@@ -55,18 +55,8 @@ struct Phase {
   // The resident set's floor, and least-squares slopes in KiB per 1000 operations of the resident
   // set and of the heap in use.
   FloorRise floor() const { return floor_rise(at, kib); }
-  // The floor over the first and over the second half of the samples (they share the middle one).
-  FloorRise half_floor(bool second) const {
-    const size_t middle = at.size() / 2, from = second ? middle : 0, to = second ? at.size() : middle + 1;
-    return floor_rise({at.begin() + from, at.begin() + to}, {kib.begin() + from, kib.begin() + to});
-  }
-  // The verdict: growth that goes on, the floor rising too fast over the whole phase and over each
-  // half. A leak or a cache that keeps growing lifts both halves; memory taken once, at a moment
-  // that depends on the machine's load, lifts one (measured: 3.8 MiB at the first of ten bundle
-  // cycles in a loaded full ctest run, none in the same build's run alone).
-  bool grows(double limit_kib) const {
-    return floor().grows(limit_kib) && half_floor(false).grows(limit_kib) && half_floor(true).grows(limit_kib);
-  }
+  FloorRise half_floor(bool second) const { return half_floor_rise(at, kib, second); }
+  bool grows(double limit_kib) const { return floor_keeps_rising(at, kib, limit_kib); }
   double fitted_slope() const { return slope_per_1000(at, kib); }
   double heap_slope() const { return slope_per_1000(at, heap_kib); }
   // Runs operation(i) for i = 1 .. warmup + count, and idle() before each sample; false as soon as

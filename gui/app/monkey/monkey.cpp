@@ -345,7 +345,7 @@ int run_monkey(const MonkeyOptions& options) {
   const long long exceptions = application->uncaughtExceptions();
   if (exceptions > 0) findings.push_back(std::to_string(exceptions) + " exceptions escaped event handlers (printed above)");
   const FloorRise floor = floor_rise(memory_at, memory_kib);
-  const bool grows = floor.grows(options.memory_limit_kib);
+  const bool grows = floor_keeps_rising(memory_at, memory_kib, options.memory_limit_kib);
   if (grows) findings.push_back("the resident set's floor rose " + std::to_string(floor.rise) + " KiB");
 
   std::cout << "monkey: seed " << options.seed << ", " << options.actions << " actions in " << seconds << " s: 0 crashes, "
