@@ -607,6 +607,22 @@ class EditingTest : public QObject {
     QVERIFY(status->text().isEmpty());
   }
 
+  // Found by --monkey (issue 31, seed 2): Cancel solve (Esc) right after an undo dropped the undo's
+  // evaluation, and the view kept the previous pose while the sliders and the edit had the undone one.
+  void cancelRightAfterAnUndoStillShowsTheUndonePose() {
+    for (int k = 0; k < 5; ++k) {
+      window_->latentPanel()->setValue(2, 0.3f * static_cast<float>(k + 1));
+      QVERIFY(settle(edit_));
+      edit_->undoStack()->undo();
+      edit_->cancelSolve();
+      QVERIFY(settle(edit_));
+      QVERIFY(edit_->shownPose() == edit_->state().pose());
+      QVERIFY(window_->latentPanel()->latent() == edit_->state().pose().latent);
+      const Vertices expected = evaluate_pose(window_->session()->model(), edit_->state().pose()).vertices;
+      QVERIFY((view_->positions() - expected).cwiseAbs().maxCoeff() < 1e-9);
+    }
+  }
+
   // Found by --monkey (issue 31): a session whose latent is 3e38 in every dimension opened and drew
   // a mesh of NaNs; sessions that no model can show are refused naming the file, the edit kept.
   void sessionsNoModelCanShowAreRefusedNamingTheFile() {

@@ -164,6 +164,7 @@ void EditController::commitDrag() {
   state_.setPose(last_solve_.pose);
   state_.setHandleTargets(drag_targets_);
   drag_targets_.clear();
+  showLatentInPanel(state_.pose().latent);  // a slider moved while the drag finished shows the committed latent
   push(tr("Drag %1").arg(nodes_text(drag_start_.size())), drag_before_);
 }
 
@@ -386,7 +387,13 @@ std::vector<int> EditController::withCounterparts(const std::set<int>& nodes) co
 void EditController::cancelSolve() {
   if (!worker_) return;
   worker_->cancel();
-  if (!drag_finishing_) return;
+  if (!drag_finishing_) {
+    // What was cancelled may have been the evaluation of an undo, a redo, a re-encode or a timeline
+    // pose: the view must still come to show the edit's pose (found by --monkey, issue 31: after
+    // Cancel the view kept the previous pose while the sliders and the edit had the new one).
+    if (!dragging_ && shown_.pose != state_.pose()) display(state_.pose());
+    return;
+  }
   // A dropped request never reports: let the running one stop, take what it reported, and end
   // the drag on the last result of this drag (or where it began when there is none).
   worker_->waitForIdle(5000);
@@ -398,6 +405,7 @@ void EditController::cancelSolve() {
     drag_finishing_ = false;
     drag_targets_.clear();
     state_.restore(drag_before_);
+    showLatentInPanel(state_.pose().latent);
     display(state_.pose());
   }
   solver_panel_->setSolving(false);

@@ -105,10 +105,12 @@ std::string decode_mismatch(MainWindow& window) {
   return {};
 }
 
-// Files that may appear in the input folder: an autosave beside a session the run opened from
-// there (Studio autosaves beside the session) and an atomic writer's temporary of one.
-bool allowed_input_change(const std::string& change) {
-  return change.find(".demea-session.autosave") != std::string::npos;
+// What may change in the input folder: an autosave beside a session the run opened from there
+// (Studio autosaves beside the session), and that session itself, which Edit ▸ Save session
+// (Ctrl+S) writes back to where it was opened.
+bool allowed_input_change(const std::string& change, const QString& session_path) {
+  if (change.find(".demea-session.autosave") != std::string::npos) return true;
+  return !session_path.isEmpty() && change == "changed " + session_path.toStdString();
 }
 
 // The machine may be shared: the user's real settings can change under another Studio. A change
@@ -307,7 +309,7 @@ int run_monkey(const MonkeyOptions& options) {
     }
     std::vector<std::string> written;
     for (const std::string& change : protected_folders.retaken().changesSince(protected_folders)) {
-      if (allowed_input_change(change)) continue;
+      if (allowed_input_change(change, window.sessionManager()->sessionPath())) continue;
       if (!by_this_run(change, sandbox->root)) {
         std::cout << "  note: " << change << " by another program (it does not name this run's sandbox)" << std::endl;
         ++foreign_changes;
