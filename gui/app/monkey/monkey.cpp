@@ -38,6 +38,7 @@
 #include "monkey/monkey_sandbox.hpp"
 #include "panels/latent_panel.hpp"
 #include "studio_application.hpp"
+#include "views/comparison_window.hpp"
 #include "views/mesh_view.hpp"
 #include "workers/async_task.hpp"
 #include "workers/decode_worker.hpp"
@@ -326,7 +327,15 @@ int run_monkey(const MonkeyOptions& options) {
     watchdog.resume();
     if (state_log.active()) state_log.note();
     if (options.pause_ms > 0) settle(options.pause_ms);
-    if (idle && (i + 1) % sample_every == 0) {
+    if (idle && (i + 1) % sample_every == 0 && i + 1 > options.actions / 10) {  // the first tenth warms up
+      // What grows on purpose is let go first, as the soak clears its undo history: the bundles
+      // added to the comparison window and the undo history (a leak stays).
+      if (ComparisonWindow* comparison = window.comparisonWindow(); comparison && comparison->bundleCount() > 0) {
+        std::cout << "  memory sample: closed the comparison's " << comparison->bundleCount() << " bundles" << std::endl;
+        comparison->clearBundles();
+      }
+      window.editController()->undoStack()->clear();
+      wait_for_idle(window, 5000);
       const long long before = release.releases();
       if (wait_until([&] { return release.releases() > before; }, 3000)) {
         memory_at.push_back(static_cast<double>(i + 1));
