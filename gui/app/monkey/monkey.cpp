@@ -44,6 +44,7 @@
 #include "workers/decode_worker.hpp"
 #include "workers/polled_job.hpp"
 #include "demea/core/install_paths.hpp"
+#include "demea/nn/tensor_memory.hpp"
 #endif
 
 namespace demea::studio {
@@ -253,7 +254,7 @@ int run_monkey(const MonkeyOptions& options) {
   std::map<std::string, long long> counts;
   long long decode_checks = 0, decode_failures = 0, not_idle = 0, write_failures = 0, foreign_changes = 0;
   std::vector<std::string> findings;
-  std::vector<double> memory_at, memory_kib, memory_heap_kib;
+  std::vector<double> memory_at, memory_kib, memory_heap_kib, memory_block_kib;
   const long long sample_every = std::max<long long>(5, options.actions / 40);
   QElapsedTimer clock;
   clock.start();
@@ -339,8 +340,13 @@ int run_monkey(const MonkeyOptions& options) {
       const long long before = release.releases();
       if (wait_until([&] { return release.releases() > before; }, 3000)) {
         memory_at.push_back(static_cast<double>(i + 1));
-        memory_kib.push_back(resident_kib());
+        // The tensor block cache keeps up to 1 GiB of freed blocks for the next tensors of their size
+        // on purpose: a random run's one large solve (629 handles) raised the resident set by
+        // 150 MiB that the cache then held. The floor is judged without the cache's blocks.
+        const double blocks = static_cast<double>(tensor_block_stats().mapped_bytes) / 1024.0;
+        memory_kib.push_back(resident_kib() - blocks);
         memory_heap_kib.push_back(heap_in_use_kib());
+        memory_block_kib.push_back(blocks);
       }
     }
   }
@@ -364,15 +370,16 @@ int run_monkey(const MonkeyOptions& options) {
             << longest.text << "), " << exceptions << " uncaught exceptions, " << decode_checks << " decode checks ("
             << decode_failures << " failed; " << not_idle << " actions still busy after 30 s), " << write_failures
             << " actions that wrote outside the chosen folders (" << foreign_changes
-            << " changes there by other programs); memory: resident " << (memory_kib.empty() ? 0 : memory_kib.front() / 1024)
+            << " changes there by other programs); memory: resident without the tensor block cache " << (memory_kib.empty() ? 0 : memory_kib.front() / 1024)
             << " to " << (memory_kib.empty() ? 0 : memory_kib.back() / 1024) << " MiB, floor rose " << floor.rise << " KiB, "
             << floor.per_1000() << " KiB per 1000 actions (" << memory_at.size() << " samples, limit "
             << options.memory_limit_kib << ") " << (grows ? "TOO STEEP" : "ok") << "\nmonkey: dialogs answered: "
             << answered_text(answerer) << "\nmonkey: actions:";
   for (const auto& [name, count] : counts) std::cout << " " << name << " " << count << ";";
-  std::cout << "\nmonkey: after action: resident MiB / heap in use MiB:";
+  std::cout << "\nmonkey: after action: resident without the tensor block cache MiB / heap in use MiB / cached tensor blocks MiB:";
   for (size_t k = 0; k < memory_at.size(); ++k)
-    std::cout << " " << memory_at[k] << ":" << memory_kib[k] / 1024 << "/" << memory_heap_kib[k] / 1024;
+    std::cout << " " << memory_at[k] << ":" << memory_kib[k] / 1024 << "/" << memory_heap_kib[k] / 1024 << "/"
+              << memory_block_kib[k] / 1024;
   std::cout << "\n";
   for (const std::string& finding : findings) std::cout << "FINDING: " << finding << "\n";
   const bool passed = findings.empty();
