@@ -207,6 +207,8 @@ class CharacterTest : public QObject {
     QVERIFY(!dialog->showsProgress());
     QVERIFY(!dialog->job()->running());
     QCOMPARE(window_->documentPath(), opened);
+    // Found by --monkey (issue 31): the failed build left its empty work folder beside the bundle.
+    QVERIFY(!QFileInfo::exists(dir_.filePath("human.demea.work")));
     dialog->close();
   }
 

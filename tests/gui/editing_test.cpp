@@ -623,6 +623,22 @@ class EditingTest : public QObject {
     }
   }
 
+  // Found by --monkey (issue 31, seed 2, action 3992): an undo and a redo in quick succession came
+  // back to the pose on screen while the undo's evaluation was in flight; that evaluation then
+  // drew the undone pose over the edit's.
+  void undoThenRedoAtOnceEndsOnTheRedonePose() {
+    window_->latentPanel()->setValue(3, 0.7f);
+    QVERIFY(settle(edit_));
+    for (int k = 0; k < 5; ++k) {
+      edit_->undoStack()->undo();
+      edit_->undoStack()->redo();
+      QVERIFY(settle(edit_));
+      QVERIFY(edit_->shownPose() == edit_->state().pose());
+      const Vertices expected = evaluate_pose(window_->session()->model(), edit_->state().pose()).vertices;
+      QVERIFY((view_->positions() - expected).cwiseAbs().maxCoeff() < 1e-9);
+    }
+  }
+
   // Found by --monkey (issue 31): a session whose latent is 3e38 in every dimension opened and drew
   // a mesh of NaNs; sessions that no model can show are refused naming the file, the edit kept.
   void sessionsNoModelCanShowAreRefusedNamingTheFile() {

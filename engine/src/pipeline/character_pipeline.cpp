@@ -93,6 +93,10 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   report.work_dir = character_work_dir(out);
   const std::string data_dir = (fs::path(report.work_dir) / "data").string();
   const std::string template_path = (fs::path(report.work_dir) / "template.demea-template").string();
+  // The work folder is kept for "Continue the earlier run"; one this call made is removed again
+  // when the asset gives no poses at all (found by Studio's --monkey, issue 31: a session file
+  // picked as the asset left an empty `.work` folder beside it).
+  const bool fresh_work_dir = !fs::exists(report.work_dir);
   fs::create_directories(report.work_dir);
 
   PoseDatasetOptions pose;
@@ -109,7 +113,13 @@ CharacterReport build_character_model(const std::string& asset, const std::strin
   report.reused_dataset = options.resume && dataset_matches(data_dir, pose, asset);
   if (!report.reused_dataset) {
     fs::remove_all(data_dir);
-    generate_pose_dataset(asset, data_dir, pose, progress_for(stage_progress, CharacterStage::Poses));
+    try {
+      generate_pose_dataset(asset, data_dir, pose, progress_for(stage_progress, CharacterStage::Poses));
+    } catch (...) {
+      std::error_code error;
+      if (fresh_work_dir) fs::remove_all(report.work_dir, error);
+      throw;
+    }
   }
 
   const nlohmann::json check = check_dataset(data_dir, progress_for(stage_progress, CharacterStage::Check));

@@ -246,7 +246,10 @@ void EditController::push(const QString& text, const EditSnapshot& before) {
 }
 
 void EditController::apply(const EditSnapshot& snapshot) {
-  const bool pose_changed = snapshot.pose != shown_.pose;
+  // While an evaluation is in flight the view is about to show its pose, not shown_.pose: an undo
+  // and a redo in quick succession came back to the pose on screen, skipped the display, and the
+  // undo's evaluation then drew its pose over the edit's (found by --monkey 10000 seed 2, action 3992).
+  const bool pose_changed = snapshot.pose != shown_.pose || (worker_ && worker_->busy());
   state_.restore(snapshot);
   solver_panel_->setSettings(snapshot.solver);
   updateSymmetry();

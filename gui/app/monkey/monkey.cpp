@@ -310,7 +310,9 @@ int run_monkey(const MonkeyOptions& options) {
       }
     }
     std::vector<std::string> written;
-    for (const std::string& change : protected_folders.retaken().changesSince(protected_folders)) {
+    const std::vector<std::string> changes = protected_folders.retaken().changesSince(protected_folders);
+    if (!changes.empty()) protected_folders = protected_folders.retaken();  // each change noted once
+    for (const std::string& change : changes) {
       if (allowed_input_change(change, window.sessionManager()->sessionPath())) continue;
       if (!by_this_run(change, sandbox->root)) {
         std::cout << "  note: " << change << " by another program (it does not name this run's sandbox)" << std::endl;
@@ -323,7 +325,6 @@ int run_monkey(const MonkeyOptions& options) {
       ++write_failures;
       findings.push_back("action " + std::to_string(i) + " (" + action.name + "): wrote outside the chosen folders: " + joined(written));
       std::cout << "  WROTE OUTSIDE THE CHOSEN FOLDERS: " << joined(written) << std::endl;
-      protected_folders = protected_folders.retaken();
     }
     watchdog.resume();
     if (state_log.active()) state_log.note();
