@@ -164,6 +164,7 @@ void EditController::commitDrag() {
   state_.setPose(last_solve_.pose);
   state_.setHandleTargets(drag_targets_);
   drag_targets_.clear();
+  showLatentInPanel(state_.pose().latent);  // a slider moved while the drag finished shows the committed latent
   push(tr("Drag %1").arg(nodes_text(drag_start_.size())), drag_before_);
 }
 
@@ -245,7 +246,10 @@ void EditController::push(const QString& text, const EditSnapshot& before) {
 }
 
 void EditController::apply(const EditSnapshot& snapshot) {
-  const bool pose_changed = snapshot.pose != shown_.pose;
+  // While an evaluation is in flight the view is about to show its pose, not shown_.pose: an undo
+  // and a redo in quick succession came back to the pose on screen, skipped the display, and the
+  // undo's evaluation then drew its pose over the edit's (found by --monkey 10000 seed 2, action 3992).
+  const bool pose_changed = snapshot.pose != shown_.pose || (worker_ && worker_->busy());
   state_.restore(snapshot);
   solver_panel_->setSettings(snapshot.solver);
   updateSymmetry();
@@ -386,7 +390,13 @@ std::vector<int> EditController::withCounterparts(const std::set<int>& nodes) co
 void EditController::cancelSolve() {
   if (!worker_) return;
   worker_->cancel();
-  if (!drag_finishing_) return;
+  if (!drag_finishing_) {
+    // What was cancelled may have been the evaluation of an undo, a redo, a re-encode or a timeline
+    // pose: the view must still come to show the edit's pose (found by --monkey, issue 31: after
+    // Cancel the view kept the previous pose while the sliders and the edit had the new one).
+    if (!dragging_ && shown_.pose != state_.pose()) display(state_.pose());
+    return;
+  }
   // A dropped request never reports: let the running one stop, take what it reported, and end
   // the drag on the last result of this drag (or where it began when there is none).
   worker_->waitForIdle(5000);
@@ -398,6 +408,7 @@ void EditController::cancelSolve() {
     drag_finishing_ = false;
     drag_targets_.clear();
     state_.restore(drag_before_);
+    showLatentInPanel(state_.pose().latent);
     display(state_.pose());
   }
   solver_panel_->setSolving(false);

@@ -38,11 +38,13 @@
 #include "monkey/monkey_sandbox.hpp"
 #include "panels/latent_panel.hpp"
 #include "studio_application.hpp"
+#include "views/comparison_window.hpp"
 #include "views/mesh_view.hpp"
 #include "workers/async_task.hpp"
 #include "workers/decode_worker.hpp"
 #include "workers/polled_job.hpp"
 #include "demea/core/install_paths.hpp"
+#include "demea/nn/tensor_memory.hpp"
 #endif
 
 namespace demea::studio {
@@ -105,10 +107,12 @@ std::string decode_mismatch(MainWindow& window) {
   return {};
 }
 
-// Files that may appear in the input folder: an autosave beside a session the run opened from
-// there (Studio autosaves beside the session) and an atomic writer's temporary of one.
-bool allowed_input_change(const std::string& change) {
-  return change.find(".demea-session.autosave") != std::string::npos;
+// What may change in the input folder: an autosave beside a session the run opened from there
+// (Studio autosaves beside the session), and that session itself, which Edit ▸ Save session
+// (Ctrl+S) writes back to where it was opened.
+bool allowed_input_change(const std::string& change, const QString& session_path) {
+  if (change.find(".demea-session.autosave") != std::string::npos) return true;
+  return !session_path.isEmpty() && change == "changed " + session_path.toStdString();
 }
 
 // The machine may be shared: the user's real settings can change under another Studio. A change
@@ -250,7 +254,7 @@ int run_monkey(const MonkeyOptions& options) {
   std::map<std::string, long long> counts;
   long long decode_checks = 0, decode_failures = 0, not_idle = 0, write_failures = 0, foreign_changes = 0;
   std::vector<std::string> findings;
-  std::vector<double> memory_at, memory_kib, memory_heap_kib;
+  std::vector<double> memory_at, memory_kib, memory_heap_kib, memory_block_kib;
   const long long sample_every = std::max<long long>(5, options.actions / 40);
   QElapsedTimer clock;
   clock.start();
@@ -306,8 +310,10 @@ int run_monkey(const MonkeyOptions& options) {
       }
     }
     std::vector<std::string> written;
-    for (const std::string& change : protected_folders.retaken().changesSince(protected_folders)) {
-      if (allowed_input_change(change)) continue;
+    const std::vector<std::string> changes = protected_folders.retaken().changesSince(protected_folders);
+    if (!changes.empty()) protected_folders = protected_folders.retaken();  // each change noted once
+    for (const std::string& change : changes) {
+      if (allowed_input_change(change, window.sessionManager()->sessionPath())) continue;
       if (!by_this_run(change, sandbox->root)) {
         std::cout << "  note: " << change << " by another program (it does not name this run's sandbox)" << std::endl;
         ++foreign_changes;
@@ -319,17 +325,29 @@ int run_monkey(const MonkeyOptions& options) {
       ++write_failures;
       findings.push_back("action " + std::to_string(i) + " (" + action.name + "): wrote outside the chosen folders: " + joined(written));
       std::cout << "  WROTE OUTSIDE THE CHOSEN FOLDERS: " << joined(written) << std::endl;
-      protected_folders = protected_folders.retaken();
     }
     watchdog.resume();
     if (state_log.active()) state_log.note();
     if (options.pause_ms > 0) settle(options.pause_ms);
-    if (idle && (i + 1) % sample_every == 0) {
+    if (idle && (i + 1) % sample_every == 0 && i + 1 > options.actions / 10) {  // the first tenth warms up
+      // What grows on purpose is let go first, as the soak clears its undo history: the bundles
+      // added to the comparison window and the undo history (a leak stays).
+      if (ComparisonWindow* comparison = window.comparisonWindow(); comparison && comparison->bundleCount() > 0) {
+        std::cout << "  memory sample: closed the comparison's " << comparison->bundleCount() << " bundles" << std::endl;
+        comparison->clearBundles();
+      }
+      window.editController()->undoStack()->clear();
+      wait_for_idle(window, 5000);
       const long long before = release.releases();
       if (wait_until([&] { return release.releases() > before; }, 3000)) {
         memory_at.push_back(static_cast<double>(i + 1));
-        memory_kib.push_back(resident_kib());
+        // The tensor block cache keeps up to 1 GiB of freed blocks for the next tensors of their size
+        // on purpose: a random run's one large solve (629 handles) raised the resident set by
+        // 150 MiB that the cache then held. The floor is judged without the cache's blocks.
+        const double blocks = static_cast<double>(tensor_block_stats().mapped_bytes) / 1024.0;
+        memory_kib.push_back(resident_kib() - blocks);
         memory_heap_kib.push_back(heap_in_use_kib());
+        memory_block_kib.push_back(blocks);
       }
     }
   }
@@ -353,15 +371,16 @@ int run_monkey(const MonkeyOptions& options) {
             << longest.text << "), " << exceptions << " uncaught exceptions, " << decode_checks << " decode checks ("
             << decode_failures << " failed; " << not_idle << " actions still busy after 30 s), " << write_failures
             << " actions that wrote outside the chosen folders (" << foreign_changes
-            << " changes there by other programs); memory: resident " << (memory_kib.empty() ? 0 : memory_kib.front() / 1024)
+            << " changes there by other programs); memory: resident without the tensor block cache " << (memory_kib.empty() ? 0 : memory_kib.front() / 1024)
             << " to " << (memory_kib.empty() ? 0 : memory_kib.back() / 1024) << " MiB, floor rose " << floor.rise << " KiB, "
             << floor.per_1000() << " KiB per 1000 actions (" << memory_at.size() << " samples, limit "
             << options.memory_limit_kib << ") " << (grows ? "TOO STEEP" : "ok") << "\nmonkey: dialogs answered: "
             << answered_text(answerer) << "\nmonkey: actions:";
   for (const auto& [name, count] : counts) std::cout << " " << name << " " << count << ";";
-  std::cout << "\nmonkey: after action: resident MiB / heap in use MiB:";
+  std::cout << "\nmonkey: after action: resident without the tensor block cache MiB / heap in use MiB / cached tensor blocks MiB:";
   for (size_t k = 0; k < memory_at.size(); ++k)
-    std::cout << " " << memory_at[k] << ":" << memory_kib[k] / 1024 << "/" << memory_heap_kib[k] / 1024;
+    std::cout << " " << memory_at[k] << ":" << memory_kib[k] / 1024 << "/" << memory_heap_kib[k] / 1024 << "/"
+              << memory_block_kib[k] / 1024;
   std::cout << "\n";
   for (const std::string& finding : findings) std::cout << "FINDING: " << finding << "\n";
   const bool passed = findings.empty();
