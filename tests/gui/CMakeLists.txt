@@ -55,10 +55,10 @@ add_test(NAME gui_studio_soak
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio> --soak 300 --soak-limit 131072)
 set_tests_properties(gui_studio_soak PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;LP_NUM_THREADS=0")
 
+# Its memory limit is twice the soak's: random actions open bundles and fill caches, and this run's
+# floor read 94k-148k KiB per 1000 actions over the whole run against the soak's 131k; the soak
+# above is the strict leak test, this one catches what grows much faster.
 # The monkey (issue 31): 300 random user actions with seed 1 on the demo model, their dialogs
-# (memory: twice the soak's limit per action. Random actions open bundles and fill caches, and this
-# run's floor read 94k-148k KiB per 1000 actions over the whole run against the soak's 131k; the
-# soak above is the strict leak test, this one catches what grows much faster.)
 # answered at random, every check after every action (docs/reliability.md, Monkey). The sandbox's
 # full and read-only folders are tmpfs mounts in a private mount namespace where one is allowed.
 if(STUDIO_WITH_MODEL)
