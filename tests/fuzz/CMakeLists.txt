@@ -95,10 +95,11 @@ demea_add_fuzzer(iqm SOURCES fuzz_iqm.cpp LIBS demea_core $<TARGET_OBJECTS:demea
                  MAX_LEN 300000 ASSIMP IQM/*.iqm)
 demea_add_fuzzer(dataset_meta SOURCES fuzz_dataset_meta.cpp LIBS demea_core DICT json.dict MAX_LEN 16384)
 
-# Studio's session files: session_file.cpp on its own, with QtCore (its only Qt use is QFile and
-# QCryptographicHash for the bundle's SHA-256).
+# Studio's session files: session_file.cpp and the snapshot values it stores, with QtCore (its
+# only Qt use is QFile and QCryptographicHash for the bundle's SHA-256).
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core)
 demea_add_fuzzer(session_file SOURCES fuzz_session_file.cpp ${PROJECT_SOURCE_DIR}/gui/app/editing/session_file.cpp
+                 ${PROJECT_SOURCE_DIR}/gui/app/editing/edit_snapshot.cpp
                  LIBS demea_core Qt6::Core INCLUDES ${PROJECT_SOURCE_DIR}/gui/app DICT json.dict MAX_LEN 16384)
 
 # libFuzzer needs every corpus folder it is given to exist (the first, written to, and the seeds).

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "editing/edit_state.hpp"
+#include "editing/edit_snapshot.hpp"
 #include "editing/keyframes.hpp"
 
 namespace demea::studio {
