@@ -1,4 +1,4 @@
-// demea bundle inspect: what a .demea bundle holds.
+// demea bundle inspect: what a .demea bundle holds; demea bundle share: a copy naming no local folder.
 #include <iostream>
 
 #include "command.hpp"
@@ -57,6 +57,27 @@ static Registrar reg({"bundle inspect", kUsage, "show the architecture, training
      {{"FILE.demea", "", "", "A model bundle"}},
      {{"--json", "", "", "Print one JSON object instead of text"}},
      "demea bundle inspect /usr/share/demea/models/hand-demea-8.demea"});
+
+const char* kShareUsage = "bundle share FILE.demea --out SHARED.demea";
+
+int run_share(const Args& args) {
+  ArgParser parser(args, kShareUsage);
+  const std::string out = parser.option("--out");
+  const auto positional = parser.positionals();
+  if (positional.size() != 1 || out.empty()) throw Error("usage: demea " + std::string(kShareUsage));
+  const auto changed = share_bundle(positional[0], out);
+  std::cout << out << ": " << changed.size() << (changed.size() == 1 ? " path" : " paths") << " of this machine replaced by their names";
+  for (const auto& pointer : changed) std::cout << (pointer == changed.front() ? " (" : ", ") << pointer;
+  std::cout << (changed.empty() ? "" : ")") << "\n";
+  return 0;
+}
+
+static Registrar share_reg({"bundle share", kShareUsage,
+     "copy a bundle for others: every absolute path in its metadata (dataset folder, template, image set) becomes its name",
+     run_share,
+     {{"FILE.demea", "", "", "A model bundle"}},
+     {{"--out", "SHARED.demea", "", "Where the copy goes (may be FILE.demea itself; written atomically)"}},
+     "demea bundle share m.demea --out m-shared.demea"});
 
 }  // namespace
 }  // namespace demea::cli

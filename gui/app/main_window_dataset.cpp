@@ -26,7 +26,10 @@ std::optional<DatasetRecipe> MainWindow::missingDatasetRecipe() const {
   const nlohmann::json& facts = session_->info().dataset;
   if (!facts.is_object()) return std::nullopt;
   const std::string dir = facts.value("dir", std::string());
-  if (!dir.empty() && QFileInfo::exists(QDir(QString::fromStdString(dir)).filePath("meta.json"))) return std::nullopt;
+  // A shared bundle names its dataset's folder only (demea bundle share): never looked up
+  // relative to wherever Studio was started.
+  const QString folder = QString::fromStdString(dir);
+  if (QDir::isAbsolutePath(folder) && QFileInfo::exists(QDir(folder).filePath("meta.json"))) return std::nullopt;
   return dataset_recipe(facts.value("provenance", nlohmann::json::object()));
 #else
   return std::nullopt;

@@ -56,6 +56,8 @@ for spec in "${models[@]}"; do
   make_dataset "$data"
   "$demea" train --data "$work/$data" --template "$(template_for "$data")" --model "$model" \
     --latent "$latent" --epochs "$epochs" --seed 1 --threads 1 --out "$out/$name.demea"
+  # Installed on other machines: the dataset and template are named, not this machine's folders.
+  "$demea" bundle share "$out/$name.demea" --out "$out/$name.demea"
   rm -f "$out/$name.demea.ckpt"
 done
 
@@ -71,5 +73,6 @@ for spec in "${image_models[@]}"; do
     "$demea" data render "$work/hand10k" --modality depth --size 128 --seed 1 --out "$work/hand-depth128"
   "$demea" train-image --bundle "$out/$autoencoder.demea" --images "$work/hand-depth128" --modality depth \
     --backbone resnet18 --width 16 --size 128 --epochs 10 --seed 1 --threads 1 --out "$out/$name.demea"
+  "$demea" bundle share "$out/$name.demea" --out "$out/$name.demea"
   rm -f "$out/$name.demea.ckpt" "$out/$name.loss.csv"
 done

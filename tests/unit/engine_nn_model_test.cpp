@@ -249,6 +249,61 @@ TEST(Bundle, UpAxisRoundTripsFromTheInfoOrTheDatasetElseReadsAsPlusY) {
   }
 }
 
+// Every string of a bundle's metadata that is an absolute path, with where it is.
+void collect_absolute_paths(const nlohmann::json& value, const std::string& pointer, std::vector<std::string>& found) {
+  if (value.is_object())
+    for (const auto& [key, child] : value.items()) collect_absolute_paths(child, pointer + "/" + key, found);
+  else if (value.is_array())
+    for (size_t i = 0; i < value.size(); ++i) collect_absolute_paths(value[i], pointer + "/" + std::to_string(i), found);
+  else if (value.is_string() && std::filesystem::path(value.get<std::string>()).is_absolute())
+    found.push_back(pointer + " = " + value.get<std::string>());
+}
+
+TEST(Bundle, ASharedCopyNamesNoFolderOfThisMachineAndKeepsTheWeights) {
+  TempDir dir;
+  const auto c = small_config("demea");
+  BundleInfo info;
+  info.dataset = {{"dir", "/home/someone/data/hand10k/"},
+                  {"template", "/home/someone/data/hand10k/template.ply"},
+                  {"name", "demea data hand"},
+                  {"provenance", {{"seed", 1}, {"generator", "demea data hand"}}}};
+  const std::string path = write_bundle(dir, c, info);
+  const std::string shared = dir / "shared.demea";
+  const auto changed = share_bundle(path, shared);
+  EXPECT_EQ(changed, (std::vector<std::string>{"/dataset/dir", "/dataset/template"}));
+  const TensorFile file = TensorFile::load(shared);
+  EXPECT_EQ(file.metadata["dataset"]["dir"], "hand10k");
+  EXPECT_EQ(file.metadata["dataset"]["template"], "template.ply");
+  EXPECT_EQ(file.metadata["dataset"]["provenance"], info.dataset["provenance"]);
+  std::vector<std::string> left;
+  collect_absolute_paths(file.metadata, "", left);
+  EXPECT_TRUE(left.empty()) << left.front();
+  const std::vector<float> z = {0.3f, -0.2f, 0.5f, 0.1f};
+  EXPECT_EQ((Model::load(shared)->decode(z) - Model::load(path)->decode(z)).cwiseAbs().maxCoeff(), 0.0);
+  // Shared again: nothing left to change, the same bytes.
+  const auto once = read_bytes(shared);
+  EXPECT_TRUE(share_bundle(shared, shared).empty());
+  EXPECT_EQ(read_bytes(shared), once);
+
+  write_bytes(dir / "broken.demea", {'{', '}'});
+  EXPECT_THROW(share_bundle(dir / "broken.demea", dir / "out.demea"), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.demea"));
+}
+
+// The demo models are installed on other machines: none may name a folder of the one that made
+// them (bash resources/models/regenerate.sh passes each through demea bundle share).
+TEST(Bundle, TheShippedModelsNameNoFolderOfTheMachineThatMadeThem) {
+  int bundles = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(DEMEA_RESOURCE_DIR) + "/models")) {
+    if (entry.path().extension() != ".demea") continue;
+    ++bundles;
+    std::vector<std::string> found;
+    collect_absolute_paths(TensorFile::load(entry.path()).metadata, "", found);
+    EXPECT_TRUE(found.empty()) << entry.path() << ": " << found.front();
+  }
+  EXPECT_GE(bundles, 10);
+}
+
 TEST(Bundle, RejectsNewerVersionTruncationAndNonFiniteWeights) {
   TempDir dir;
   const std::string path = write_bundle(dir, small_config("fca"));

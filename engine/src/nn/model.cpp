@@ -5,9 +5,11 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <filesystem>
 
 #include "demea/edit/learned.hpp"
 #include "demea/core/error.hpp"
+#include "demea/io/tensor_file.hpp"
 #include "nn/bundle.hpp"
 
 namespace demea {
@@ -144,6 +146,34 @@ std::vector<float> Model::solve_handles(const std::vector<float>& start, const s
   problem.inverse_scale = Eigen::VectorXd::Ones(latent_size());
   problem.prior_weight = regularisation;
   return edit::solve_latent_least_squares(*this, problem, start, iterations);
+}
+
+namespace {
+
+// Replaces each absolute path string under `value` by its last component, recording where.
+void strip_machine_paths(nlohmann::json& value, const std::string& pointer, std::vector<std::string>& changed) {
+  if (value.is_object()) {
+    for (auto& [key, child] : value.items()) strip_machine_paths(child, pointer + "/" + key, changed);
+  } else if (value.is_array()) {
+    for (size_t i = 0; i < value.size(); ++i) strip_machine_paths(value[i], pointer + "/" + std::to_string(i), changed);
+  } else if (value.is_string()) {
+    std::filesystem::path path = std::filesystem::path(value.get<std::string>()).lexically_normal();
+    if (!path.is_absolute()) return;
+    if (!path.has_filename()) path = path.parent_path();  // "/data/hand10k/" names hand10k
+    value = path.filename().string();
+    changed.push_back(pointer);
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> share_bundle(const std::string& path, const std::string& out) {
+  Model::load(path);  // refuses anything that is not a valid bundle, naming the file
+  TensorFile file = TensorFile::load(path);
+  std::vector<std::string> changed;
+  strip_machine_paths(file.metadata, "", changed);
+  file.save(out);
+  return changed;
 }
 
 }  // namespace demea

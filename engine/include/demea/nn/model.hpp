@@ -91,4 +91,12 @@ class Model {
   std::unique_ptr<Impl> impl_;
 };
 
+// A copy of the bundle at `path` that names no folder of this machine, for shipping or sharing:
+// every absolute path in its metadata (the dataset's folder, the template's file, an image set's
+// folder) becomes its last component; the weights and every other field stay byte for byte.
+// Validates the bundle first (Model::load), writes `out` atomically (it may equal `path`) and
+// returns the JSON pointers of the fields it changed. Studio offers to regenerate a dataset it
+// only knows by name from the recorded provenance.
+std::vector<std::string> share_bundle(const std::string& path, const std::string& out);
+
 }  // namespace demea
