@@ -17,13 +17,10 @@ namespace {
 
 const char* kUsage =
     "character ASSET --out MODEL.demea [--poses N] [--pose-space clips|random|limits|correlated|symmetric] "
-    "[--clips FILE]... [--latent N] [--minutes M] [--patience P] [--epochs E] [--model demea|ca|mca|fca|fced] "
+    "[--clips FILE]... [--latent N] [--minutes M] [--patience P] [--epochs E] [--learning-rate LR] "
+    "[--lr-schedule constant|linear-over-budget] [--model demea|ca|mca|fca|fced] "
     "[--units m|cm|mm] [--scale S] [--max-stretch S] "
     "[--seed S] [--no-clips] [--baseline] [--threads T] [--resume] [--json]";
-
-// The issue's laptop budget (issue 28); the patience ends a run on a plateau before it.
-constexpr double kDefaultMinutes = 15;
-constexpr int kDefaultPatience = 10;
 
 // "correlated (automatic: 0 clip frames, fewer than 100; 9 limb chains, 8 factors)"
 std::string pose_space_line(const nlohmann::json& poses) {
@@ -131,8 +128,10 @@ int run_character(const Args& args) {
   options.training.network.model = parser.option("--model", "demea");
   options.training.network.latent = parser.int_option("--latent", 0);
   options.training.epochs = parser.int_option("--epochs", 0);
-  options.training.minutes = parser.double_option("--minutes", kDefaultMinutes);
-  options.training.patience = parser.int_option("--patience", kDefaultPatience);
+  options.training.minutes = parser.double_option("--minutes", options.training.minutes);
+  options.training.patience = parser.int_option("--patience", options.training.patience);
+  options.training.learning_rate = parser.double_option("--learning-rate", options.training.learning_rate);
+  if (parser.has_option("--lr-schedule")) options.training.schedule = parse_schedule(parser.option("--lr-schedule"));
   const int threads = parser.int_option("--threads", 0);
   const bool json = parser.flag("--json");
   const auto positional = parser.positionals();
@@ -207,6 +206,9 @@ Registrar reg({"character", kUsage, "pose a rigged asset, build its template, tr
      {"--minutes", "M", "15", "Training time budget: no epoch starts that would end after M minutes (0: none)"},
      {"--patience", "P", "10", "Stop once the validation error has not improved for P epochs (0: off)"},
      {"--epochs", "E", "0 (until the plateau or the budget; 50 without either)", "Training epochs at most"},
+     {"--learning-rate", "LR", "0.001", "Adam learning rate (demea train keeps the paper's 0.0001)"},
+     {"--lr-schedule", "constant|linear-over-budget", "linear-over-budget",
+      "Learning rate over the run: fixed, or falling linearly to the end of the --minutes budget"},
      {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
      {"--units", "m|cm|mm", "m", "Units of the asset"},
      {"--scale", "S", "1.0", "Scale of the drawn joint rotations (+-30 degrees x S)"},

@@ -12,7 +12,8 @@ namespace {
 const char* kUsage =
     "train --data DIR --template TEMPLATE_OR_MESH --model demea|ca|mca|fca|fced [--variant edl|gl|lp] [--rotation euler|quaternion|6d] "
     "[--conv spiral|spectral] --latent N [--epochs E | --steps S] [--minutes M] [--patience P] [--threads T] --out FILE.demea [--resume] [--seed S] "
-    "[--max-samples M] [--batch-size B] [--learning-rate LR] [--device cpu|cuda[:N]] "
+    "[--max-samples M] [--batch-size B] [--learning-rate LR] [--lr-schedule constant|linear-over-budget] "
+    "[--device cpu|cuda[:N]] "
     "[--world-size N --rank R --master ADDR:PORT] [--dist-timeout SECONDS]";
 
 // --master ADDR:PORT; the address may be a host name or an IPv4 address.
@@ -49,6 +50,7 @@ int run_train(const Args& args) {
   options.max_samples = parser.int_option("--max-samples", 0);
   options.batch_size = parser.int_option("--batch-size", 8);
   options.learning_rate = parser.double_option("--learning-rate", 1e-4);
+  if (parser.has_option("--lr-schedule")) options.schedule = parse_schedule(parser.option("--lr-schedule"));
   options.resume = parser.flag("--resume");
   const int threads = parser.int_option("--threads", 0);
   options.device = parser.option("--device", "cpu");
@@ -110,6 +112,8 @@ static Registrar reg({"train", kUsage, "train an autoencoder (DEMEA or a baselin
      {"--max-samples", "M", "0 (all)", "Train on the first M samples only"},
      {"--batch-size", "B", "8", "Batch size"},
      {"--learning-rate", "LR", "0.0001", "Adam learning rate"},
+     {"--lr-schedule", "constant|linear-over-budget", "constant (the paper's)",
+      "Learning rate over the run: fixed, or falling linearly to the end of the --minutes budget"},
      {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"},
      {"--device", "cpu|cuda[:N]", "cpu", "Where tensors live (CUDA needs a CUDA build of LibTorch)"},
      {"--world-size", "N", "1 ($WORLD_SIZE)", "Processes training together; each takes its part of every batch"},

@@ -441,4 +441,34 @@ TEST(Training, StepsBecomeWholeEpochsAndPatienceEndsAPlateau) {
   EXPECT_EQ(train_model(data, small_template(), dir / "plateau.demea", options).epochs_run, 3);
 }
 
+TEST(Training, TheLinearScheduleFallsOverTheBudgetAndTheConstantOneStays) {
+  TempDir dir;
+  const std::string data = write_dataset(dir, 24);
+  TrainOptions options;
+  options.network = small_config("demea");
+  options.batch_size = 4;
+  options.epochs = 10000;
+  options.minutes = 0.05;  // 3 s
+  options.learning_rate = 1e-3;
+  const auto rates = [&](const std::string& name) {
+    train_model(data, small_template(), dir / name, options);
+    std::vector<double> curve;
+    const auto model = Model::load(dir / name);
+    for (const auto& entry : model->info().training_curve) curve.push_back(entry.at("learning_rate"));
+    return curve;
+  };
+  for (double rate : rates("constant.demea")) EXPECT_EQ(rate, 1e-3);
+  options.schedule = LearningRateSchedule::LinearOverBudget;
+  const auto falling = rates("linear.demea");
+  ASSERT_GE(falling.size(), 3u) << "a 3 s budget runs several epochs of 24 samples";
+  EXPECT_GT(falling.front(), 0.8e-3);
+  EXPECT_LE(falling.front(), 1e-3);
+  for (size_t i = 1; i < falling.size(); ++i) EXPECT_LE(falling[i], falling[i - 1]) << "epoch " << i + 1;
+  EXPECT_LT(falling.back(), 0.5e-3) << "the last epochs start in the budget's second half";
+  EXPECT_GE(falling.back(), 0.02e-3);
+  EXPECT_EQ(Model::load(dir / "linear.demea")->info().hyper_parameters["learning_rate_schedule"], "linear-over-budget");
+  EXPECT_EQ(parse_schedule("constant"), LearningRateSchedule::Constant);
+  EXPECT_THROW(parse_schedule("cosine"), Error);
+}
+
 }  // namespace

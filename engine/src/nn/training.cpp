@@ -134,6 +134,16 @@ const char* stop_reason_name(StopReason reason) {
   return "?";
 }
 
+const char* schedule_name(LearningRateSchedule schedule) {
+  return schedule == LearningRateSchedule::LinearOverBudget ? "linear-over-budget" : "constant";
+}
+
+LearningRateSchedule parse_schedule(const std::string& name) {
+  for (auto schedule : {LearningRateSchedule::Constant, LearningRateSchedule::LinearOverBudget})
+    if (name == schedule_name(schedule)) return schedule;
+  throw Error("learning-rate schedule '" + name + "': expected constant or linear-over-budget");
+}
+
 int epoch_preset(const std::string& dataset_name) {
   std::string name = dataset_name;
   std::transform(name.begin(), name.end(), name.begin(), [](unsigned char ch) { return std::tolower(ch); });
@@ -301,6 +311,8 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
       (static_cast<long long>(train_indices.size()) + options.batch_size * world - 1) / (static_cast<long long>(options.batch_size) * world);
   if (options.steps < 0 || options.minutes < 0 || options.patience < 0)
     throw Error("--steps, --minutes and --patience must not be negative");
+  if (!(options.learning_rate >= 0) || !std::isfinite(options.learning_rate))
+    throw Error("--learning-rate must be a number of at least 0");
   const int epochs = options.steps > 0 ? static_cast<int>((options.steps + steps_per_epoch - 1) / std::max(1LL, steps_per_epoch))
                      : options.epochs > 0 ? options.epochs
                                           : (epoch_preset(name) > 0 ? epoch_preset(name) : 50);
@@ -312,6 +324,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   content.info.hyper_parameters = {{"optimizer", "adam"},         {"learning_rate", options.learning_rate},
                                    {"beta1", options.beta1},      {"beta2", options.beta2},
                                    {"epsilon", options.epsilon},  {"batch_size", options.batch_size * world},
+                                   {"learning_rate_schedule", schedule_name(options.schedule)},
                                    {"epochs", epochs},            {"seed", options.seed},
                                    {"steps", static_cast<long long>(epochs) * steps_per_epoch},
                                    {"minutes", options.minutes},  {"patience", options.patience},
@@ -369,7 +382,7 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     first_epoch = static_cast<int>(progress_state[0].item<int64_t>());
     state.adam.steps = progress_state[1].item<int64_t>();
   }
-  const nn::AdamSettings adam{options.learning_rate, options.beta1, options.beta2, options.epsilon};
+  nn::AdamSettings adam{options.learning_rate, options.beta1, options.beta2, options.epsilon};
   nn::GradientAverager averager(communicator, *network);
 
   // Every step takes world x batch_size samples of the epoch's order (the same order on every
@@ -390,12 +403,16 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   double last_epoch_seconds = 0, best_val = std::numeric_limits<double>::infinity();
   int since_best = 0;
   for (int epoch = first_epoch; epoch <= epochs; ++epoch) {
-    if (options.minutes > 0 && epoch > first_epoch) {
+    if (options.minutes > 0) {
+      // Every rank takes the same decision (one rank over the budget stops all) and the same rate.
       const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - budget_start).count();
-      if (communicator.sum(spent + last_epoch_seconds > 60.0 * options.minutes ? 1.0 : 0.0) > 0) {
+      const double budget = 60.0 * options.minutes;
+      if (communicator.sum(epoch > first_epoch && spent + last_epoch_seconds > budget ? 1.0 : 0.0) > 0) {
         report.stop_reason = StopReason::Budget;
         break;
       }
+      if (options.schedule == LearningRateSchedule::LinearOverBudget)
+        adam.learning_rate = options.learning_rate * std::max(0.02, 1.0 - communicator.sum(spent) / world / budget);
     }
     if (options.patience > 0 && since_best >= options.patience) {
       report.stop_reason = StopReason::Plateau;
@@ -441,7 +458,8 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
       const auto [sum, count] = nn::vertex_error_sum(network, data.train(), my_val_indices);
       val_error = communicator.sum(sum) / std::max(1.0, communicator.sum(static_cast<double>(count)));
     }
-    content.info.training_curve.push_back({{"epoch", epoch}, {"train_loss", train_loss}, {"val_error", val_error}});
+    content.info.training_curve.push_back(
+        {{"epoch", epoch}, {"train_loss", train_loss}, {"val_error", val_error}, {"learning_rate", adam.learning_rate}});
     since_best = val_error < best_val ? 0 : since_best + 1;
     best_val = std::min(best_val, val_error);
     content.latent = latent_stats.stats();

@@ -298,10 +298,12 @@ std::vector<int64_t> epoch_order(std::vector<int64_t> indices, unsigned long lon
 
 void write_loss_curve(const std::string& path, const nlohmann::json& curve) {
   write_file_atomically(path, [&](std::ostream& out) {
-    out << "epoch,train_loss,val_error\n" << std::setprecision(9);
-    for (const auto& row : curve)
-      out << row["epoch"].get<int>() << ',' << row["train_loss"].get<double>() << ','
-          << row["val_error"].get<double>() << '\n';
+    out << "epoch,train_loss,val_error,learning_rate\n" << std::setprecision(9);
+    for (const auto& row : curve) {
+      out << row["epoch"].get<int>() << ',' << row["train_loss"].get<double>() << ',' << row["val_error"].get<double>() << ',';
+      if (row.contains("learning_rate")) out << row["learning_rate"].get<double>();  // empty for older checkpoints
+      out << '\n';
+    }
   });
 }
 

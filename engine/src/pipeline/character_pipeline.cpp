@@ -84,6 +84,15 @@ const char* stage_name(CharacterStage stage) {
   return "?";
 }
 
+TrainOptions character_training_defaults() {
+  TrainOptions training;
+  training.minutes = 15;
+  training.patience = 10;
+  training.learning_rate = 1e-3;
+  training.schedule = LearningRateSchedule::LinearOverBudget;
+  return training;
+}
+
 std::string character_work_dir(const std::string& out) { return out + ".work"; }
 
 CharacterReport build_character_model(const std::string& asset, const std::string& out, const CharacterOptions& options,

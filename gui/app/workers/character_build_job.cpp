@@ -33,7 +33,7 @@ std::vector<LossCurvePoint> read_loss_curve(const QString& path) {
   QTextStream in(&file);
   while (!in.atEnd()) {
     const QStringList fields = in.readLine().split(',');
-    if (fields.size() != 3) continue;
+    if (fields.size() < 3) continue;  // epoch, train_loss, val_error[, learning_rate]
     bool ok_epoch = false, ok_loss = false, ok_val = false;
     LossCurvePoint point;
     point.epoch = fields[0].toInt(&ok_epoch);

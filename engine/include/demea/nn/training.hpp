@@ -67,6 +67,16 @@ struct DistributedOptions {
 // LibTorch build cannot use (Debian's is CPU-only).
 void check_device(const std::string& device);
 
+// How the Adam learning rate moves during training. Constant: the paper's fixed rate.
+// LinearOverBudget: with a time budget (minutes > 0), each epoch's rate is the base rate times the
+// share of the budget still left when it starts (at least 2%), so a short run ends at a small rate
+// (linear decay to the budget, as in Li et al., "Budgeted Training", ICLR 2020); without a budget
+// it is constant.
+enum class LearningRateSchedule { Constant, LinearOverBudget };
+const char* schedule_name(LearningRateSchedule schedule);  // "constant", "linear-over-budget"
+// Throws demea::Error naming the value and the choices.
+LearningRateSchedule parse_schedule(const std::string& name);
+
 struct TrainOptions {
   NetworkConfig network;
   int epochs = 0;           // 0: the preset for the dataset (epoch_preset), else 50
@@ -80,6 +90,7 @@ struct TrainOptions {
   int patience = 0;
   int batch_size = 8;
   double learning_rate = 1e-4, beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
+  LearningRateSchedule schedule = LearningRateSchedule::Constant;
   unsigned long long seed = 1;
   long long max_samples = 0;  // 0: all training samples
   bool resume = false;        // continue from OUT and OUT.ckpt

@@ -19,6 +19,13 @@ enum class CharacterStage { Poses, Check, Template, Training, Baseline };
 // "poses", "check", "template", "training", "baseline"
 const char* stage_name(CharacterStage stage);
 
+// How a character model trains unless told otherwise: a laptop's budget of 15 minutes (the
+// characters issue), ended earlier by a plateau of 10 epochs, at Adam 1e-3 decaying linearly over
+// the budget. Not the paper's constant 1e-4 (kept by demea train for Table 2): on BCN_Epileptic,
+// 4 minutes of one core side by side, held-out mean / edge-change p99: constant 1e-4 1.70% of the
+// diagonal / 0.81, constant 3e-4 0.81% / 0.54, constant 1e-3 0.85% / 0.54, linear 1e-3 0.40% / 0.41.
+TrainOptions character_training_defaults();
+
 struct CharacterOptions {
   int poses = 2000;                  // samples in all (train + test)
   double test_fraction = 0.1;
@@ -31,8 +38,8 @@ struct CharacterOptions {
   uint64_t seed = 0;
   // Model, latent (0 or less: chosen from the pose data, choose_latent_size), epochs (0: 50, or
   // with a time budget or patience kPlateauEpochCap, so that they decide), minutes, patience,
-  // batch size, seed.
-  TrainOptions training;
+  // batch size, seed. Defaults: character_training_defaults().
+  TrainOptions training = character_training_defaults();
   bool resume = false;               // reuse a finished dataset and template, continue training
   // Also train the CA baseline on the same split, latent and budget (the run takes twice as long),
   // so that the summary says what the ED graph gains on this rig.
