@@ -208,7 +208,7 @@ Registrar reg({"character", kUsage, "pose a rigged asset, build its template, tr
      {"--epochs", "E", "0 (until the plateau or the budget; 50 without either)", "Training epochs at most"},
      {"--learning-rate", "LR", "0.001", "Adam learning rate (demea train keeps the paper's 0.0001)"},
      {"--lr-schedule", "constant|linear-over-budget", "linear-over-budget",
-      "Learning rate over the run: fixed, or falling linearly to the end of the --minutes budget"},
+      "Learning rate over the run: fixed, or falling linearly to the end of its --minutes or --epochs, whichever comes first"},
      {"--model", "demea|ca|mca|fca|fced", "demea", "Architecture: DEMEA or a baseline"},
      {"--units", "m|cm|mm", "m", "Units of the asset"},
      {"--scale", "S", "1.0", "Scale of the drawn joint rotations (+-30 degrees x S)"},

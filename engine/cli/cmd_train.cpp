@@ -113,7 +113,7 @@ static Registrar reg({"train", kUsage, "train an autoencoder (DEMEA or a baselin
      {"--batch-size", "B", "8", "Batch size"},
      {"--learning-rate", "LR", "0.0001", "Adam learning rate"},
      {"--lr-schedule", "constant|linear-over-budget", "constant (the paper's)",
-      "Learning rate over the run: fixed, or falling linearly to the end of the --minutes budget"},
+      "Learning rate over the run: fixed, or falling linearly to the end of its --minutes or --epochs, whichever comes first"},
      {"--threads", "T", "0 (all cores)", "Compute threads for LibTorch and OpenMP"},
      {"--device", "cpu|cuda[:N]", "cpu", "Where tensors live (CUDA needs a CUDA build of LibTorch)"},
      {"--world-size", "N", "1 ($WORLD_SIZE)", "Processes training together; each takes its part of every batch"},

@@ -467,6 +467,12 @@ TEST(Training, TheLinearScheduleFallsOverTheBudgetAndTheConstantOneStays) {
   EXPECT_LT(falling.back(), 0.5e-3) << "the last epochs start in the budget's second half";
   EXPECT_GE(falling.back(), 0.02e-3);
   EXPECT_EQ(Model::load(dir / "linear.demea")->info().hyper_parameters["learning_rate_schedule"], "linear-over-budget");
+  // Without a time budget the epochs are the budget: 4 epochs run at 4/4, 3/4, 2/4 and 1/4.
+  options.minutes = 0;
+  options.epochs = 4;
+  const auto by_epochs = rates("epochs.demea");
+  ASSERT_EQ(by_epochs.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(by_epochs[i], 1e-3 * (4.0 - static_cast<double>(i)) / 4.0);
   EXPECT_EQ(parse_schedule("constant"), LearningRateSchedule::Constant);
   EXPECT_THROW(parse_schedule("cosine"), Error);
 }

@@ -403,6 +403,8 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
   double last_epoch_seconds = 0, best_val = std::numeric_limits<double>::infinity();
   int since_best = 0;
   for (int epoch = first_epoch; epoch <= epochs; ++epoch) {
+    // The share of the run still ahead: of its epochs, and of its time budget where it has one.
+    double left = 1.0 - static_cast<double>(epoch - 1) / epochs;
     if (options.minutes > 0) {
       // Every rank takes the same decision (one rank over the budget stops all) and the same rate.
       const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - budget_start).count();
@@ -411,9 +413,10 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
         report.stop_reason = StopReason::Budget;
         break;
       }
-      if (options.schedule == LearningRateSchedule::LinearOverBudget)
-        adam.learning_rate = options.learning_rate * std::max(0.02, 1.0 - communicator.sum(spent) / world / budget);
+      left = std::min(left, 1.0 - communicator.sum(spent) / world / budget);
     }
+    if (options.schedule == LearningRateSchedule::LinearOverBudget)
+      adam.learning_rate = options.learning_rate * std::max(0.02, left);
     if (options.patience > 0 && since_best >= options.patience) {
       report.stop_reason = StopReason::Plateau;
       break;

@@ -68,10 +68,10 @@ struct DistributedOptions {
 void check_device(const std::string& device);
 
 // How the Adam learning rate moves during training. Constant: the paper's fixed rate.
-// LinearOverBudget: with a time budget (minutes > 0), each epoch's rate is the base rate times the
-// share of the budget still left when it starts (at least 2%), so a short run ends at a small rate
-// (linear decay to the budget, as in Li et al., "Budgeted Training", ICLR 2020); without a budget
-// it is constant.
+// LinearOverBudget: each epoch's rate is the base rate times the share of the run still ahead
+// when it starts (at least 2%): of its epochs, or of its time budget (minutes > 0) where that is
+// smaller, so a run ends at a small rate whichever limit ends it (linear decay to the budget, as in
+// Li et al., "Budgeted Training", ICLR 2020). A plateau (patience) may end it before.
 enum class LearningRateSchedule { Constant, LinearOverBudget };
 const char* schedule_name(LearningRateSchedule schedule);  // "constant", "linear-over-budget"
 // Throws demea::Error naming the value and the choices.
