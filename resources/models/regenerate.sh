@@ -27,7 +27,8 @@ make_dataset() {
 template_for() {
   case "$1" in
     body)
-      [ -f "$work/body.demea-template" ] || "$demea" template "$work/body/template.ply" --out "$work/body.demea-template"
+      # Its summary goes to stderr: this function's output is the path alone.
+      [ -f "$work/body.demea-template" ] || "$demea" template "$work/body/template.ply" --out "$work/body.demea-template" >&2
       echo "$work/body.demea-template" ;;
     *) echo "$work/$1/template.ply" ;;
   esac

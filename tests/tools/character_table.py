@@ -81,9 +81,12 @@ def train_pair(demea, asset, work, minutes, threads):
     data = work / f"{name}.demea.work" / "data"
     template = work / f"{name}.demea.work" / "template.demea-template"
     ca = work / f"{name}-ca.demea"
+    # CA trains as the character model did: its learning rate and schedule, read from its bundle.
+    hyper = json.loads(run([demea, "bundle", "inspect", str(bundle), "--json"]).stdout)["hyper_parameters"]
     trained = run([demea, "train", "--data", str(data), "--template", str(template), "--model", "ca", "--latent",
                    str(latent), "--minutes", str(minutes), "--patience", "10", "--epochs", "100000", "--threads",
-                   str(threads), "--out", str(ca)], work / f"{name}-ca.log")
+                   str(threads), "--learning-rate", str(hyper["learning_rate"]),
+                   "--lr-schedule", hyper.get("learning_rate_schedule", "constant"), "--out", str(ca)], work / f"{name}-ca.log")
     if trained.returncode == 0:
         evaluated = run([demea, "eval", str(ca), "--data", str(data), "--json", "--threads", str(threads)])
         report["ca"] = json.loads(evaluated.stdout) if evaluated.returncode == 0 else {"error": evaluated.stderr.strip()}
