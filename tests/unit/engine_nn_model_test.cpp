@@ -473,6 +473,13 @@ TEST(Training, TheLinearScheduleFallsOverTheBudgetAndTheConstantOneStays) {
   const auto by_epochs = rates("epochs.demea");
   ASSERT_EQ(by_epochs.size(), 4u);
   for (size_t i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(by_epochs[i], 1e-3 * (4.0 - static_cast<double>(i)) / 4.0);
+
+  // A plateau ends a falling-rate run only once the rate is down to half: with a rate of zero
+  // nothing improves after epoch 1, and of 10 epochs the 7th is the first to start below half.
+  options.epochs = 10;
+  options.learning_rate = 0;
+  options.patience = 2;
+  EXPECT_EQ(train_model(data, small_template(), dir / "plateau.demea", options).epochs_run, 6);
   EXPECT_EQ(parse_schedule("constant"), LearningRateSchedule::Constant);
   EXPECT_THROW(parse_schedule("cosine"), Error);
 }

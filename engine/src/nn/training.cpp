@@ -417,7 +417,10 @@ TrainReport train_model(const std::string& data_dir, const MeshTemplate& mesh_te
     }
     if (options.schedule == LearningRateSchedule::LinearOverBudget)
       adam.learning_rate = options.learning_rate * std::max(0.02, left);
-    if (options.patience > 0 && since_best >= options.patience) {
+    // Under a falling rate a plateau counts once the rate is down to half: before, the high rate's
+    // noisy validation error stopped mrfixit's 8-minute run after 100 s (0.62% of the diagonal).
+    const bool plateau_counts = options.schedule == LearningRateSchedule::Constant || left < 0.5;
+    if (options.patience > 0 && since_best >= options.patience && plateau_counts) {
       report.stop_reason = StopReason::Plateau;
       break;
     }

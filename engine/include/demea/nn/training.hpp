@@ -71,7 +71,8 @@ void check_device(const std::string& device);
 // LinearOverBudget: each epoch's rate is the base rate times the share of the run still ahead
 // when it starts (at least 2%): of its epochs, or of its time budget (minutes > 0) where that is
 // smaller, so a run ends at a small rate whichever limit ends it (linear decay to the budget, as in
-// Li et al., "Budgeted Training", ICLR 2020). A plateau (patience) may end it before.
+// Li et al., "Budgeted Training", ICLR 2020). A plateau (patience) ends it only once the rate has
+// fallen to half the base rate.
 enum class LearningRateSchedule { Constant, LinearOverBudget };
 const char* schedule_name(LearningRateSchedule schedule);  // "constant", "linear-over-budget"
 // Throws demea::Error naming the value and the choices.
