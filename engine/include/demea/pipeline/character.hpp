@@ -21,9 +21,10 @@ const char* stage_name(CharacterStage stage);
 
 // How a character model trains unless told otherwise: a laptop's budget of 15 minutes (the
 // characters issue), ended earlier by a plateau of 10 epochs, at Adam 1e-3 decaying linearly over
-// the budget (or over the epochs, where Studio's dialog sets fewer). Not the paper's constant 1e-4 (kept by demea train for Table 2): on BCN_Epileptic,
-// 4 minutes of one core side by side, held-out mean / edge-change p99: constant 1e-4 1.70% of the
-// diagonal / 0.81, constant 3e-4 0.81% / 0.54, constant 1e-3 0.85% / 0.54, linear 1e-3 0.40% / 0.41.
+// the budget (or over the epochs, where Studio's dialog sets fewer). Not the paper's constant 1e-4
+// (kept by demea train for Table 2): on BCN_Epileptic, 4 minutes of one core side by side,
+// held-out mean / edge-change p99: constant 1e-4 1.70% of the diagonal / 0.81, constant 3e-4
+// 0.81% / 0.54, constant 1e-3 0.85% / 0.54, linear 1e-3 0.40% / 0.41.
 TrainOptions character_training_defaults();
 
 struct CharacterOptions {
