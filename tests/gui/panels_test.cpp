@@ -2,6 +2,7 @@
 // that the gui_tiny_bundle fixture trains with the demea CLI (DEMEA_TEST_BUNDLE, DEMEA_TEST_DATA).
 #include <QApplication>
 #include <QFile>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QSurfaceFormat>
@@ -242,6 +243,26 @@ class PanelsTest : public QObject {
     const int before = comparison->bundleCount();
     QVERIFY(!comparison->addBundle(dir_.filePath("missing.demea")));
     QCOMPARE(comparison->bundleCount(), before);
+  }
+
+  // Adding a bundle makes one view and keeps the others (each view is a GL context whose first
+  // frame compiles shaders); Clear lets every view go (they stayed on screen and in memory before).
+  void comparisonKeepsEachViewAndClearDeletesThem() {
+    ComparisonWindow* comparison = window_->comparisonWindow();
+    const auto views = [comparison] { return comparison->findChildren<MeshView*>(QRegularExpression("^comparisonView")).size(); };
+    comparison->clearBundles();
+    QCOMPARE(views(), 0);
+    QVERIFY(window_->addBundleToComparison(bundle_));
+    MeshView* first = comparison->view(0);
+    for (int added = 2; added <= 5; ++added) {
+      QVERIFY(window_->addBundleToComparison(bundle_));
+      QCOMPARE(comparison->view(0), first);
+      QCOMPARE(views(), added);
+    }
+    QTRY_VERIFY_WITH_TIMEOUT(!comparison->busy(), 20000);
+    comparison->clearBundles();
+    QCOMPARE(comparison->bundleCount(), 0);
+    QCOMPARE(views(), 0);
   }
 
   void cleanupTestCase() { window_.reset(); }

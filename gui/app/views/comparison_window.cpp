@@ -32,6 +32,7 @@
 namespace demea::studio {
 
 struct ComparisonWindow::Entry {
+  ~Entry() { delete view; }  // a child of the grid's host: deleting it also takes it out of the grid
   std::shared_ptr<ModelSession> session;
   MeshView* view = nullptr;
   Eigen::VectorXd errors;
@@ -188,7 +189,7 @@ bool ComparisonWindow::addBundle(const QString& path) {
   entry->session = session;
   entries_.push_back(std::move(entry));
   input_->setVertexCount(session->meshTemplate().mesh.num_vertices());
-  rebuildGrid();
+  layoutGrid();
   updateCurveChart();
   reconstructAll();
   return true;
@@ -197,7 +198,7 @@ bool ComparisonWindow::addBundle(const QString& path) {
 void ComparisonWindow::clearBundles() {
   ++generation_;
   entries_.clear();
-  rebuildGrid();
+  layoutGrid();
   updateStatisticsTable();
   updateHistogramChart();
   updateCurveChart();
@@ -225,23 +226,25 @@ QString ComparisonWindow::units() const {
   return entries_.empty() ? QString("m") : QString::fromStdString(entries_.front()->session->info().units);
 }
 
-void ComparisonWindow::rebuildGrid() {
-  for (auto& entry : entries_) {
-    delete entry->view;
-    entry->view = nullptr;
-  }
+void ComparisonWindow::layoutGrid() {
+  // Only a new bundle gets a new view: each view is a GL context whose first frame compiles its
+  // shaders (about 70 ms on llvmpipe), so remaking them all made adding the n-th bundle cost n of them.
+  for (const auto& entry : entries_)
+    if (entry->view) grid_->removeWidget(entry->view);
   const int n = static_cast<int>(entries_.size());
   const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)))));
   for (int i = 0; i < n; ++i) {
     Entry& entry = *entries_[static_cast<size_t>(i)];
-    entry.view = new MeshView(grid_host_);
+    if (!entry.view) {
+      entry.view = new MeshView(grid_host_);
+      const UpDirection up = entry.session->info().up;
+      entry.view->setOrientation(up, detect_front_direction(entry.session->meshTemplate().mesh.V, up));
+      entry.view->setMesh(TriMesh{entry.session->decode(entry.session->meanLatent()), entry.session->meshTemplate().mesh.F});
+      entry.view->setCaption(QString("%1  %2").arg(entry.session->displayName(),
+                                                   QFileInfo(QString::fromStdString(entry.session->path())).fileName()));
+      if (i > 0) entry.view->shareCameraWith(entries_.front()->view);
+    }
     entry.view->setObjectName(QString("comparisonView%1").arg(i));
-    const UpDirection up = entry.session->info().up;
-    entry.view->setOrientation(up, detect_front_direction(entry.session->meshTemplate().mesh.V, up));
-    entry.view->setMesh(TriMesh{entry.session->decode(entry.session->meanLatent()), entry.session->meshTemplate().mesh.F});
-    entry.view->setCaption(QString("%1  %2").arg(entry.session->displayName(),
-                                                 QFileInfo(QString::fromStdString(entry.session->path())).fileName()));
-    if (i > 0) entry.view->shareCameraWith(entries_.front()->view);
     grid_->addWidget(entry.view, i / columns, i % columns);
   }
 }

@@ -71,7 +71,7 @@ class ComparisonWindow : public QWidget {
   struct Entry;
   void reconstructAll();
   void showReconstructions(const std::vector<Vertices>& meshes);
-  void rebuildGrid();
+  void layoutGrid();  // places every bundle's view, making one only for a bundle that has none
   void updateStatisticsTable();
   void updateHistogramChart();
   void updateCurveChart();
