@@ -177,7 +177,7 @@ bool MainWindow::openBundle(const QString& path) {
   heatmap_->clearReference();
   heatmap_->setUnits(QString::fromStdString(session->info().units));
   // A Z-up character stands rather than lies on its side, and faces the front view.
-  view_->setOrientation(session->info().up, detect_front_direction(t.mesh.V, session->info().up));
+  view_->setOrientation(session->info().up, session->front());
   view_->setMesh(TriMesh{session->decode(session->meanLatent()), t.mesh.F});
   view_->setGhost(t.mesh);
   if (session->hasGraph()) view_->setGraph(session->deformedNodes(session->meanLatent()), t.graph.edges);

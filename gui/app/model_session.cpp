@@ -9,6 +9,7 @@ std::shared_ptr<ModelSession> ModelSession::open(const std::string& path) {
   session->model_ = Model::load(path);
   if (session->model_->info().image_encoder.is_object()) session->image_model_ = ImageModel::load(path);
   session->path_ = path;
+  session->front_ = detect_front_direction(session->meshTemplate().mesh.V, session->info().up);
   return session;
 }
 

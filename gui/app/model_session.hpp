@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "demea/core/up_direction.hpp"
 #include "demea/nn/model.hpp"
 #include "demea/core/progress.hpp"
 #include "demea/reconstruct/image_to_mesh.hpp"
@@ -26,6 +27,9 @@ class ModelSession {
   const MeshTemplate& meshTemplate() const { return model_->mesh_template(); }
   int latentSize() const { return model_->latent_size(); }
   bool hasGraph() const { return model_->has_ed_graph(); }
+  // Which way the template faces (demea::detect_front_direction), found once when opened: the
+  // search for its mirror plane is the dearest step of opening a bundle (0.1-0.4 s, measured).
+  UpDirection front() const { return front_; }
   // The model itself, for the engine's editor (demea::edit::Editor), which the solve worker owns.
   const Model& model() const { return *model_; }
 
@@ -53,6 +57,7 @@ class ModelSession {
   std::string path_;
   std::unique_ptr<Model> model_;
   std::unique_ptr<ImageModel> image_model_;
+  UpDirection front_;
 };
 
 }  // namespace demea::studio

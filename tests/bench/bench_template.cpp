@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include "demea/core/up_direction.hpp"
 #include "demea/geometry/laplacian.hpp"
 #include "demea/template/template.hpp"
 #include "test_meshes.hpp"
@@ -79,6 +80,14 @@ void BM_Skinning(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(demea::compute_skinning(body().V, graph.positions, 12));
 }
 
+// What Studio computes on opening a bundle and on adding one to the comparison: which way the
+// model faces (its mirror plane, found by nearest-point queries of reflected points).
+void BM_FrontDirection(benchmark::State& state) {
+  const demea::TriMesh mesh = state.range(0) == 0 ? body() : demea::testing::multi_part_character(10, 10000);
+  for (auto _ : state) benchmark::DoNotOptimize(demea::detect_front_direction(mesh.V, demea::UpDirection{}));
+  state.counters["vertices"] = mesh.num_vertices();
+}
+
 BENCHMARK(BM_TemplateTotal)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Template100kScan)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_TemplateCharacter10Parts10k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -86,6 +95,7 @@ BENCHMARK(BM_EDGraph431)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Hierarchy)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Spirals)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Skinning)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrontDirection)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -63,29 +63,32 @@ int PointGrid::nearest(const Eigen::Vector3d& q, double* distance) const {
     outside(a) = q(a) < lo ? lo - q(a) : (q(a) > hi ? q(a) - hi : 0.0);
   }
   const double offset = outside.norm();
+  const auto visit = [&](int x, int y, int z) {
+    const auto k = static_cast<size_t>(key({x, y, z}));
+    for (int j = start_[k]; j < start_[k + 1]; ++j) {
+      const int i = order_[static_cast<size_t>(j)];
+      const double d = (points_.row(i).transpose() - q).norm();
+      if (d < best || (d == best && i < best_index)) {
+        best = d;
+        best_index = i;
+      }
+    }
+  };
   const int max_radius = cells_.maxCoeff();
   for (int r = 0; r <= max_radius; ++r) {
     if (best_index >= 0 && std::max(offset, (r - 1) * cell_) > best) break;
-    for (int z = center.z() - r; z <= center.z() + r; ++z) {
-      if (z < 0 || z >= cells_.z()) continue;
-      for (int y = center.y() - r; y <= center.y() + r; ++y) {
-        if (y < 0 || y >= cells_.y()) continue;
-        for (int x = center.x() - r; x <= center.x() + r; ++x) {
-          if (x < 0 || x >= cells_.x()) continue;
-          const int shell = std::max({std::abs(x - center.x()), std::abs(y - center.y()), std::abs(z - center.z())});
-          if (shell != r) continue;
-          const auto k = static_cast<size_t>(key({x, y, z}));
-          for (int j = start_[k]; j < start_[k + 1]; ++j) {
-            const int i = order_[static_cast<size_t>(j)];
-            const double d = (points_.row(i).transpose() - q).norm();
-            if (d < best || (d == best && i < best_index)) {
-              best = d;
-              best_index = i;
-            }
-          }
+    // Only the shell's cells, clamped to the grid: a whole row where z or y lies on the shell,
+    // else the row's two ends (visiting the whole cube made a far query cost r^4 cells).
+    const int x0 = std::max(0, center.x() - r), x1 = std::min(cells_.x() - 1, center.x() + r);
+    for (int z = std::max(0, center.z() - r); z <= std::min(cells_.z() - 1, center.z() + r); ++z)
+      for (int y = std::max(0, center.y() - r); y <= std::min(cells_.y() - 1, center.y() + r); ++y) {
+        if (std::abs(z - center.z()) == r || std::abs(y - center.y()) == r) {
+          for (int x = x0; x <= x1; ++x) visit(x, y, z);
+        } else {
+          if (center.x() - r >= 0) visit(center.x() - r, y, z);
+          if (center.x() + r < cells_.x()) visit(center.x() + r, y, z);
         }
       }
-    }
   }
   if (distance) *distance = best;
   return best_index;

@@ -237,8 +237,7 @@ void ComparisonWindow::layoutGrid() {
     Entry& entry = *entries_[static_cast<size_t>(i)];
     if (!entry.view) {
       entry.view = new MeshView(grid_host_);
-      const UpDirection up = entry.session->info().up;
-      entry.view->setOrientation(up, detect_front_direction(entry.session->meshTemplate().mesh.V, up));
+      entry.view->setOrientation(entry.session->info().up, entry.session->front());
       entry.view->setMesh(TriMesh{entry.session->decode(entry.session->meanLatent()), entry.session->meshTemplate().mesh.F});
       entry.view->setCaption(QString("%1  %2").arg(entry.session->displayName(),
                                                    QFileInfo(QString::fromStdString(entry.session->path())).fileName()));
