@@ -193,7 +193,13 @@ int run_monkey(const MonkeyOptions& options) {
   std::cout << "monkey: seed " << options.seed << ", " << options.actions << " actions, sandbox " << sandbox->root
             << "\nmonkey: full folder " << sandbox->full << " (" << sandbox->full_how << "), read-only folder "
             << sandbox->readonly << " (" << sandbox->readonly_how << ")" << std::endl;
-  const MonkeyFiles files = make_monkey_files(*sandbox);
+  MonkeyFiles files;
+  try {
+    files = make_monkey_files(*sandbox);
+  } catch (const std::exception& e) {  // no resources folder (the hand asset), an unwritable sandbox
+    std::cerr << "monkey: cannot make its files: " << e.what() << std::endl;
+    return 1;
+  }
   if (!files.note.empty()) std::cout << "monkey: " << files.note << std::endl;
 
   // Folders no action may write to: the bad files, the shipped models, the user's real settings.
@@ -230,19 +236,22 @@ int run_monkey(const MonkeyOptions& options) {
   }
   IdleMemoryRelease& release = application->idleMemoryRelease();
   release.setDelay(200);
-  EventLoopWatchdog watchdog(options.hang_ms, 60000);
+  // A block of 60 s (or 60 times the limit, for sanitizer builds run with a larger one) is a freeze:
+  // the run stops there.
+  EventLoopWatchdog watchdog(options.hang_ms, std::max(60000, 60 * options.hang_ms));
 
   // An action that never returns while the event loop still runs (a nested loop nobody answers) is
   // reported with what the screen holds, and ends the run (the crash handler names the action).
+  const long long stuck_ms = std::max(120000LL, 120LL * options.hang_ms);
   QElapsedTimer action_clock;
   action_clock.start();
   QTimer stuck;
   stuck.setInterval(1000);
-  QObject::connect(&stuck, &QTimer::timeout, &window, [&action_clock] {
-    if (action_clock.elapsed() < 120000) return;
+  QObject::connect(&stuck, &QTimer::timeout, &window, [&action_clock, stuck_ms] {
+    if (action_clock.elapsed() < stuck_ms) return;
     QWidget* modal = QApplication::activeModalWidget();
     QWidget* popup = QApplication::activePopupWidget();
-    std::cerr << "\nSTUCK: the action has not returned for 120 s; modal: "
+    std::cerr << "\nSTUCK: the action has not returned for " << stuck_ms / 1000 << " s; modal: "
               << (modal ? modal->metaObject()->className() + (" \"" + modal->windowTitle().toStdString() + "\"") : "none")
               << ", popup: " << (popup ? popup->metaObject()->className() : "none") << std::endl;
     std::abort();
