@@ -286,6 +286,8 @@ bool MainWindow::showTestSample(int index) {
       latent_->blockSignals(false);
       view_->setPositions(session_->decode(latent_->latent()));
       edit_->adoptLatent(latent_->latent(), tr("Show test sample %1").arg(index));
+    } else if (session_) {
+      edit_->showTruth(truth);
     } else {
       view_->setPositions(truth);
     }

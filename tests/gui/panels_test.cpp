@@ -1,6 +1,7 @@
 // Studio's model panels (interpolation, deformation transfer, comparison) on a real tiny bundle
 // that the gui_tiny_bundle fixture trains with the demea CLI (DEMEA_TEST_BUNDLE, DEMEA_TEST_DATA).
 #include <QApplication>
+#include <QCheckBox>
 #include <QFile>
 #include <QRegularExpression>
 #include <QSignalSpy>
@@ -22,6 +23,7 @@
 #include "demea/io/sequence_io.hpp"
 #include "panels/interpolation_panel.hpp"
 #include "panels/latent_panel.hpp"
+#include "editing/edit_controller.hpp"
 #include "main_window.hpp"
 #include "views/mesh_view.hpp"
 #include "model_session.hpp"
@@ -243,6 +245,33 @@ class PanelsTest : public QObject {
     const int before = comparison->bundleCount();
     QVERIFY(!comparison->addBundle(dir_.filePath("missing.demea")));
     QCOMPARE(comparison->bundleCount(), before);
+  }
+
+  // With the reconstruction off, a test sample's truth replaces the model in the view on purpose;
+  // the edit knows it (the monkey's decode check failed 14 times on it: --monkey 10000 seed 2), and
+  // the next slider move draws the model again.
+  void testSampleTruthIsKnownToTheEditUntilTheModelDrawsAgain() {
+    QCheckBox* reconstruct = nullptr;
+    for (QCheckBox* box : window_->findChildren<QCheckBox*>())
+      if (box->text() == "Show the model's reconstruction") reconstruct = box;
+    QVERIFY(reconstruct);
+    EditController* edit = window_->editController();
+    QTRY_VERIFY_WITH_TIMEOUT(!edit->busy() && !window_->decodeWorker()->busy(), 10000);
+    reconstruct->setChecked(false);
+    QVERIFY(window_->showTestSample(1));
+    const Vertices truth = window_->dataset()->test().sample_vertices(1);
+    QVERIFY(edit->showsTruth());
+    QCOMPARE(max_difference(window_->view()->positions(), truth), 0.0);
+    QCOMPARE(max_difference(edit->shownTruth(), truth), 0.0);
+
+    std::vector<float> z = window_->latentPanel()->latent();
+    z[0] += 0.5f;
+    window_->latentPanel()->setLatent(z);
+    QTRY_VERIFY_WITH_TIMEOUT(!edit->showsTruth(), 10000);
+    QTRY_VERIFY_WITH_TIMEOUT(!window_->decodeWorker()->busy(), 10000);
+    const auto session = ModelSession::open(bundle_.toStdString());
+    QVERIFY(max_difference(window_->view()->positions(), session->decode(z)) < 1e-4);
+    reconstruct->setChecked(true);
   }
 
   // Adding a bundle makes one view and keeps the others (each view is a GL context whose first

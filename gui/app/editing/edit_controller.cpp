@@ -57,6 +57,7 @@ void EditController::setSession(std::shared_ptr<const ModelSession> session) {
   undo_.clear();
   dragging_ = drag_finishing_ = slider_gesture_ = false;
   shown_ = last_solve_ = PoseUpdate{};
+  shows_truth_ = false;
   first_valid_request_ = 0;
   if (!session_) {
     state_.reset({});
@@ -84,6 +85,12 @@ void EditController::setSession(std::shared_ptr<const ModelSession> session) {
   undo_.setClean();
 }
 
+void EditController::showTruth(const Vertices& truth) {
+  shows_truth_ = true;
+  truth_ = truth;
+  view_->setPositions(truth);
+}
+
 bool EditController::busy() const {
   return dragging_ || drag_finishing_ || (worker_ && worker_->busy());
 }
@@ -94,6 +101,7 @@ bool EditController::showDecoded(const Vertices& vertices, const std::vector<flo
   shown_ = PoseUpdate{};
   shown_.pose.latent = latent;
   shown_.vertices = vertices;
+  shows_truth_ = false;
   view_->setPositions(vertices);
   nodes_stale_ = true;
   if (view_->graphVisible()) graphShown();
@@ -172,6 +180,7 @@ void EditController::onUpdate(const PoseUpdate& update) {
   if (update.request < first_valid_request_ || update.request < shown_.request) return;
   shown_ = update;
   nodes_stale_ = false;
+  shows_truth_ = false;
   view_->setPositions(update.vertices);
   if (session_->hasGraph()) view_->setGraph(update.nodes, session_->meshTemplate().graph.edges);
   const bool is_solve = update.gesture != 0;

@@ -45,6 +45,11 @@ class EditController : public QObject {
   const Vertices& shownNodes() const { return shown_.nodes; }
   const Pose& shownPose() const { return shown_.pose; }
   const PoseUpdate& lastSolve() const { return last_solve_; }
+  // A dataset's true mesh in place of the model's pose (the Test set panel with the reconstruction
+  // off): the edit keeps its pose and the view shows the truth until the model draws again.
+  void showTruth(const Vertices& truth);
+  bool showsTruth() const { return shows_truth_; }
+  const Vertices& shownTruth() const { return truth_; }
   // True while a drag or its solve is not finished and committed.
   bool busy() const;
 
@@ -115,6 +120,8 @@ class EditController : public QObject {
   QUndoStack undo_;
   PoseUpdate shown_;       // what the view shows
   PoseUpdate last_solve_;  // the last solve result that was shown
+  bool shows_truth_ = false;  // the view shows truth_, a dataset's mesh, not shown_.pose (showTruth)
+  Vertices truth_;
   bool nodes_stale_ = false;  // shown_.nodes lag behind shown_.pose (graph hidden)
   long long first_valid_request_ = 0;  // older worker results are stale
   // The drag in progress.

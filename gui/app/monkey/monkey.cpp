@@ -85,10 +85,18 @@ std::string state_digest(MainWindow& window) {
 }
 
 // The decode check: the view shows what the edit's pose decodes to, and the sliders its latent.
-// Empty when it holds (or there is no model to check), else what differs.
+// Empty when it holds (or there is no model to check, or the view shows a test sample's truth on
+// purpose, which the edit knows of), else what differs.
 std::string decode_mismatch(MainWindow& window) {
   EditController* edit = window.editController();
   if (!window.hasModel() || !edit->active() || !window.view()->hasMesh()) return {};
+  if (edit->showsTruth()) {
+    const Vertices& shown = window.view()->positions();
+    const Vertices& truth = edit->shownTruth();
+    if (shown.rows() != truth.rows() || shown.cols() != truth.cols() || shown != truth)
+      return "the edit says the view shows a test sample's truth, but it shows something else";
+    return {};
+  }
   const Pose& pose = edit->state().pose();
   if (edit->shownPose() != pose) return "the view shows another pose than the edit's";
   const Vertices expected = evaluate_pose(window.session()->model(), pose).vertices;
