@@ -29,6 +29,7 @@
 #include "demea/edit/node_transforms.hpp"
 #include "point_cache.hpp"
 #include "editing/edit_controller.hpp"
+#include "workers/async_task.hpp"
 #include "export_choices.hpp"
 #include "workers/export_job.hpp"
 #include "editing/session_file.hpp"
@@ -179,6 +180,25 @@ class EditingTest : public QObject {
     QVERIFY(view_->graphVisible());
     QVERIFY(settle(edit_));
     QTest::qWait(100);
+  }
+
+  // A re-encode still running when another model opens is dropped: its latent belongs to the model
+  // before (--monkey 2000 seed 3 under TSan: "latent has 8 values, the model expects 32").
+  void aReencodeFinishingAfterAnotherModelOpenedIsDropped() {
+    const QString other = MainWindow::shippedModelPath("hand-demea-32.demea");
+    if (other.isEmpty()) QSKIP("no shipped hand-demea-32 bundle");
+    auto window = open_demo_window();
+    QVERIFY(window);
+    EditController* edit = window->editController();
+    QVERIFY(settle(edit));
+    QSignalSpy failures(edit, &EditController::failed);
+    edit->reencode();  // its result can arrive only through the event loop, after the next line
+    QVERIFY(window->openBundle(other));
+    QTRY_COMPARE_WITH_TIMEOUT(background_tasks_running().load(), 0, 30000);
+    QVERIFY(settle(edit));
+    QCOMPARE(failures.count(), 0);
+    QCOMPARE(edit->state().pose().latent.size(), size_t{32});
+    QCOMPARE(edit->undoStack()->count(), 0);
   }
 
   // A new user who wants to pose a character is offered the body first; the hand stays shipped as

@@ -430,7 +430,10 @@ void EditController::reencode() {
   solver_panel_->setReport(tr("Re-encoding…"));
   run_in_background<std::vector<float>>(
       this, [session, mesh] { return edit::Editor(session->model()).reencode(mesh); },
-      [this](std::vector<float> latent) {
+      // A model opened meanwhile drops the result: it is a latent of the one before (seen as
+      // "latent has 8 values, the model expects 32" under TSan's slower threads).
+      [this, session](std::vector<float> latent) {
+        if (session != session_) return;
         const EditSnapshot before = state_.snapshot();
         state_.setPose(Pose{std::move(latent), std::nullopt});
         push(tr("Re-encode"), before);
@@ -438,7 +441,9 @@ void EditController::reencode() {
         display(state_.pose());
         solver_panel_->setReport(tr("Re-encoded: the sliders show the nearest latent."));
       },
-      [this](const QString& message) { emit failed(tr("Re-encode failed"), message); });
+      [this, session](const QString& message) {
+        if (session == session_) emit failed(tr("Re-encode failed"), message);
+      });
 }
 
 }  // namespace demea::studio
