@@ -3,7 +3,7 @@
 
 Every file that Assimp loads and that holds at least 300 vertices in triangles must get a
 template, or fail with one line that names the file, and every template's ED graph must cover its
-mesh (coverage within 2.5 node spacings, but for the files of KNOWN_POOR_COVERAGE). Prints the table (file, vertices, parts,
+mesh (coverage within 2.5 node spacings along the surface). Prints the table (file, vertices, parts,
 levels, graph nodes, seconds, result); --table FILE writes it as Markdown; exits 1 when fewer
 than --min-success of the eligible files succeed or a failure's reason is not a one-line error
 naming the file. With --characters, every eligible file with a skin also goes through
@@ -23,15 +23,13 @@ NOT_MESHES = {"png", "jpg", "jpeg", "tga", "bmp", "dds", "gif", "tif", "tiff", "
               "bin", "mtl", "glsl", "vert", "frag", "pdf", "html", "htm", "cfg", "shader", "material", "program",
               "wav", "skin", "mat", "license", "readme", "py", "sh", "gz", "zip"}
 MIN_SURFACE_VERTICES = 300
-# Coverage (farthest vertex from a node, in median node spacings) must stay within 2.5 on every
-# template, but for these files, with the reason measured on them. Both are CAD assemblies of
-# many touching parts: nodes of neighbouring parts lie close in space, so the median spacing is
-# far below the spacing along any one part's surface, which farthest-point sampling bounds.
+# Coverage (farthest vertex from a node, in median node spacings, along the surface) must stay
+# within 2.5 on every template.
 COVERAGE_LIMIT = 2.5
-KNOWN_POOR_COVERAGE = {
-    "IFC/AC14-FZK-Haus.ifc": "376 touching parts (walls, slabs, windows) of 4 to 50 vertices each",
-    "glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb": "66 touching engine parts",
-}
+COVERAGE_NOTE = (
+    "Coverage is the farthest vertex from its nearest ED node in median node spacings, both along the mesh's "
+    "edges (docs/templates.md; the graph is even below 2.5); skinning leaks is the share of vertices with over "
+    "5% of their weight on nodes whose path along the surface is over 2.5 times the straight line.")
 
 
 def corpus_files():
@@ -169,14 +167,16 @@ def main():
     succeeded = [r for r in eligible if r["result"] == "ok"]
     bad_reasons = [r for r in eligible if r["result"] == "failed" and
                    ("\n" in r.get("error", "") or r["mesh"] not in r.get("error", ""))]
-    poor_coverage = [r for r in succeeded if r.get("coverage", {}).get("farthest", 0) > COVERAGE_LIMIT and
-                     short(r["mesh"]) not in KNOWN_POOR_COVERAGE]
+    poor_coverage = [r for r in succeeded if r.get("coverage", {}).get("farthest", 0) > COVERAGE_LIMIT]
     text = table(eligible)
     print(text)
     summary = (f"{len(files)} files, {len(reports) - sum(r['result'] == 'not loaded' for r in reports)} loaded, "
                f"{len(eligible)} with >= {MIN_SURFACE_VERTICES} vertices in triangles: {len(succeeded)} templates "
                f"({100.0 * len(succeeded) / max(1, len(eligible)):.1f}%), "
                f"{sum(r['seconds'] for r in eligible):.1f} s in all")
+    if succeeded:
+        worst = max(succeeded, key=lambda r: r.get("coverage", {}).get("farthest", 0))
+        summary += f"; worst coverage {worst['coverage']['farthest']:.2f} ({short(worst['mesh'])})"
     print(summary)
     characters_text = ""
     failed_characters = []
@@ -195,10 +195,12 @@ def main():
         tmp = args.table + ".tmp"
         with open(tmp, "w") as f:
             f.write("# `demea template` over Debian's assimp-testmodels\n\n"
-                    f"Written by `tests/tools/template_corpus.py build/release/engine/cli/demea --table {args.table}"
-                    f"{' --characters' if args.characters else ''}`.\n"
+                    f"Written by `tests/tools/template_corpus.py {os.path.relpath(args.demea)} --jobs {args.jobs} "
+                    f"--table {args.table}{' --characters' if args.characters else ''}`.\n"
                     "Every file Assimp loads with at least 300 vertices in triangles; seconds are each file's load "
-                    "and template time inside `demea template FILE... --json`, two processes at a time on 2 cores.\n\n"
+                    "and template time inside `demea template FILE... --json`, "
+                    f"{args.jobs} process{'es' if args.jobs > 1 else ''} at a time on {os.cpu_count()} cores.\n\n"
+                    f"{COVERAGE_NOTE}\n\n"
                     f"{summary}\n\n{text}\n{characters_text}")
         os.replace(tmp, args.table)
     for r in bad_reasons:

@@ -86,6 +86,47 @@ TEST(EvenPlacement, OpenCylinderIsCoveredEvenly) {
   EXPECT_EQ(coverage.beyond, 0.0);
 }
 
+// A thin wall as CAD files hold it: two 31 x 31 sheets 1/300 of their side apart, separate parts
+// (the corpus's AC14-FZK-Haus.ifc and 2CylinderEngine.glb are made of such faces).
+TriMesh thin_wall() {
+  const TriMesh sheet = testing::grid(30, 30);
+  TriMesh wall;
+  wall.V.resize(2 * sheet.num_vertices(), 3);
+  wall.V << sheet.V, sheet.V;
+  wall.V.bottomRows(sheet.num_vertices()).col(2).array() += 1.0 / 300.0;
+  wall.F.resize(2 * sheet.num_faces(), 3);
+  wall.F << sheet.F, sheet.F.rowwise().reverse().array() + sheet.num_vertices();
+  return wall;
+}
+
+TEST(GraphCoverage, IsMeasuredAlongTheSurfaceSoAThinWallReadsEven) {
+  const TriMesh wall = thin_wall();
+  const EDGraph graph = build_ed_graph(wall, 240, NodePlacement::Even);
+  const GraphCoverage coverage = graph_coverage(wall, graph);
+  EXPECT_LE(coverage.farthest, 2.5);
+  EXPECT_FALSE(coverage.is_poor());
+  // In space the two faces' nodes nearly coincide, so a straight-line median spacing is far below
+  // the spacing on either face: the measure this one replaced read the same even graph as poor.
+  std::vector<double> straight(static_cast<size_t>(graph.num_nodes()), 1e300);
+  for (int l = 0; l < graph.num_nodes(); ++l)
+    for (int m = 0; m < graph.num_nodes(); ++m)
+      if (m != l) straight[static_cast<size_t>(l)] = std::min(straight[static_cast<size_t>(l)], (graph.positions.row(l) - graph.positions.row(m)).norm());
+  std::nth_element(straight.begin(), straight.begin() + graph.num_nodes() / 2, straight.end());
+  EXPECT_LT(straight[static_cast<size_t>(graph.num_nodes() / 2)], 0.5 * coverage.spacing);
+}
+
+TEST(GraphCoverage, APartWithoutANodeCountsItsStraightDistance) {
+  // A graph of the first sheet only: the second sheet's vertices are reached by no node along the
+  // surface, and count their distance in space (1/300) instead of infinity.
+  const TriMesh sheet = testing::grid(30, 30);
+  const EDGraph on_sheet = build_ed_graph(sheet, 120, NodePlacement::Even);
+  const GraphCoverage alone = graph_coverage(sheet, on_sheet);
+  const GraphCoverage with_wall = graph_coverage(thin_wall(), on_sheet);
+  EXPECT_TRUE(std::isfinite(with_wall.farthest));
+  EXPECT_NEAR(with_wall.spacing, alone.spacing, 1e-12);
+  EXPECT_NEAR(with_wall.farthest, alone.farthest, 1.0 / 300.0 / alone.spacing + 1e-9);
+}
+
 TEST(EvenPlacement, EveryPartOfACharacterIsCovered) {
   const TriMesh character = testing::multi_part_character(10, 3000);
   const EDGraph graph = build_ed_graph(character, 750, NodePlacement::Even);

@@ -71,6 +71,34 @@ void visit_within(const SurfaceGraph& graph, int source, double radius,
   }
 }
 
+NearestSources nearest_sources(const SurfaceGraph& graph, const std::vector<int>& sources) {
+  const auto n = static_cast<size_t>(graph.num_vertices());
+  NearestSources nearest{std::vector<double>(n, kUnreached), std::vector<int>(n, -1)};
+  MinQueue queue;
+  for (size_t s = 0; s < sources.size(); ++s) {
+    const auto v = static_cast<size_t>(sources[s]);
+    if (nearest.distance[v] == 0.0) continue;  // a repeated source keeps its first index
+    nearest.distance[v] = 0.0;
+    nearest.source_of[v] = static_cast<int>(s);
+    queue.push({0.0, sources[s]});
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > nearest.distance[static_cast<size_t>(v)]) continue;
+    for (int k = graph.offsets[static_cast<size_t>(v)]; k < graph.offsets[static_cast<size_t>(v) + 1]; ++k) {
+      const auto w = static_cast<size_t>(graph.neighbours[static_cast<size_t>(k)]);
+      const double nd = d + graph.lengths[static_cast<size_t>(k)];
+      if (nd < nearest.distance[w]) {
+        nearest.distance[w] = nd;
+        nearest.source_of[w] = nearest.source_of[static_cast<size_t>(v)];
+        queue.push({nd, static_cast<int>(w)});
+      }
+    }
+  }
+  return nearest;
+}
+
 std::vector<int> farthest_point_sites(const SurfaceGraph& graph, const Vertices& V, const std::vector<int>& vertices,
                                       int count, std::vector<int>& site_of) {
   if (count < 1 || count > static_cast<int>(vertices.size()))

@@ -39,29 +39,66 @@ EDGraph build_even_ed_graph(const TriMesh& mesh, int node_count) {
   return detail::graph_from_sites(mesh, vertex_of_site, site_edges, parts.count > 1);
 }
 
-GraphCoverage graph_coverage(const TriMesh& mesh, const EDGraph& graph) {
-  GraphCoverage coverage;
-  const int nodes = graph.num_nodes();
-  if (nodes < 2) return coverage;
-  const PointGrid node_grid(graph.positions);
+namespace {
+
+// Median over nodes of the distance to the nearest other node along the surface: the lightest
+// path through the boundary of the node's cell (exact: the shortest path to the nearest other node
+// leaves the cell through such an edge). Nodes alone on their part are left out; 0 when all are.
+double median_surface_spacing(const SurfaceGraph& edges_of_mesh, const NearestSources& nearest, int nodes) {
+  std::vector<double> nearest_other(static_cast<size_t>(nodes), std::numeric_limits<double>::infinity());
+  for (int v = 0; v < edges_of_mesh.num_vertices(); ++v) {
+    const int a = nearest.source_of[static_cast<size_t>(v)];
+    if (a < 0) continue;
+    for (int k = edges_of_mesh.offsets[static_cast<size_t>(v)]; k < edges_of_mesh.offsets[static_cast<size_t>(v) + 1]; ++k) {
+      const auto w = static_cast<size_t>(edges_of_mesh.neighbours[static_cast<size_t>(k)]);
+      const int b = nearest.source_of[w];
+      if (b < 0 || b == a) continue;
+      const double path = nearest.distance[static_cast<size_t>(v)] + edges_of_mesh.lengths[static_cast<size_t>(k)] + nearest.distance[w];
+      nearest_other[static_cast<size_t>(a)] = std::min(nearest_other[static_cast<size_t>(a)], path);
+    }
+  }
+  std::vector<double> finite;
+  for (double d : nearest_other)
+    if (std::isfinite(d)) finite.push_back(d);
+  if (finite.empty()) return 0.0;
+  std::nth_element(finite.begin(), finite.begin() + static_cast<std::ptrdiff_t>(finite.size() / 2), finite.end());
+  return finite[finite.size() / 2];
+}
+
+double median_straight_spacing(const Vertices& positions) {
+  const auto nodes = static_cast<int>(positions.rows());
   std::vector<double> nearest_other(static_cast<size_t>(nodes));
   for (int l = 0; l < nodes; ++l) {
     double best = std::numeric_limits<double>::infinity();
     for (int m = 0; m < nodes; ++m)
-      if (m != l) best = std::min(best, (graph.positions.row(l) - graph.positions.row(m)).squaredNorm());
+      if (m != l) best = std::min(best, (positions.row(l) - positions.row(m)).squaredNorm());
     nearest_other[static_cast<size_t>(l)] = std::sqrt(best);
   }
   std::nth_element(nearest_other.begin(), nearest_other.begin() + nodes / 2, nearest_other.end());
-  coverage.spacing = nearest_other[static_cast<size_t>(nodes / 2)];
+  return nearest_other[static_cast<size_t>(nodes / 2)];
+}
+
+}  // namespace
+
+GraphCoverage graph_coverage(const TriMesh& mesh, const EDGraph& graph) {
+  GraphCoverage coverage;
+  const int nodes = graph.num_nodes();
+  if (nodes < 2) return coverage;
+  const SurfaceGraph edges_of_mesh = surface_graph(mesh.V, mesh.F);
+  const NearestSources nearest =
+      nearest_sources(edges_of_mesh, std::vector<int>(graph.node_vertex.data(), graph.node_vertex.data() + nodes));
+  coverage.spacing = median_surface_spacing(edges_of_mesh, nearest, nodes);
+  if (!(coverage.spacing > 0)) coverage.spacing = median_straight_spacing(graph.positions);
   if (!(coverage.spacing > 0)) return coverage;
+  const PointGrid node_grid(graph.positions);
   std::vector<char> in_face(static_cast<size_t>(mesh.num_vertices()), 0);
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int k = 0; k < 3; ++k) in_face[static_cast<size_t>(mesh.F(f, k))] = 1;
   long long surface = 0, beyond = 0;
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     if (!in_face[static_cast<size_t>(v)]) continue;
-    double distance = 0;
-    node_grid.nearest(mesh.V.row(v).transpose(), &distance);
+    double distance = nearest.distance[static_cast<size_t>(v)];
+    if (!std::isfinite(distance)) node_grid.nearest(mesh.V.row(v).transpose(), &distance);
     const double spacings = distance / coverage.spacing;
     ++surface;
     if (spacings > GraphCoverage::poor) ++beyond;

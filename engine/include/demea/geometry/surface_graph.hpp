@@ -24,6 +24,14 @@ SurfaceGraph surface_graph(const Vertices& V, const Faces& F);
 void visit_within(const SurfaceGraph& graph, int source, double radius,
                   const std::function<void(int, double)>& visit);
 
+// Multi-source Dijkstra: per vertex the distance along the edges to its nearest source and that
+// source's index in `sources` (infinity and -1 where none is reached, e.g. another part).
+struct NearestSources {
+  std::vector<double> distance;
+  std::vector<int> source_of;
+};
+NearestSources nearest_sources(const SurfaceGraph& graph, const std::vector<int>& sources);
+
 // Farthest-point sampling by surface distance over `vertices` (one part or several): the first
 // site is the vertex farthest from the one nearest their centroid, every next site the vertex
 // farthest along the surface from all sites so far, where a vertex no site reaches counts as

@@ -53,8 +53,14 @@ EDGraph build_even_ed_graph(const TriMesh& mesh, int node_count);
 
 // How evenly the nodes cover the mesh: `farthest` is the largest distance from a surface vertex
 // (in a face of `mesh`) to its nearest node, in units of `spacing`, the median over nodes of the
-// distance to the nearest other node; `beyond` is the share of surface vertices farther than
-// `poor` spacings from every node. Euclidean distances. A graph is poor when farthest > poor.
+// distance to the nearest other node of the same part; `beyond` is the share of surface vertices
+// farther than `poor` spacings from every node. Distances run along the mesh's edges, as the
+// placement and the default skinning measure them: the two faces of a thin wall, or two touching
+// parts, are far apart there however close in space (in space, CAD assemblies of many touching
+// parts read 4 spacings where they are within 0.7 along the surface). A vertex that no node
+// reaches along the surface counts its straight-line distance, as its skinning row does; a node
+// alone on its part has no spacing, and if every node is, spacings are straight lines too.
+// A graph is poor when farthest > poor.
 struct GraphCoverage {
   double farthest = 0, spacing = 0, beyond = 0;
   int farthest_vertex = -1;
