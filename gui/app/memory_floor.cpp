@@ -1,7 +1,10 @@
 #include "memory_floor.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
+#include <string>
+#include <string_view>
 #include <malloc.h>
 #include <unistd.h>
 
@@ -19,6 +22,42 @@ double resident_kib() {
 double heap_in_use_kib() {
   const struct mallinfo2 info = mallinfo2();
   return static_cast<double>(info.uordblks + info.hblkhd) / 1024.0;
+}
+
+ResidentByKind resident_by_kind() {
+  ResidentByKind kinds;
+  std::FILE* file = std::fopen("/proc/self/smaps", "r");
+  if (!file) return kinds;
+  char line[4096];
+  double* current = nullptr;
+  while (std::fgets(line, sizeof line, file)) {
+    const std::string_view text(line);
+    long kib = 0;
+    if (std::sscanf(line, "Rss: %ld kB", &kib) == 1) {
+      if (current) *current += static_cast<double>(kib);
+      continue;
+    }
+    // A mapping's header: "start-end perms offset dev inode   [path]"; field lines start with a capital.
+    if (text.empty() || !std::isxdigit(static_cast<unsigned char>(text[0])) || text.find('-') == std::string_view::npos ||
+        text.find(':') < text.find(' '))
+      continue;
+    size_t path_at = 0;
+    for (int field = 0; field < 5 && path_at != std::string_view::npos; ++field) {
+      path_at = text.find(' ', path_at);
+      if (path_at != std::string_view::npos) path_at = text.find_first_not_of(' ', path_at);
+    }
+    std::string_view path = path_at == std::string_view::npos ? std::string_view() : text.substr(path_at);
+    while (!path.empty() && (path.back() == '\n' || path.back() == ' ')) path.remove_suffix(1);
+    if (path.empty()) current = &kinds.anonymous;
+    else if (path == "[heap]") current = &kinds.heap;
+    else if (path.rfind("[stack", 0) == 0) current = &kinds.stack;
+    else if (path.rfind("/SYSV", 0) == 0 || path.rfind("/dev/shm/", 0) == 0 || path.rfind("/memfd:", 0) == 0) current = &kinds.shared;
+    else if (path.rfind("/dev/dri", 0) == 0) current = &kinds.device;
+    else if (path.front() == '[') current = &kinds.anonymous;  // [vvar], [vdso], [anon:...]
+    else current = &kinds.file;
+  }
+  std::fclose(file);
+  return kinds;
 }
 
 double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y) {

@@ -12,6 +12,16 @@ double resident_kib();
 // unbounded cache grows, where the resident set also grows with the allocator's fragmentation.
 double heap_in_use_kib();
 
+// The resident set by the kind of mapping it lies in (/proc/self/smaps), in KiB: what grows when
+// the heap in use does not. `anonymous` holds malloc's other arenas and its mmapped blocks, the
+// tensor block cache and the renderer's own mappings; `shared` is System V, /dev/shm and memfd
+// memory (the X server's images); `device` is /dev/dri; `file` the mapped files (libraries, bundles).
+struct ResidentByKind {
+  double heap = 0, anonymous = 0, stack = 0, shared = 0, device = 0, file = 0;
+  double total() const { return heap + anonymous + stack + shared + device + file; }
+};
+ResidentByKind resident_by_kind();
+
 // Least-squares slope of y over x, per 1000 of x.
 double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y);
 

@@ -272,6 +272,7 @@ int run_monkey(const MonkeyOptions& options) {
   long long decode_checks = 0, decode_failures = 0, not_idle = 0, write_failures = 0, foreign_changes = 0;
   std::vector<std::string> findings;
   std::vector<double> memory_at, memory_kib, memory_heap_kib, memory_block_kib;
+  std::vector<ResidentByKind> memory_kinds;
   const long long sample_every = std::max<long long>(5, options.actions / 40);
   QElapsedTimer clock;
   clock.start();
@@ -365,6 +366,7 @@ int run_monkey(const MonkeyOptions& options) {
         memory_kib.push_back(resident_kib() - blocks);
         memory_heap_kib.push_back(heap_in_use_kib());
         memory_block_kib.push_back(blocks);
+        memory_kinds.push_back(resident_by_kind());
       }
     }
   }
@@ -398,6 +400,12 @@ int run_monkey(const MonkeyOptions& options) {
   for (size_t k = 0; k < memory_at.size(); ++k)
     std::cout << " " << memory_at[k] << ":" << memory_kib[k] / 1024 << "/" << memory_heap_kib[k] / 1024 << "/"
               << memory_block_kib[k] / 1024;
+  std::cout << "\nmonkey: after action: resident by mapping, MiB: [heap] / anonymous / shared / /dev/dri / files / stacks:";
+  for (size_t k = 0; k < memory_at.size(); ++k) {
+    const ResidentByKind& m = memory_kinds[k];
+    std::cout << " " << memory_at[k] << ":" << m.heap / 1024 << "/" << m.anonymous / 1024 << "/" << m.shared / 1024 << "/"
+              << m.device / 1024 << "/" << m.file / 1024 << "/" << m.stack / 1024;
+  }
   std::cout << "\n";
   for (const std::string& finding : findings) std::cout << "FINDING: " << finding << "\n";
   const bool passed = findings.empty();
