@@ -643,6 +643,40 @@ class EditingTest : public QObject {
     }
   }
 
+  // Found by --monkey 10000 seed 2 (action 3784): a test sample's reconstruction was adopted while
+  // a drag's solve still ran; Cancel then ended the drag on its own pose (or where it began) under
+  // the sample's view, and the sample's latent was lost.
+  void aLatentAdoptedWhileADragSolvesIsTheLastWord() {
+    QVERIFY(settle(edit_));
+    const int node = top_node(*view_);
+    QVERIFY(node >= 0);
+    const Vertices& shown = view_->positions();
+    const double diagonal = (shown.colwise().maxCoeff() - shown.colwise().minCoeff()).norm();
+    const int steps = edit_->undoStack()->index();
+    // The gesture as the view reports it, with no event processed in between: the drag's solve is
+    // still running when the sample's latent comes.
+    emit view_->selectionDragStarted(node);
+    emit view_->selectionDragMoved(Eigen::Vector3d(0.05, 0.03, 0.0) * diagonal);
+    emit view_->selectionDragFinished();
+    QVERIFY(edit_->busy());
+    std::vector<float> sample = edit_->state().pose().latent;
+    sample[1] += 0.5f;
+    edit_->adoptLatent(sample, "Show test sample 3");
+    edit_->cancelSolve();
+    QVERIFY(settle(edit_));
+    QVERIFY(!edit_->busy());
+    QVERIFY(edit_->state().pose().latent == sample);
+    QVERIFY(edit_->shownPose() == edit_->state().pose());
+    QVERIFY(window_->latentPanel()->latent() == sample);
+    const Vertices expected = evaluate_pose(window_->session()->model(), edit_->state().pose()).vertices;
+    QVERIFY((view_->positions() - expected).cwiseAbs().maxCoeff() < 1e-9);
+    QVERIFY(edit_->undoStack()->index() > steps);  // the sample is an undo step (and the drag, if it showed a result)
+    while (edit_->undoStack()->index() > steps) {
+      edit_->undoStack()->undo();
+      QVERIFY(settle(edit_));
+    }
+  }
+
   // Found by --monkey (issue 31, seed 2, action 3992): an undo and a redo in quick succession came
   // back to the pose on screen while the undo's evaluation was in flight; that evaluation then
   // drew the undone pose over the edit's.

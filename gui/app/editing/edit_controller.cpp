@@ -208,6 +208,7 @@ void EditController::reportSolve(const PoseUpdate& update) {
 
 void EditController::onLatentEdited(const std::vector<float>& latent) {
   if (!session_) return;
+  endDrag();
   // A slider edit leaves the solve behind: results still in flight are stale.
   if (worker_) {
     worker_->cancel();
@@ -268,6 +269,7 @@ void EditController::apply(const EditSnapshot& snapshot) {
 
 void EditController::adoptLatent(const std::vector<float>& latent, const QString& step_name) {
   if (!session_) return;
+  endDrag();
   const EditSnapshot before = state_.snapshot();
   state_.setPose(Pose{latent, std::nullopt});
   if (state_.snapshot() == before) return;
@@ -278,6 +280,7 @@ void EditController::adoptLatent(const std::vector<float>& latent, const QString
 
 void EditController::showTimelinePose(const Pose& pose) {
   if (!session_ || pose.latent.size() != state_.pose().latent.size()) return;
+  endDrag();
   state_.setPose(pose);
   showLatentInPanel(pose.latent);
   display(pose);
@@ -406,11 +409,21 @@ void EditController::cancelSolve() {
     if (!dragging_ && shown_.pose != state_.pose()) display(state_.pose());
     return;
   }
+  endDrag();
+  if (shown_.pose != state_.pose()) display(state_.pose());
+  solver_panel_->setSolving(false);
+}
+
+void EditController::endDrag() {
+  if (!dragging_ && !drag_finishing_) return;
+  dragging_ = false;
+  drag_finishing_ = true;
   // A dropped request never reports: let the running one stop, take what it reported, and end
   // the drag on the last result of this drag (or where it began when there is none).
+  worker_->cancel();
   worker_->waitForIdle(5000);
   worker_->deliverPending();
-  if (!drag_finishing_) return;
+  if (!drag_finishing_) return;  // its final result came with the pending ones and was committed
   if (last_solve_.gesture == gesture_) {
     commitDrag();
   } else {
@@ -418,9 +431,7 @@ void EditController::cancelSolve() {
     drag_targets_.clear();
     state_.restore(drag_before_);
     showLatentInPanel(state_.pose().latent);
-    display(state_.pose());
   }
-  solver_panel_->setSolving(false);
 }
 
 void EditController::reencode() {

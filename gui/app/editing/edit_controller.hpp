@@ -100,6 +100,11 @@ class EditController : public QObject {
   void onLatentEdited(const std::vector<float>& latent);
   void onSliderGestureFinished();
   void commitDrag();
+  // Ends a drag whose solve is still running, on what it last showed (one undo step), before a pose
+  // from elsewhere (a slider, a test sample, the timeline) takes over: else the drag committed its
+  // pose later, under that pose's view (--monkey 10000 seed 2, action 3784: a test sample shown
+  // while a drag finished, then Cancel). The caller displays the pose that follows.
+  void endDrag();
   void push(const QString& text, const EditSnapshot& before);
   void apply(const EditSnapshot& snapshot);  // undo/redo: state, panels, view
   void display(const Pose& pose);            // evaluates a pose on the worker and shows it
