@@ -356,7 +356,8 @@ bool MainWindow::exportMesh(const QString& path) {
 void MainWindow::saveScreenshotDialog() {
   const QString path = QFileDialog::getSaveFileName(this, tr("Save screenshot"), "demea.png", tr("PNG (*.png)"));
   if (path.isEmpty()) return;
-  if (!view_->saveScreenshot(path)) showError(tr("Cannot save screenshot"), tr("%1 could not be written").arg(path));
+  QString error;
+  if (!view_->saveScreenshot(path, &error)) showError(tr("Cannot save screenshot"), error);
 }
 
 #if DEMEA_STUDIO_WITH_MODEL

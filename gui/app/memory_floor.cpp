@@ -48,7 +48,13 @@ ResidentByKind resident_by_kind() {
     }
     std::string_view path = path_at == std::string_view::npos ? std::string_view() : text.substr(path_at);
     while (!path.empty() && (path.back() == '\n' || path.back() == ' ')) path.remove_suffix(1);
-    if (path.empty()) current = &kinds.anonymous;
+    unsigned long long start = 0;
+    char permissions[5] = {};
+    const bool parsed = std::sscanf(line, "%llx-%*[0-9a-f] %4s", &start, permissions) == 2;
+    constexpr unsigned long long kArenaAlignment = 64ull << 20;  // glibc's HEAP_MAX_SIZE on 64-bit
+    if (path.empty() && parsed && permissions[2] == 'x') current = &kinds.executable;
+    else if (path.empty() && parsed && permissions[0] == 'r' && permissions[1] == 'w' && start % kArenaAlignment == 0) current = &kinds.arenas;
+    else if (path.empty()) current = &kinds.anonymous;
     else if (path == "[heap]") current = &kinds.heap;
     else if (path.rfind("[stack", 0) == 0) current = &kinds.stack;
     else if (path.rfind("/SYSV", 0) == 0 || path.rfind("/dev/shm/", 0) == 0 || path.rfind("/memfd:", 0) == 0) current = &kinds.shared;
@@ -58,6 +64,11 @@ ResidentByKind resident_by_kind() {
   }
   std::fclose(file);
   return kinds;
+}
+
+double heap_free_kib() {
+  const struct mallinfo2 info = mallinfo2();
+  return static_cast<double>(info.fordblks) / 1024.0;
 }
 
 double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y) {

@@ -16,11 +16,17 @@ double heap_in_use_kib();
 // the heap in use does not. `anonymous` holds malloc's other arenas and its mmapped blocks, the
 // tensor block cache and the renderer's own mappings; `shared` is System V, /dev/shm and memfd
 // memory (the X server's images); `device` is /dev/dri; `file` the mapped files (libraries, bundles).
+// Split out of the anonymous memory: `arenas`, malloc's thread arenas (read-write mappings that
+// start on a 64 MiB boundary), and `executable`, machine code written at run time (llvmpipe's
+// shaders).
 struct ResidentByKind {
-  double heap = 0, anonymous = 0, stack = 0, shared = 0, device = 0, file = 0;
-  double total() const { return heap + anonymous + stack + shared + device + file; }
+  double heap = 0, arenas = 0, executable = 0, anonymous = 0, stack = 0, shared = 0, device = 0, file = 0;
+  double total() const { return heap + arenas + executable + anonymous + stack + shared + device + file; }
 };
 ResidentByKind resident_by_kind();
+
+// Bytes free inside malloc's arenas (held from the system, not in use), in KiB.
+double heap_free_kib();
 
 // Least-squares slope of y over x, per 1000 of x.
 double slope_per_1000(const std::vector<double>& x, const std::vector<double>& y);

@@ -21,6 +21,7 @@
 #include "workers/export_job.hpp"
 #include "panels/latent_panel.hpp"
 #include "main_window.hpp"
+#include "views/mesh_view.hpp"
 #include "message_box_answerer.hpp"
 #include "studio_test_main.hpp"
 
@@ -130,6 +131,26 @@ class FullDiskTest : public QObject {
     QCOMPARE(entries(), (QStringList{"hand.obj", "pose.demea-session"}));
   }
 
+  // A screenshot goes through a temporary as well: a full disk used to truncate the previous PNG
+  // (QImage::save writes in place), and Qt's PNG writer leaked an image per failed write.
+  void screenshotToAFullDiskShowsTheErrorAndKeepsThePreviousFile() {
+    const QString path = dir_.filePath("view.png");
+    QVERIFY(window_->view()->saveScreenshot(path));
+    const QByteArray before = read_bytes(path);
+    QVERIFY(before.size() > 1024);
+    QVERIFY(moveSlider(-0.75f));
+    QString error;
+    {
+      const FullDisk full(static_cast<rlim_t>(before.size() / 2));
+      QVERIFY(!window_->view()->saveScreenshot(path, &error));
+    }
+    QVERIFY2(error.contains(path) && error.contains("File too large"), qPrintable(error));
+    QCOMPARE(read_bytes(path), before);
+    QCOMPARE(entries(), (QStringList{"hand.obj", "pose.demea-session", "view.png"}));
+    QVERIFY(window_->view()->saveScreenshot(path));
+    QVERIFY(read_bytes(path) != before);
+  }
+
   // With room again the same window decodes, exports and saves as before.
   void studioKeepsWorkingAfterwards() {
     const QString mesh = dir_.filePath("hand.obj"), session = dir_.filePath("pose.demea-session");
@@ -140,7 +161,7 @@ class FullDiskTest : public QObject {
     QVERIFY(window_->saveSession(session));
     QCOMPARE(dialogs_.size(), shown);
     QVERIFY(read_bytes(mesh) != old_mesh && read_bytes(session) != old_session);
-    QCOMPARE(entries(), (QStringList{"hand.obj", "pose.demea-session"}));
+    QCOMPARE(entries(), (QStringList{"hand.obj", "pose.demea-session", "view.png"}));
   }
 
   void cleanupTestCase() { window_.reset(); }

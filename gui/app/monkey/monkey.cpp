@@ -273,6 +273,7 @@ int run_monkey(const MonkeyOptions& options) {
   std::vector<std::string> findings;
   std::vector<double> memory_at, memory_kib, memory_heap_kib, memory_block_kib;
   std::vector<ResidentByKind> memory_kinds;
+  std::vector<double> memory_heap_free_kib;
   const long long sample_every = std::max<long long>(5, options.actions / 40);
   QElapsedTimer clock;
   clock.start();
@@ -367,6 +368,7 @@ int run_monkey(const MonkeyOptions& options) {
         memory_heap_kib.push_back(heap_in_use_kib());
         memory_block_kib.push_back(blocks);
         memory_kinds.push_back(resident_by_kind());
+        memory_heap_free_kib.push_back(heap_free_kib());
       }
     }
   }
@@ -400,11 +402,13 @@ int run_monkey(const MonkeyOptions& options) {
   for (size_t k = 0; k < memory_at.size(); ++k)
     std::cout << " " << memory_at[k] << ":" << memory_kib[k] / 1024 << "/" << memory_heap_kib[k] / 1024 << "/"
               << memory_block_kib[k] / 1024;
-  std::cout << "\nmonkey: after action: resident by mapping, MiB: [heap] / anonymous / shared / /dev/dri / files / stacks:";
+  std::cout << "\nmonkey: after action: resident by mapping, MiB: [heap] / thread arenas / run-time code / other anonymous "
+               "/ shared / /dev/dri / files / stacks; free in malloc's arenas:";
   for (size_t k = 0; k < memory_at.size(); ++k) {
     const ResidentByKind& m = memory_kinds[k];
-    std::cout << " " << memory_at[k] << ":" << m.heap / 1024 << "/" << m.anonymous / 1024 << "/" << m.shared / 1024 << "/"
-              << m.device / 1024 << "/" << m.file / 1024 << "/" << m.stack / 1024;
+    std::cout << " " << memory_at[k] << ":" << m.heap / 1024 << "/" << m.arenas / 1024 << "/" << m.executable / 1024 << "/"
+              << m.anonymous / 1024 << "/" << m.shared / 1024 << "/" << m.device / 1024 << "/" << m.file / 1024 << "/"
+              << m.stack / 1024 << ";" << memory_heap_free_kib[k] / 1024;
   }
   std::cout << "\n";
   for (const std::string& finding : findings) std::cout << "FINDING: " << finding << "\n";

@@ -1,6 +1,7 @@
 #include "views/mesh_view.hpp"
 
 #include <Eigen/Geometry>
+#include <QBuffer>
 #include <QMouseEvent>
 #include <QRubberBand>
 #include <vtkActor.h>
@@ -30,6 +31,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
+
+#include "demea/io/atomic_file.hpp"
 
 namespace demea::studio {
 
@@ -438,9 +442,24 @@ void MeshView::frameTightly() {
   update();
 }
 
-bool MeshView::saveScreenshot(const QString& path) {
+bool MeshView::saveScreenshot(const QString& path, QString* error) {
   const QImage image = grabFullResolution();
-  return !image.isNull() && image.save(path, "PNG");
+  // Encoded in memory, then written through a temporary: Qt's PNG writer jumps out of a failed
+  // write past its own destructors (an image leaked per screenshot to a full disk, found by
+  // --monkey under LeakSanitizer), and saving straight to the path truncated the previous file.
+  QByteArray png;
+  QBuffer buffer(&png);
+  if (image.isNull() || !buffer.open(QIODevice::WriteOnly) || !image.save(&buffer, "PNG")) {
+    if (error) *error = tr("%1: the view could not be captured as a PNG image").arg(path);
+    return false;
+  }
+  try {
+    write_file_atomically(path.toStdString(), [&png](std::ostream& out) { out.write(png.constData(), png.size()); });
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromStdString(e.what());
+    return false;
+  }
+  return true;
 }
 
 int MeshView::pickVertex(const QPoint& position) {

@@ -94,8 +94,9 @@ class MeshView : public VtkGlWidget {
   // Shares `other`'s camera: both views then always show the same viewpoint.
   void shareCameraWith(MeshView* other);
 
-  // Renders the current frame and writes it as PNG; false if the image could not be written.
-  bool saveScreenshot(const QString& path);
+  // Renders the current frame and writes it as PNG through a temporary (the previous file stays
+  // whole on a full disk); false if it could not be written, with the file and the reason in `error`.
+  bool saveScreenshot(const QString& path, QString* error = nullptr);
   vtkRenderer* renderer() const { return renderer_; }
 
   // Vertex under a widget position (logical pixels), or -1.
