@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   // --monkey: HOME, XDG folders and TMPDIR into its sandbox, before anything reads them.
   demea::studio::prepare_monkey_sandbox(argc, argv);
   demea::keep_large_allocations();
+  demea::share_one_heap();  // the idle release then reaches all free memory (docs/reliability.md, Monkey)
 #if DEMEA_STUDIO_WITH_MODEL && !DEMEA_STUDIO_SANITIZED
   demea::cache_tensor_blocks();  // drags and decodes reuse their tensors' blocks (docs/reliability.md, Soak)
 #endif

@@ -9,6 +9,8 @@ void keep_large_allocations() {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
+void share_one_heap() { mallopt(M_ARENA_MAX, 1); }
+
 void release_free_memory() { malloc_trim(0); }
 
 }  // namespace demea
