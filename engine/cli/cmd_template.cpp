@@ -1,10 +1,12 @@
 // demea template MESH: precompute hierarchy, ED graph, spirals and skinning for a template mesh.
 #include <chrono>
 #include <iostream>
+#include <memory>
 
 #include "command.hpp"
 #include "demea/core/error.hpp"
 #include "demea/core/fit_floor.hpp"
+#include "demea/core/progress.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 #include "demea/io/mesh_io.hpp"
 #include "demea/template/template.hpp"
@@ -20,6 +22,8 @@ const char* kUsage =
 // Load errors always throw: a file nobody can read has no size to report.
 // What a template is worth before any training: how evenly its nodes cover the mesh, how much
 // skinning weight crosses gaps, and (with a dataset) the fit floor.
+constexpr int kBarFromVertices = 100000;
+
 struct Diagnostics {
   std::string fit_dataset;
   int fit_samples = 64;
@@ -36,8 +40,15 @@ nlohmann::json template_of(const std::string& path, TemplateOptions options, con
   const int stored_vertices = load_mesh(path, as_stored).num_vertices();
   const TriMesh mesh = load_mesh(path);
   MeshTemplate& t = *built;
+  // A bar for scans (a million vertices take about a minute); smaller meshes finish within seconds.
+  std::unique_ptr<TerminalProgress> bar;
+  if (mesh.num_vertices() >= kBarFromVertices) {
+    bar = std::make_unique<TerminalProgress>("template");
+    options.progress = bar->progress();
+  }
   try {
     t = build_template(mesh, options);
+    if (bar) bar->finish();
   } catch (const Error& e) {
     if (!report_failure) throw;
     nlohmann::json failure = mesh_topology(mesh).report();
@@ -93,6 +104,9 @@ void print_summary(const nlohmann::json& summary, const MeshTemplate& t) {
               << GraphCoverage::poor << "); try --placement even or more --graph-nodes\n";
 }
 
+int run_templates(const std::vector<std::string>& positional, const TemplateOptions& options, const std::string& out,
+                  bool json, const Diagnostics& diagnostics, MeshTemplate& t);
+
 // Several meshes (JSON only) give one line each, a file that fails to load included ({"mesh",
 // "load_error"}), so a corpus runs in one process; the exit code is 1 when any mesh failed.
 int run_template(const Args& args) {
@@ -112,6 +126,16 @@ int run_template(const Args& args) {
     throw Error("several meshes need --json and no --out; usage: demea " + std::string(kUsage));
 
   MeshTemplate t;
+  try {
+    return run_templates(positional, options, out, json, diagnostics, t);
+  } catch (const Cancelled&) {
+    std::cerr << "demea template: cancelled\n";
+    return 130;
+  }
+}
+
+int run_templates(const std::vector<std::string>& positional, const TemplateOptions& options, const std::string& out,
+                  bool json, const Diagnostics& diagnostics, MeshTemplate& t) {
   if (positional.size() == 1) {
     const nlohmann::json summary = template_of(positional[0], options, out, json, &t, diagnostics);
     if (json) std::cout << summary.dump() << std::endl;

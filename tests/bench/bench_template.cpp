@@ -4,7 +4,8 @@
 // character. peak_rss_MiB is the process's peak so far: run one case alone
 // (--benchmark_filter) to read that case's peak memory. The scan and the character run twice, side
 // by side: with the defaults (even placement, surface skinning) and with the paper's rules
-// (decimation, Euclidean skinning); issue 27 allows the defaults 20% more time.
+// (decimation, Euclidean skinning); issue 27 allows the defaults 20% more time. A million-vertex
+// scan (issue 30: 60 s, 2 GiB) runs once with the defaults.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -44,6 +45,16 @@ void BM_Template100kScan(benchmark::State& state) {
   const demea::TriMesh scan = demea::testing::body_like(100000);
   int nodes = 0;
   for (auto _ : state) nodes = demea::build_template(scan, options_for(state)).graph.num_nodes();
+  state.counters["graph_nodes"] = nodes;
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+
+// Issue 30's goal: a million-vertex scan within 60 s and 2 GiB peak (run it alone to read its peak).
+void BM_Template1MScan(benchmark::State& state) {
+  const demea::TriMesh scan = demea::testing::body_like(1000000);
+  int nodes = 0;
+  for (auto _ : state) nodes = demea::build_template(scan).graph.num_nodes();
+  state.counters["vertices"] = scan.num_vertices();
   state.counters["graph_nodes"] = nodes;
   state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
@@ -90,6 +101,7 @@ void BM_FrontDirection(benchmark::State& state) {
 
 BENCHMARK(BM_TemplateTotal)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Template100kScan)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_Template1MScan)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_TemplateCharacter10Parts10k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EDGraph431)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Hierarchy)->Unit(benchmark::kMillisecond);

@@ -1,12 +1,9 @@
 #include "demea/geometry/surface_graph.hpp"
 
 #include <algorithm>
-#include <functional>
 #include <limits>
 #include <queue>
 #include <string>
-#include <unordered_map>
-#include <unordered_set>
 #include <utility>
 
 #include "demea/core/error.hpp"
@@ -43,32 +40,6 @@ SurfaceGraph surface_graph(const Vertices& V, const Faces& F) {
     }
   }
   return graph;
-}
-
-void visit_within(const SurfaceGraph& graph, int source, double radius,
-                  const std::function<void(int, double)>& visit) {
-  // Hashed bookkeeping: a walk touches a small neighbourhood of a possibly large mesh.
-  std::unordered_map<int, double> best{{source, 0.0}};
-  std::unordered_set<int> settled;
-  MinQueue queue;
-  queue.push({0.0, source});
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (!settled.insert(v).second) continue;
-    visit(v, d);
-    for (int k = graph.offsets[static_cast<size_t>(v)]; k < graph.offsets[static_cast<size_t>(v) + 1]; ++k) {
-      const int w = graph.neighbours[static_cast<size_t>(k)];
-      const double nd = d + graph.lengths[static_cast<size_t>(k)];
-      if (nd > radius) continue;
-      const auto [entry, inserted] = best.try_emplace(w, nd);
-      if (!inserted) {
-        if (entry->second <= nd) continue;
-        entry->second = nd;
-      }
-      queue.push({nd, w});
-    }
-  }
 }
 
 NearestSources nearest_sources(const SurfaceGraph& graph, const std::vector<int>& sources) {

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -40,8 +39,9 @@ double search_radius(const Vertices& nodes, int k) {
 std::vector<std::vector<std::pair<double, int>>> nodes_along_surface(const SurfaceGraph& graph,
                                                                       const Eigen::VectorXi& node_vertex, double radius) {
   std::vector<std::vector<std::pair<double, int>>> reached(static_cast<size_t>(graph.num_vertices()));
+  SurfaceWalker walker(graph);
   for (Eigen::Index l = 0; l < node_vertex.size(); ++l)
-    visit_within(graph, node_vertex[l], radius, [&](int v, double d) {
+    walker.walk(node_vertex[l], radius, [&](int v, double d) {
       reached[static_cast<size_t>(v)].emplace_back(d, static_cast<int>(l));
     });
   return reached;
@@ -98,17 +98,23 @@ double skinning_leak_fraction(const TriMesh& surface, const Skinning& skinning, 
   for (int v = 0; v < n; ++v)
     for (int j = 0; j < skinning.k(); ++j) moved[static_cast<size_t>(skinning.nodes(v, j))].emplace_back(v, j);
   std::vector<double> leaked(static_cast<size_t>(n), 0.0);
-  std::unordered_map<int, double> along;
+  // Distance along the surface from the current node, infinity where its walk did not reach.
+  std::vector<double> along(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<int> reached;
+  SurfaceWalker walker(graph);
   for (Eigen::Index l = 0; l < node_positions.rows(); ++l) {
     double farthest = 0.0;
     for (const auto& [v, j] : moved[static_cast<size_t>(l)]) farthest = std::max(farthest, (surface.V.row(v) - node_positions.row(l)).norm());
-    along.clear();
-    visit_within(graph, node_vertex[l], kLeakDetour * farthest, [&](int v, double d) { along[v] = d; });
+    walker.walk(node_vertex[l], kLeakDetour * farthest, [&](int v, double d) {
+      along[static_cast<size_t>(v)] = d;
+      reached.push_back(v);
+    });
     for (const auto& [v, j] : moved[static_cast<size_t>(l)]) {
       const double straight = (surface.V.row(v) - node_positions.row(l)).norm();
-      const auto found = along.find(v);
-      if (found == along.end() || found->second > kLeakDetour * straight) leaked[static_cast<size_t>(v)] += skinning.weights(v, j);
+      if (!(along[static_cast<size_t>(v)] <= kLeakDetour * straight)) leaked[static_cast<size_t>(v)] += skinning.weights(v, j);
     }
+    for (int v : reached) along[static_cast<size_t>(v)] = std::numeric_limits<double>::infinity();
+    reached.clear();
   }
   long long counted = 0, leaking = 0;
   for (int v = 0; v < n; ++v) {

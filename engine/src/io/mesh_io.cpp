@@ -56,15 +56,21 @@ TriMesh weld_vertices(const TriMesh& mesh, double tolerance, Eigen::VectorXi* re
   std::vector<Eigen::Index> kept;  // old index of each new vertex
   std::unordered_map<Cell, std::vector<int>, CellHash> cells;
   const double squared_tolerance = tolerance * tolerance;
-  const int reach = tolerance > 0 ? 1 : 0;
+  // Cells twice the tolerance wide: a vertex within tolerance lies in the point's own cell or, per
+  // axis, the neighbour on the side the point is nearer to, so 8 cells are searched, not 27 (the
+  // weld of a million-vertex scan took 8 s).
+  const double cell_size = 2 * tolerance * (1 + 1e-9);  // the slack covers rounding at the edge
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::RowVector3d p = mesh.V.row(i);
-    const Cell home = cell_of(p, tolerance);
+    const Cell home = cell_of(p, cell_size);
+    int side[3] = {0, 0, 0};
+    if (cell_size > 0)
+      for (int a = 0; a < 3; ++a) side[a] = p[a] / cell_size - home[static_cast<size_t>(a)] < 0.5 ? -1 : 1;
     int match = -1;  // smallest new index within tolerance: independent of hash order
-    for (int dx = -reach; dx <= reach; ++dx)
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dz = -reach; dz <= reach; ++dz) {
-          const auto found = cells.find({home[0] + dx, home[1] + dy, home[2] + dz});
+    for (int dx = 0; dx <= (side[0] != 0 ? 1 : 0); ++dx)
+      for (int dy = 0; dy <= (side[1] != 0 ? 1 : 0); ++dy)
+        for (int dz = 0; dz <= (side[2] != 0 ? 1 : 0); ++dz) {
+          const auto found = cells.find({home[0] + dx * side[0], home[1] + dy * side[1], home[2] + dz * side[2]});
           if (found == cells.end()) continue;
           for (int candidate : found->second) {
             if ((mesh.V.row(kept[static_cast<size_t>(candidate)]) - p).squaredNorm() <= squared_tolerance &&

@@ -132,6 +132,12 @@ Spirals level_zero_spirals(const TriMesh& level, int length, int dilation, const
 
 MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options) {
   validate_mesh(mesh, options.source);
+  // The stages of a million-vertex scan take seconds each (bench_template BM_Template1MScan).
+  constexpr int kStages = 5;
+  auto stage = [&options](int done, const char* name) {
+    if (!options.progress.update(done, kStages, name)) throw Cancelled();
+  };
+  stage(0, "topology");
   if (options.factors.size() < 2) throw Error("template: the hierarchy needs at least two coarser levels");
   const MeshTopology topology = mesh_topology(mesh);
   const int surface = topology.surface_vertices();
@@ -183,7 +189,9 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
       throw Error(options.source, std::to_string(nodes) + " graph nodes do not fit a mesh of " + std::to_string(surface) +
                                       " vertices in triangles (use --graph-nodes between 4 and " +
                                       std::to_string(std::max(4, sizes[static_cast<size_t>(t.graph_level) - 1] - 1)) + ")");
+    stage(1, "ED graph");
     t.graph = build_ed_graph(level_zero, nodes, t.placement);
+    stage(2, "hierarchy");
 
     HierarchyOptions h;
     h.factors = factors;
@@ -204,6 +212,7 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
   if (!options.spiral_lengths.empty() && static_cast<int>(options.spiral_lengths.size()) != levels)
     throw Error("template: " + std::to_string(options.spiral_lengths.size()) + " spiral lengths given for " +
                 std::to_string(levels) + " levels");
+  stage(3, "spirals and Laplacians");
   for (int k = 0; k < levels; ++k) {
     const TriMesh& level = t.hierarchy.levels[static_cast<size_t>(k)];
     const int length = options.spiral_lengths.empty() ? default_spiral_length(level)
@@ -213,10 +222,12 @@ MeshTemplate build_template(const TriMesh& mesh, const TemplateOptions& options)
     t.laplacians.push_back(k == 0 ? level_zero_laplacian(level.F, t.representative)
                                   : scaled_laplacian(level.F, level.num_vertices()));
   }
+  stage(4, "skinning");
   const int neighbours = skinning_neighbours_for_level(t.graph_level);
   t.skinning = options.skinning == SkinningKind::Surface
                    ? compute_surface_skinning(level_zero, t.representative, t.graph.positions, t.graph.node_vertex, neighbours)
                    : compute_skinning(mesh.V, t.graph.positions, neighbours);
+  stage(kStages, "done");
   return t;
 }
 

@@ -2,6 +2,9 @@
 // Distances along a mesh's edges (Dijkstra over the edge graph): the surface-aware measure that
 // node sampling and skinning use, so that two fingers close in space are far apart on the hand.
 #include <functional>
+#include <limits>
+#include <queue>
+#include <utility>
 #include <vector>
 
 #include "demea/geometry/mesh.hpp"
@@ -19,10 +22,52 @@ struct SurfaceGraph {
 };
 SurfaceGraph surface_graph(const Vertices& V, const Faces& F);
 
-// Dijkstra from `source` over the vertices within `radius` (inclusive) along the edges; calls
-// visit(vertex, distance) once per vertex reached, in increasing distance, the source first.
-void visit_within(const SurfaceGraph& graph, int source, double radius,
-                  const std::function<void(int, double)>& visit);
+// Dijkstra walks from one source at a time over the vertices within a radius (inclusive) along
+// the edges, for many sources on one graph: the bookkeeping is dense and kept between walks, so a
+// walk costs what it reaches, not the mesh's size (hashed bookkeeping made the surface skinning
+// of a million-vertex scan a third of its template time). `graph` must outlive the walker.
+class SurfaceWalker {
+ public:
+  explicit SurfaceWalker(const SurfaceGraph& graph)
+      : graph_(graph),
+        best_(static_cast<size_t>(graph.num_vertices()), std::numeric_limits<double>::infinity()),
+        settled_(static_cast<size_t>(graph.num_vertices()), 0) {}
+
+  // Calls visit(vertex, distance) once per vertex within `radius` of `source`, in increasing
+  // distance (ties: the lower vertex id), the source first.
+  template <class Visit>
+  void walk(int source, double radius, Visit&& visit) {
+    best_[static_cast<size_t>(source)] = 0.0;
+    touched_.push_back(source);
+    queue_.push({0.0, source});
+    while (!queue_.empty()) {
+      const auto [d, v] = queue_.top();
+      queue_.pop();
+      if (settled_[static_cast<size_t>(v)]) continue;
+      settled_[static_cast<size_t>(v)] = 1;
+      visit(v, d);
+      for (int k = graph_.offsets[static_cast<size_t>(v)]; k < graph_.offsets[static_cast<size_t>(v) + 1]; ++k) {
+        const int w = graph_.neighbours[static_cast<size_t>(k)];
+        const double nd = d + graph_.lengths[static_cast<size_t>(k)];
+        double& best = best_[static_cast<size_t>(w)];
+        if (nd > radius || best <= nd) continue;
+        if (best == std::numeric_limits<double>::infinity()) touched_.push_back(w);
+        best = nd;
+        queue_.push({nd, w});
+      }
+    }
+    for (int t : touched_) best_[static_cast<size_t>(t)] = std::numeric_limits<double>::infinity(), settled_[static_cast<size_t>(t)] = 0;
+    touched_.clear();
+  }
+
+ private:
+  using Entry = std::pair<double, int>;  // (distance, vertex)
+  const SurfaceGraph& graph_;
+  std::vector<double> best_;
+  std::vector<char> settled_;
+  std::vector<int> touched_;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue_;
+};
 
 // Multi-source Dijkstra: per vertex the distance along the edges to its nearest source and that
 // source's index in `sources` (infinity and -1 where none is reached, e.g. another part).

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "demea/core/progress.hpp"
 #include "demea/template/ed_graph.hpp"
 #include "demea/template/hierarchy.hpp"
 #include "demea/geometry/skinning.hpp"
@@ -37,6 +38,9 @@ struct TemplateOptions {
   // Surface by default: on the hand the paper's Euclidean weights give 9% of the vertices weight on
   // nodes of another finger, and the fit floor falls with surface weights (docs/templates.md).
   SkinningKind skinning = SkinningKind::Surface;
+  // Reported once per stage (done/total stages, the stage's name: "ED graph", "hierarchy",
+  // "spirals and Laplacians", "skinning"); a false return or `cancel` throws demea::Cancelled.
+  Progress progress;
 };
 
 struct MeshTemplate {
