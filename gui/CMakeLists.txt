@@ -1,6 +1,6 @@
 # DEMEA Studio: Qt 6 widgets over the engine, VTK 9.1 for the 3D views. Debian's VTK ships its
 # Qt module for Qt 5 only, so Studio hosts VTK through its own bridge (vtkbridge/).
-find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Charts Svg)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL Charts Svg)
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor CommonTransforms FiltersCore FiltersSources
   FiltersGeneral RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
@@ -22,7 +22,7 @@ set(CMAKE_AUTORCC ON)
 
 add_library(demea_vtkbridge STATIC vtkbridge/vtk_gl_widget.cpp vtkbridge/vtk_gl_widget.hpp)
 target_include_directories(demea_vtkbridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/vtkbridge)
-target_link_libraries(demea_vtkbridge PUBLIC Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets ${VTK_LIBRARIES})
+target_link_libraries(demea_vtkbridge PUBLIC Qt6::Widgets Qt6::OpenGL ${VTK_LIBRARIES})
 demea_strict_warnings(demea_vtkbridge)
 
 # The application as a library, so the GUI tests drive the very same widgets. Sources by role:

@@ -72,9 +72,9 @@ int run_bench(const QString& bundle, int moves) {
   QTimer::singleShot(500, &settle, &QEventLoop::quit);
   settle.exec();
 
-  std::vector<double> latencies, decodes, paints;
-  // Where a move's time goes: until the decoded mesh reaches the UI thread, until paintGL starts,
-  // and from the end of paintGL until the frame is composed and swapped (the loop returns).
+  std::vector<double> latencies, decodes, paints, swaps;
+  // Where a move's time goes: until the decoded mesh reaches the UI thread, until the render
+  // starts, the render (VTK and the blit), its swap, and from the swap until the loop returns.
   std::vector<double> to_decoded, to_paint, after_paint;
   double decoded_at = 0, painted_at = 0;
   QElapsedTimer clock;
@@ -89,6 +89,7 @@ int run_bench(const QString& bundle, int moves) {
   QObject::connect(view, &VtkGlWidget::framePainted, &frame_loop, [&] {
     if (!decoded) return;
     paints.push_back(view->lastPaintMilliseconds());
+    swaps.push_back(view->lastSwapMilliseconds());
     painted_at = static_cast<double>(clock.nsecsElapsed()) / 1e6;
     painted = true;
     frame_loop.quit();
@@ -121,7 +122,7 @@ int run_bench(const QString& bundle, int moves) {
     if (!painted) continue;
     latencies.push_back(static_cast<double>(clock.nsecsElapsed()) / 1e6);
     to_decoded.push_back(decoded_at);
-    to_paint.push_back(painted_at - paints.back() - decoded_at);
+    to_paint.push_back(painted_at - paints.back() - swaps.back() - decoded_at);
     after_paint.push_back(latencies.back() - painted_at);
   }
   gaps.move = moves;  // the settle phase
@@ -150,12 +151,12 @@ int run_bench(const QString& bundle, int moves) {
             << "slider move -> new frame on screen over " << latencies.size() << " moves: median " << median
             << " ms, p95 " << p95 << " ms, max " << percentile(latencies, 1.0) << " ms\n"
             << "decode alone: median " << percentile(decodes, 0.5) << " ms, p95 " << percentile(decodes, 0.95) << " ms\n"
-            << "paint (VTK render + blit on the UI thread): median " << percentile(paints, 0.5) << " ms, p95 "
+            << "render (VTK render + blit on the UI thread): median " << percentile(paints, 0.5) << " ms, p95 "
             << percentile(paints, 0.95) << " ms\n"
             << "a move's parts (medians): slider to decoded mesh on the UI thread " << percentile(to_decoded, 0.5)
-            << " ms, then until paintGL starts " << percentile(to_paint, 0.5) << " ms, paintGL "
-            << percentile(paints, 0.5) << " ms, then Qt's composition and swap " << percentile(after_paint, 0.5)
-            << " ms\n"
+            << " ms, then until the render starts " << percentile(to_paint, 0.5) << " ms, render "
+            << percentile(paints, 0.5) << " ms, swap " << percentile(swaps, 0.5)
+            << " ms, then until the event loop returns " << percentile(after_paint, 0.5) << " ms\n"
             << "frames during the drag at " << view->quickScale() << " of the resolution per axis; the "
             << "full-resolution frame followed " << settle_ms << " ms after the last move (settle "
             << VtkGlWidget::kSettleMs << " ms)\n"

@@ -210,9 +210,9 @@ void MainWindow::requestDecode(const std::vector<float>& z) {
   if (!worker_) return;
   worker_->request(z);
   // Frame pacing: the demo models decode in about a millisecond. Waiting that long (at most
-  // kDecodeWaitMs) lets the slider's repaint and the new mesh share one composition of the window
-  // instead of two (measured on llvmpipe at 1400 x 900: about 25 ms each). A slower decode, or one
-  // still busy with an older request, simply arrives later through the event loop.
+  // kDecodeWaitMs) shows the new mesh in the same turn of the event loop as the slider's move
+  // instead of a turn later. A slower decode, or one still busy with an older request, simply
+  // arrives later through the event loop.
   if (worker_->waitForIdle(kDecodeWaitMs)) worker_->deliverPending();
 }
 

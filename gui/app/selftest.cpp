@@ -72,7 +72,7 @@ struct SelfTest {
     settle(150);
     const QString path = dir.filePath(name + ".png");
     // Quality 0: the strongest PNG compression, screenshots stay small enough for the docs.
-    check(target->grab().save(path, "PNG", 0), "screenshot " + path.toStdString());
+    check(grab_with_views(target).save(path, "PNG", 0), "screenshot " + path.toStdString());
   }
 };
 

@@ -1,13 +1,18 @@
 #include "vtk_gl_widget.hpp"
 
+#include <QCoreApplication>
 #include <QElapsedTimer>
+#include <QHBoxLayout>
 #include <QKeyEvent>
 #include <QMouseEvent>
+#include <QOffscreenSurface>
 #include <QOpenGLContext>
-#include <QOpenGLExtraFunctions>
+#include <QOpenGLFramebufferObject>
+#include <QPainter>
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QWheelEvent>
+#include <QWindow>
 #include <algorithm>
 #include <vtkCallbackCommand.h>
 #include <vtkCommand.h>
@@ -49,13 +54,63 @@ const char* keysym_for(int key) {
   }
 }
 
+bool is_forwarded_input(QEvent::Type type) {
+  switch (type) {
+    case QEvent::MouseButtonPress:
+    case QEvent::MouseButtonRelease:
+    case QEvent::MouseButtonDblClick:
+    case QEvent::MouseMove:
+    case QEvent::Wheel:
+    case QEvent::KeyPress:
+    case QEvent::KeyRelease:
+    case QEvent::Enter:
+    case QEvent::Leave:
+      return true;
+    default:
+      return false;
+  }
+}
+
 }  // namespace
 
-VtkGlWidget::VtkGlWidget(QWidget* parent) : QOpenGLWidget(parent) {
+// The native window frames are swapped onto. It takes no keyboard focus (the widget keeps it, so
+// shortcuts and the focus chain stay Qt's), and hands its input to the widget: the window's
+// coordinates are the widget's, since the container fills the widget.
+class VtkGlWidget::Surface : public QWindow {
+ public:
+  explicit Surface(VtkGlWidget* owner) : owner_(owner) {
+    setSurfaceType(QSurface::OpenGLSurface);
+    setFormat(QSurfaceFormat::defaultFormat());
+    setFlag(Qt::WindowDoesNotAcceptFocus);
+  }
+
+ protected:
+  bool event(QEvent* event) override {
+    if (is_forwarded_input(event->type())) {
+      if (event->type() == QEvent::MouseButtonPress && (owner_->focusPolicy() & Qt::ClickFocus))
+        owner_->setFocus(Qt::MouseFocusReason);
+      QCoreApplication::sendEvent(owner_, event);
+      return true;
+    }
+    return QWindow::event(event);
+  }
+  void exposeEvent(QExposeEvent*) override {
+    if (isExposed()) owner_->renderToScreen();
+  }
+
+ private:
+  VtkGlWidget* owner_;
+};
+
+VtkGlWidget::VtkGlWidget(QWidget* parent) : QWidget(parent) {
   setFocusPolicy(Qt::StrongFocus);
-  setUpdateBehavior(QOpenGLWidget::NoPartialUpdate);
-  setMouseTracking(true);
   setMinimumSize(64, 64);
+  surface_ = new Surface(this);
+  QWidget* container = QWidget::createWindowContainer(surface_, this);
+  container->setFocusPolicy(Qt::NoFocus);
+  auto* layout = new QHBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(container);
   settle_timer_ = new QTimer(this);
   settle_timer_->setSingleShot(true);
   settle_timer_->setInterval(kSettleMs);
@@ -65,9 +120,10 @@ VtkGlWidget::VtkGlWidget(QWidget* parent) : QOpenGLWidget(parent) {
 }
 
 VtkGlWidget::~VtkGlWidget() {
-  makeCurrent();
-  releaseGraphics();
-  doneCurrent();
+  if (makeContextCurrent()) {
+    releaseGraphics();
+    context_->doneCurrent();
+  }
   disconnectObservers();
 }
 
@@ -89,13 +145,12 @@ QSurfaceFormat VtkGlWidget::defaultFormat() {
 
 vtkGenericOpenGLRenderWindow* VtkGlWidget::renderWindow() const { return window_; }
 vtkGenericRenderWindowInteractor* VtkGlWidget::interactor() const { return interactor_; }
+QWindow* VtkGlWidget::surfaceWindow() const { return surface_; }
 
 void VtkGlWidget::setRenderWindow(vtkGenericOpenGLRenderWindow* window) {
   if (window == window_) return;
   if (window_) {
-    makeCurrent();
-    releaseGraphics();
-    doneCurrent();
+    if (makeContextCurrent()) releaseGraphics();
     disconnectObservers();
   }
   window_ = window;
@@ -112,16 +167,12 @@ void VtkGlWidget::setRenderWindow(vtkGenericOpenGLRenderWindow* window) {
     vtkNew<vtkInteractorStyleTrackballCamera> style;
     interactor_->SetInteractorStyle(style);
   }
-  // Interaction asks for renders; they become paint requests instead of out-of-paint renders.
+  // Interaction asks for renders; they become render requests instead of immediate renders.
   interactor_->EnableRenderOff();
   interactor_->Initialize();
   connectObservers();
-  if (context()) {  // already initialised: adopt the window now
-    makeCurrent();
-    initializeGL();
-    doneCurrent();
-  }
-  update();
+  syncSize();
+  requestRender();
 }
 
 void VtkGlWidget::connectObservers() {
@@ -151,19 +202,36 @@ void VtkGlWidget::releaseGraphics() {
   gl_ready_ = false;
 }
 
+bool VtkGlWidget::makeContextCurrent() {
+  if (!context_) {
+    auto context = std::make_unique<QOpenGLContext>();
+    context->setFormat(surface_->requestedFormat());
+    if (QOpenGLContext* shared = QOpenGLContext::globalShareContext()) context->setShareContext(shared);
+    if (!context->create()) return false;
+    context_ = std::move(context);
+  }
+  QSurface* target = surface_;
+  if (!surface_->handle()) {  // not shown yet: VTK renders into its own framebuffer all the same
+    if (!offscreen_) {
+      offscreen_ = std::make_unique<QOffscreenSurface>();
+      offscreen_->setFormat(context_->format());
+      offscreen_->create();
+    }
+    target = offscreen_.get();
+  }
+  return context_->makeCurrent(target);
+}
+
 void VtkGlWidget::onWindowEvent(vtkObject*, unsigned long event_id, void* call_data) {
   switch (event_id) {
     case vtkCommand::WindowMakeCurrentEvent:
-      // Only switch the context: QOpenGLWidget::makeCurrent() would also bind the widget's
-      // framebuffer, and VTK must keep rendering into its own.
-      if (context() && QOpenGLContext::currentContext() != context())
-        context()->makeCurrent(context()->surface());
+      if (QOpenGLContext::currentContext() != context_.get()) makeContextCurrent();
       break;
     case vtkCommand::WindowIsCurrentEvent:
-      *static_cast<bool*>(call_data) = context() && QOpenGLContext::currentContext() == context();
+      *static_cast<bool*>(call_data) = context_ && QOpenGLContext::currentContext() == context_.get();
       break;
     case vtkCommand::WindowFrameEvent:
-      if (!in_paint_) update();
+      if (!in_render_) requestRender();
       break;
     case vtkCommand::WindowSupportsOpenGLEvent:
     case vtkCommand::WindowIsDirectEvent:
@@ -174,15 +242,13 @@ void VtkGlWidget::onWindowEvent(vtkObject*, unsigned long event_id, void* call_d
   }
 }
 
-void VtkGlWidget::onInteractorRender(vtkObject*, unsigned long, void*) { update(); }
+void VtkGlWidget::onInteractorRender(vtkObject*, unsigned long, void*) { requestRender(); }
 
-void VtkGlWidget::initializeGL() {
-  if (!window_) return;
-  window_->SetReadyForRendering(true);
-  window_->InitializeFromCurrentContext();
-  window_->SetIsCurrent(true);
-  gl_ready_ = true;
-  syncSize();
+void VtkGlWidget::requestRender() {
+  if (render_queued_) return;
+  render_queued_ = true;
+  // A posted call, not QWindow::requestUpdate(): that waits for Qt's 5 ms update timer.
+  QMetaObject::invokeMethod(this, &VtkGlWidget::renderToScreen, Qt::QueuedConnection);
 }
 
 void VtkGlWidget::requestQuickFrame() {
@@ -190,7 +256,7 @@ void VtkGlWidget::requestQuickFrame() {
     quick_ = true;
     settle_timer_->start();
   }
-  update();  // repaint() (no pacing by the window's update timer) measured slower: 36 vs 32 ms
+  requestRender();
 }
 
 void VtkGlWidget::setQuickScale(double scale) {
@@ -202,12 +268,12 @@ void VtkGlWidget::finishQuickFrames() {
   settle_timer_->stop();
   if (!quick_ && applied_scale_ >= 1.0) return;
   quick_ = false;
-  update();
+  requestRender();
 }
 
-QImage VtkGlWidget::grabFullResolution() {
-  finishQuickFrames();
-  return grabFramebuffer();
+QSize VtkGlWidget::physicalSize() const {
+  const double ratio = devicePixelRatioF();
+  return {std::max(1, static_cast<int>(width() * ratio + 0.5)), std::max(1, static_cast<int>(height() * ratio + 0.5))};
 }
 
 void VtkGlWidget::syncSize() {
@@ -224,43 +290,93 @@ void VtkGlWidget::syncSize() {
   interactor_->InvokeEvent(vtkCommand::ConfigureEvent, nullptr);
 }
 
-void VtkGlWidget::resizeGL(int, int) { syncSize(); }
-
-void VtkGlWidget::paintGL() {
-  QOpenGLExtraFunctions* gl = context()->extraFunctions();
-  if (!window_ || !gl_ready_) {
-    gl->glClearColor(0.2f, 0.2f, 0.2f, 1.0f);
-    gl->glClear(GL_COLOR_BUFFER_BIT);
-    return;
-  }
-  QElapsedTimer timer;
-  timer.start();
+void VtkGlWidget::resizeEvent(QResizeEvent* event) {
+  QWidget::resizeEvent(event);
+  if (gl_ready_) makeContextCurrent();
   syncSize();
-  in_paint_ = true;
+  requestRender();
+}
+
+bool VtkGlWidget::prepareVtk() {
+  if (!window_ || !makeContextCurrent()) return false;
+  if (!gl_ready_) {
+    window_->SetReadyForRendering(true);
+    window_->InitializeFromCurrentContext();
+    window_->SetIsCurrent(true);
+    gl_ready_ = true;
+  }
+  syncSize();
+  return true;
+}
+
+void VtkGlWidget::renderVtk() {
+  in_render_ = true;
   vtkOpenGLState* state = window_->GetState();
   state->Reset();  // Qt changed GL state behind VTK's cache since the last frame
   state->Push();
   window_->Render();
   state->Pop();
-  in_paint_ = false;
+  in_render_ = false;
+  // Rendering may have switched contexts (e.g. a progress event repainting another view).
+  if (QOpenGLContext::currentContext() != context_.get()) makeContextCurrent();
+}
 
-  // Rendering may have switched contexts (e.g. a progress event repainting another widget).
-  if (QOpenGLContext::currentContext() != context()) makeCurrent();
-  // VTK's display framebuffer holds the finished frame; copy it into the widget's framebuffer.
-  // A quick frame is smaller and gets stretched onto the whole widget.
+void VtkGlWidget::blitInto(unsigned framebuffer, int width, int height) {
+  // VTK's display framebuffer holds the finished frame; a quick frame is smaller and stretched.
   const int* size = window_->GetSize();
-  const double ratio = devicePixelRatioF();
-  const int full_w = static_cast<int>(width() * ratio + 0.5), full_h = static_cast<int>(height() * ratio + 0.5);
+  vtkOpenGLState* state = window_->GetState();
   state->PushFramebufferBindings();
-  state->vtkglBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
+  state->vtkglBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
   state->vtkglDisable(GL_SCISSOR_TEST);
-  window_->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, full_w, full_h, GL_COLOR_BUFFER_BIT,
+  window_->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, width, height, GL_COLOR_BUFFER_BIT,
                                   lastFrameWasQuick() ? GL_LINEAR : GL_NEAREST);
   state->PopFramebufferBindings();
-  gl->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
+}
+
+void VtkGlWidget::renderToScreen() {
+  render_queued_ = false;
+  if (!surface_->isExposed() || !prepareVtk()) return;  // an expose renders later
+  QElapsedTimer timer;
+  timer.start();
+  renderVtk();
+  const QSize full = physicalSize();
+  blitInto(context_->defaultFramebufferObject(), full.width(), full.height());
   last_paint_ms_ = static_cast<double>(timer.nsecsElapsed()) * 1e-6;
+  timer.restart();
+  context_->swapBuffers(surface_);
+  last_swap_ms_ = static_cast<double>(timer.nsecsElapsed()) * 1e-6;
   ++frames_painted_;
   emit framePainted();
+}
+
+QImage VtkGlWidget::grabFullResolution() {
+  finishQuickFrames();
+  if (!prepareVtk()) return {};
+  const QSize full = physicalSize();
+  QOpenGLFramebufferObject target(full);  // made before VTK's render: it rebinds Qt's framebuffer
+  renderVtk();
+  blitInto(target.handle(), full.width(), full.height());
+  QImage image = target.toImage().convertToFormat(QImage::Format_ARGB32_Premultiplied);
+  image.setDevicePixelRatio(devicePixelRatioF());
+  return image;
+}
+
+QImage grab_with_views(QWidget* target) {
+  QImage image = target->grab().toImage();
+  QPainter painter(&image);
+  QList<VtkGlWidget*> views = target->findChildren<VtkGlWidget*>();
+  if (auto* self = qobject_cast<VtkGlWidget*>(target)) views.prepend(self);
+  for (VtkGlWidget* view : views) {
+    if (!view->isVisible()) continue;
+    const QImage frame = view->grabFullResolution();
+    if (frame.isNull()) continue;
+    const QPoint offset = view->mapTo(target, QPoint(0, 0));
+    painter.save();
+    painter.setClipRegion(view->visibleRegion().translated(offset));
+    painter.drawImage(QRectF(offset, QSizeF(view->size())), frame);
+    painter.restore();
+  }
+  return image;
 }
 
 void VtkGlWidget::setEventPosition(const QPointF& position) {

@@ -1,20 +1,29 @@
 #pragma once
-// VtkGlWidget: hosts a vtkGenericOpenGLRenderWindow inside a QOpenGLWidget (Debian's VTK ships
-// its Qt module for Qt 5 only). VTK renders into its own framebuffer during paintGL; the widget
-// then blits that image into the QOpenGLWidget's framebuffer. Mouse, wheel, key and resize
-// events go to a vtkGenericRenderWindowInteractor. Renders are requested with update(): VTK's
-// own render requests (interactor styles, widgets) are turned into update() calls too.
-#include <QOpenGLWidget>
+// VtkGlWidget: hosts a vtkGenericOpenGLRenderWindow in a native OpenGL window (a QWindow inside
+// QWidget::createWindowContainer; Debian's VTK ships its Qt module for Qt 5 only). VTK renders into
+// its own framebuffer; the widget blits that image into the native window and swaps it, so a frame
+// reaches the screen without Qt composing the widget window (a QOpenGLWidget's frame is drawn into
+// the top-level window by Qt each time: three quarters of a slider move on llvmpipe). Mouse, wheel,
+// key and resize events go to a vtkGenericRenderWindowInteractor, and the native window's input
+// events reach this widget's handlers, so subclasses see one stream. Renders are requested with
+// requestRender(); VTK's own render requests (interactor styles, widgets) become requests too.
+#include <QImage>
+#include <QSurfaceFormat>
+#include <QWidget>
+#include <memory>
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
 
+class QOpenGLContext;
+class QOffscreenSurface;
+class QWindow;
 class vtkGenericOpenGLRenderWindow;
 class vtkGenericRenderWindowInteractor;
 class vtkObject;
 
 namespace demea::studio {
 
-class VtkGlWidget : public QOpenGLWidget {
+class VtkGlWidget : public QWidget {
   Q_OBJECT
  public:
   explicit VtkGlWidget(QWidget* parent = nullptr);
@@ -27,6 +36,12 @@ class VtkGlWidget : public QOpenGLWidget {
   vtkGenericOpenGLRenderWindow* renderWindow() const;
   void setRenderWindow(vtkGenericOpenGLRenderWindow* window);
   vtkGenericRenderWindowInteractor* interactor() const;
+  // The native window the frames are shown in (what the window system delivers input to).
+  QWindow* surfaceWindow() const;
+
+  // Asks for a new frame; requests coalesce into one render from the event loop. A window that is
+  // not exposed renders once it is.
+  void requestRender();
 
   // Quick frames keep software OpenGL (llvmpipe) up with slider drags and playback: the frames
   // requested through requestQuickFrame() render at quickScale() of the resolution per axis and
@@ -35,9 +50,10 @@ class VtkGlWidget : public QOpenGLWidget {
   void requestQuickFrame();
   void setQuickScale(double scale);
   double quickScale() const { return quick_scale_; }
-  // Ends quick frames now, so the next paint is full resolution.
+  // Ends quick frames now, so the next frame is full resolution.
   void finishQuickFrames();
-  // grabFramebuffer() at full resolution (ends quick frames first).
+  // The view's image at full resolution, rendered now into an offscreen framebuffer through the
+  // same blit as the screen's frames (ends quick frames first); null when OpenGL is unavailable.
   QImage grabFullResolution();
   // Physical pixels of VTK's render window per widget pixel: devicePixelRatioF() times the scale
   // of the frame being shown. Map widget positions to VTK display coordinates with this.
@@ -45,19 +61,18 @@ class VtkGlWidget : public QOpenGLWidget {
   bool lastFrameWasQuick() const { return applied_scale_ < 1.0; }
   static constexpr int kSettleMs = 150;
 
-  // Milliseconds the last paintGL took (VTK render plus blit).
+  // Milliseconds the last frame's VTK render plus blit took, and its buffer swap after that.
   double lastPaintMilliseconds() const { return last_paint_ms_; }
-  // Number of frames painted so far.
+  double lastSwapMilliseconds() const { return last_swap_ms_; }
+  // Number of frames shown so far.
   long long framesPainted() const { return frames_painted_; }
 
  signals:
+  // A frame was swapped onto the screen.
   void framePainted();
 
  protected:
-  void initializeGL() override;
-  void resizeGL(int w, int h) override;
-  void paintGL() override;
-
+  void resizeEvent(QResizeEvent* event) override;
   void mousePressEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
   void mouseMoveEvent(QMouseEvent* event) override;
@@ -69,15 +84,25 @@ class VtkGlWidget : public QOpenGLWidget {
   void leaveEvent(QEvent* event) override;
 
  private:
+  class Surface;
   void onWindowEvent(vtkObject* caller, unsigned long event_id, void* call_data);
   void onInteractorRender(vtkObject* caller, unsigned long event_id, void* call_data);
   void connectObservers();
   void disconnectObservers();
+  bool makeContextCurrent();
+  bool prepareVtk();
+  void renderVtk();
+  void blitInto(unsigned framebuffer, int width, int height);
+  void renderToScreen();
   void syncSize();
+  QSize physicalSize() const;
   void setEventPosition(const QPointF& position);
   void setModifiers(Qt::KeyboardModifiers modifiers);
   void releaseGraphics();
 
+  Surface* surface_ = nullptr;  // owned by its container widget
+  std::unique_ptr<QOpenGLContext> context_;
+  std::unique_ptr<QOffscreenSurface> offscreen_;  // current surface while the window has none
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_;
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   unsigned long window_observers_[5] = {0, 0, 0, 0, 0};
@@ -86,9 +111,14 @@ class VtkGlWidget : public QOpenGLWidget {
   double quick_scale_ = 0.5, applied_scale_ = 1.0;
   bool quick_ = false;
   bool gl_ready_ = false;
-  bool in_paint_ = false;
-  double last_paint_ms_ = 0;
+  bool in_render_ = false;
+  bool render_queued_ = false;
+  double last_paint_ms_ = 0, last_swap_ms_ = 0;
   long long frames_painted_ = 0;
 };
+
+// `target` as a picture, the way a user sees it: QWidget::grab() with each visible VtkGlWidget's
+// frame painted over its place (native windows are not part of a widget grab).
+QImage grab_with_views(QWidget* target);
 
 }  // namespace demea::studio

@@ -1,6 +1,6 @@
 # Studio GUI tests: real widgets driven with QTest under a virtual X server (VTK needs GLX; Qt's
-# offscreen platform cannot host a QOpenGLWidget). Rendered images are compared with baselines
-# in baselines/; DEMEA_UPDATE_BASELINES=1 rewrites them.
+# offscreen platform cannot host the views' native OpenGL windows). Rendered images are compared
+# with baselines in baselines/; DEMEA_UPDATE_BASELINES=1 rewrites them.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_compile_options(${DEMEA_TSAN_OPTIONS})  # preset tsan

@@ -1,6 +1,7 @@
 // DEMEA Studio under a virtual X server: real widgets, real rendering, real engine calls.
 #include <QAction>
 #include <QApplication>
+#include <QScreen>
 #include <QSignalSpy>
 #include <QSlider>
 #include <QStandardPaths>
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <set>
 #include <thread>
+#include <vtkCamera.h>
 
 #include "workers/decode_worker.hpp"
 #include "idle_memory_release.hpp"
@@ -99,6 +101,92 @@ class StudioTest : public QObject {
     QVERIFY((sphere.V.row(quick) - sphere.V.row(full)).norm() < 0.05);  // within a quick pixel
     QTRY_VERIFY_WITH_TIMEOUT(!view.lastFrameWasQuick(), 5000);
     QCOMPARE(view.pickVertex(centre), full);
+  }
+
+  // The window system delivers input to the view's native window: clicks, drags and keys made
+  // there reach the view's handlers as they do when sent to the widget.
+  void inputToTheNativeWindowReachesTheView() {
+    MeshView view;
+    QVERIFY(show_at_test_size(view));
+    view.setMesh(meshes::lumpy_sphere(3));
+    QTRY_VERIFY_WITH_TIMEOUT(view.framesPainted() > 0, 5000);
+    QWindow* native = view.surfaceWindow();
+    QVERIFY(native && native->isExposed());
+    QCOMPARE(native->size(), view.size());
+    QSignalSpy clicked(&view, &MeshView::vertexClicked);
+    const QPoint centre(240, 180);
+    QTest::mouseClick(native, Qt::LeftButton, Qt::NoModifier, centre);
+    QTRY_COMPARE(clicked.count(), 1);
+    QCOMPARE(clicked.at(0).at(0).toInt(), view.pickVertex(centre));
+    QCOMPARE(view.focusWidget(), &view);  // a click focuses the view, not the native window
+
+    double before[3], after[3];
+    view.camera()->GetPosition(before);
+    QTest::mousePress(native, Qt::LeftButton, Qt::NoModifier, centre);
+    for (int k = 1; k <= 5; ++k) QTest::mouseMove(native, centre + QPoint(20 * k, 0), 10);
+    QTest::mouseRelease(native, Qt::LeftButton, Qt::NoModifier, centre + QPoint(100, 0));
+    view.camera()->GetPosition(after);
+    QVERIFY2(std::abs(after[0] - before[0]) + std::abs(after[2] - before[2]) > 1e-3, "the drag did not turn the camera");
+  }
+
+  // The Ctrl-drag box of a box selection is drawn in the frame (a child widget would sit under the
+  // native window) and gone once released.
+  void boxSelectionShowsItsBoxInTheFrame() {
+    MeshView view;
+    QVERIFY(show_at_test_size(view));
+    const TriMesh sphere = meshes::lumpy_sphere(2);
+    view.setMesh(sphere);
+    Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> edges(1, 2);
+    edges << 0, 1;
+    view.setGraph(sphere.V.topRows(2), edges);
+    view.setHandleMode(true);
+    const QImage plain = render(view);
+    int boxes = 0;
+    connect(&view, &MeshView::nodesBoxSelected, this, [&boxes](const std::vector<int>&, bool) { ++boxes; });
+    const auto send = [&view](QEvent::Type type, const QPoint& at, Qt::MouseButtons buttons) {
+      QMouseEvent event(type, QPointF(at), view.mapToGlobal(QPointF(at)),
+                        type == QEvent::MouseMove ? Qt::NoButton : Qt::LeftButton, buttons, Qt::ControlModifier);
+      QApplication::sendEvent(&view, &event);
+    };
+    send(QEvent::MouseButtonPress, QPoint(20, 20), Qt::LeftButton);
+    send(QEvent::MouseMove, QPoint(200, 150), Qt::LeftButton);
+    const QImage boxed = render(view);
+    const QRgb inside_before = plain.pixel(30, 30), inside_now = boxed.pixel(30, 30);
+    QVERIFY2(qBlue(inside_now) > qRed(inside_now) && inside_now != inside_before, "no box drawn");
+    QCOMPARE(boxed.pixel(300, 300), plain.pixel(300, 300));  // outside the box
+    send(QEvent::MouseButtonRelease, QPoint(200, 150), Qt::NoButton);
+    QCOMPARE(boxes, 1);
+    QVERIFY(images::compare_images(plain, render(view)).changed_fraction < 0.001);
+  }
+
+  // What the X server shows in the window is the view's frame: the native window is placed over
+  // the widget and its swaps reach the screen.
+  void framesReachTheScreen() {
+    MeshView view;
+    QVERIFY(show_at_test_size(view));
+    view.setMesh(meshes::lumpy_sphere(3));
+    const QImage frame = render(view);
+    QTRY_VERIFY_WITH_TIMEOUT(!view.lastFrameWasQuick() && view.framesPainted() > 0, 5000);
+    QTest::qWait(50);
+    const QImage screen = view.screen()->grabWindow(view.winId()).toImage().convertToFormat(frame.format());
+    QCOMPARE(screen.size(), frame.size());
+    QVERIFY(images::compare_images(frame, screen).changed_fraction < 0.001);
+  }
+
+  // Screenshots of a whole window include the views' frames.
+  void windowGrabsIncludeTheViews() {
+    QWidget host;
+    auto* view = new MeshView(&host);
+    view->setGeometry(40, 30, 320, 240);
+    host.resize(400, 300);
+    host.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&host));
+    view->setMesh(meshes::lumpy_sphere(3));
+    const QImage frame = render(*view);
+    const QImage shot = grab_with_views(&host);
+    QCOMPARE(shot.size(), QSize(400, 300) * host.devicePixelRatio());
+    const QPoint centre(160, 120);
+    QCOMPARE(shot.pixel(QPoint(40, 30) + centre), frame.pixel(centre));
   }
 
   void wireframeAndCameraPresetsChangeTheImage() {

@@ -210,7 +210,7 @@ void SessionManager::applySession(const EditingSession& session, const std::stri
     c->SetViewUp(session.camera->view_up.data());
     c->SetViewAngle(session.camera->view_angle);
     view_->renderer()->ResetCameraClippingRange();
-    view_->update();
+    view_->requestRender();
   }
 }
 

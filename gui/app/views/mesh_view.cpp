@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <QBuffer>
 #include <QMouseEvent>
-#include <QRubberBand>
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
@@ -34,6 +33,7 @@
 #include <ostream>
 
 #include "demea/io/atomic_file.hpp"
+#include "views/selection_box.hpp"
 
 namespace demea::studio {
 
@@ -183,6 +183,7 @@ MeshView::MeshView(QWidget* parent) : VtkGlWidget(parent) {
   renderer_->AddActor2D(caption_);
 
   overlay_ = std::make_unique<EditOverlay>(renderer_);
+  selection_box_ = std::make_unique<SelectionBox>(renderer_);
 
   picker_ = vtkSmartPointer<vtkCellPicker>::New();
   picker_->SetTolerance(0.0005);
@@ -193,6 +194,7 @@ MeshView::MeshView(QWidget* parent) : VtkGlWidget(parent) {
 }
 
 MeshView::~MeshView() {
+  selection_box_.reset();
   overlay_.reset();
   if (camera_observer_) renderer_->GetActiveCamera()->RemoveObserver(camera_observer_);
 }
@@ -259,7 +261,7 @@ void MeshView::setScalars(const Eigen::VectorXd& values, double low, double high
   scalar_bar_->SetTitle(utf8.constData());
   scalar_bar_->VisibilityOn();
   has_scalars_ = true;
-  update();
+  requestRender();
 }
 
 void MeshView::clearScalars() {
@@ -268,13 +270,13 @@ void MeshView::clearScalars() {
   surface_actor_->GetProperty()->SetSpecular(0.15);
   scalar_bar_->VisibilityOff();
   has_scalars_ = false;
-  update();
+  requestRender();
 }
 
 void MeshView::setWireframe(bool on) {
   wireframe_ = on;
   wire_actor_->SetVisibility(on);
-  update();
+  requestRender();
 }
 
 void MeshView::setGraph(const Vertices& nodes,
@@ -290,7 +292,7 @@ void MeshView::setGraph(const Vertices& nodes,
   graph_->Modified();
   updateGraphGlyphScale();
   updateOverlay();
-  update();
+  requestRender();
 }
 
 double MeshView::graphGlyphSize() const {
@@ -313,13 +315,13 @@ void MeshView::setGraphVisible(bool on) {
   node_actor_->SetVisibility(graph_visible_);
   edge_actor_->SetVisibility(graph_visible_);
   updateOverlay();
-  update();
+  requestRender();
 }
 
 void MeshView::setEditMarkers(const EditMarkers& markers) {
   markers_ = markers;
   updateOverlay();
-  update();
+  requestRender();
 }
 
 void MeshView::updateOverlay() {
@@ -350,20 +352,20 @@ void MeshView::setGhost(const TriMesh& mesh) {
   ghost_->SetPolys(to_triangles(mesh.F));
   ghost_->GetPointData()->SetNormals(vtk_vertex_normals(mesh.V, mesh.F));
   ghost_->Modified();
-  update();
+  requestRender();
 }
 
 void MeshView::setGhostVisible(bool on) {
   ghost_visible_ = on && ghost_->GetNumberOfPoints() > 0;
   ghost_actor_->SetVisibility(ghost_visible_);
-  update();
+  requestRender();
 }
 
 void MeshView::setCaption(const QString& text) {
   const QByteArray utf8 = text.toUtf8();
   caption_->SetInput(utf8.constData());
   caption_->SetVisibility(!text.isEmpty());
-  update();
+  requestRender();
 }
 
 void MeshView::setHandleMode(bool on) {
@@ -380,10 +382,10 @@ void MeshView::shareCameraWith(MeshView* other) {
   vtkNew<vtkCallbackCommand> repaint;
   repaint->SetClientData(this);
   repaint->SetCallback([](vtkObject*, unsigned long, void* client, void*) {
-    static_cast<MeshView*>(client)->update();
+    static_cast<MeshView*>(client)->requestRender();
   });
   camera_observer_ = renderer_->GetActiveCamera()->AddObserver(vtkCommand::ModifiedEvent, repaint);
-  update();
+  requestRender();
 }
 
 namespace {
@@ -421,7 +423,7 @@ void MeshView::setCameraPreset(CameraPreset preset) {
   renderer_->ResetCamera();
   cam->Zoom(1.15);
   renderer_->ResetCameraClippingRange();
-  update();
+  requestRender();
 }
 
 void MeshView::resetCamera() { setCameraPreset(CameraPreset::Front); }
@@ -439,7 +441,7 @@ void MeshView::frameTightly() {
   const double aspect = static_cast<double>(width()) / height(), margin = 1.25;  // room for the caption
   cam->Zoom(std::min(visible_height / (margin * tall), visible_height * aspect / (margin * wide)));
   renderer_->ResetCameraClippingRange();
-  update();
+  requestRender();
 }
 
 bool MeshView::saveScreenshot(const QString& path, QString* error) {
@@ -514,9 +516,8 @@ void MeshView::mousePressEvent(QMouseEvent* event) {
   if (handle_mode_ && graph_visible_ && event->button() == Qt::LeftButton) {
     const bool additive = event->modifiers() & Qt::ShiftModifier;
     if (event->modifiers() & Qt::ControlModifier) {
-      if (!rubber_band_) rubber_band_ = new QRubberBand(QRubberBand::Rectangle, this);
-      rubber_band_->setGeometry(QRect(press_position_, QSize()));
-      rubber_band_->show();
+      selection_box_->show(QRect(press_position_, QSize()), size());
+      requestRender();
       return;
     }
     pressed_node_ = nodeNear(press_position_, 14);
@@ -532,8 +533,9 @@ void MeshView::mousePressEvent(QMouseEvent* event) {
 
 void MeshView::mouseMoveEvent(QMouseEvent* event) {
   const QPoint position = event->position().toPoint();
-  if (rubber_band_ && rubber_band_->isVisible()) {
-    rubber_band_->setGeometry(QRect(press_position_, position).normalized());
+  if (selection_box_->isVisible()) {
+    selection_box_->show(QRect(press_position_, position), size());
+    requestRender();
     return;
   }
   if (pressed_node_ >= 0) {
@@ -552,8 +554,9 @@ void MeshView::mouseMoveEvent(QMouseEvent* event) {
 void MeshView::mouseReleaseEvent(QMouseEvent* event) {
   const QPoint position = event->position().toPoint();
   const bool additive = event->modifiers() & Qt::ShiftModifier;
-  if (rubber_band_ && rubber_band_->isVisible()) {
-    rubber_band_->hide();
+  if (selection_box_->isVisible()) {
+    selection_box_->hide();
+    requestRender();
     emit nodesBoxSelected(nodesInRect(QRect(press_position_, position)), additive);
     return;
   }

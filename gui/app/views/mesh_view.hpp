@@ -18,8 +18,6 @@
 #include "views/edit_overlay.hpp"
 #include "vtk_gl_widget.hpp"
 
-class QRubberBand;
-
 class vtkActor;
 class vtkCamera;
 class vtkCellPicker;
@@ -27,6 +25,10 @@ class vtkPoints;
 class vtkPolyData;
 class vtkScalarBarActor;
 class vtkTextActor;
+
+namespace demea::studio {
+class SelectionBox;
+}
 
 namespace demea::studio {
 
@@ -143,8 +145,8 @@ class MeshView : public VtkGlWidget {
   int pressed_node_ = -1;  // handle mode: the node under the press, while the button is down
   bool dragging_selection_ = false;
   Eigen::Vector3d drag_anchor_ = Eigen::Vector3d::Zero();
-  QRubberBand* rubber_band_ = nullptr;  // while a Ctrl-drag box selection is open
   std::unique_ptr<EditOverlay> overlay_;
+  std::unique_ptr<SelectionBox> selection_box_;  // shown while a Ctrl-drag box selection is open
   EditMarkers markers_;
   QPoint press_position_;
   unsigned long camera_observer_ = 0;
