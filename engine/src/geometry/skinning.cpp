@@ -37,7 +37,7 @@ int skinning_neighbours_for_level(int graph_level) {
                               std::to_string(graph_level));
 }
 
-Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int k) {
+Skinning detail::unfilled_skinning(const Vertices& V, const Vertices& node_positions, int k) {
   const int num_nodes = static_cast<int>(node_positions.rows());
   const int num_vertices = static_cast<int>(V.rows());
   if (num_nodes == 0) throw Error("skinning", "the embedded graph has no nodes");
@@ -51,24 +51,35 @@ Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int
   skinning.sigma = (2.0 / 3.0) * max_vertex_distance(V) / std::sqrt(static_cast<double>(num_nodes));
   skinning.nodes.resize(num_vertices, k);
   skinning.weights.resize(num_vertices, k);
-  const double two_sigma_squared = 2.0 * skinning.sigma * skinning.sigma;
+  return skinning;
+}
 
+void detail::fill_euclidean_row(Skinning& skinning, const Vertices& V, const Vertices& node_positions, int v,
+                                std::vector<std::pair<double, int>>& candidates) {
+  const int num_nodes = static_cast<int>(node_positions.rows());
+  const int k = skinning.k();
+  const double two_sigma_squared = 2.0 * skinning.sigma * skinning.sigma;
+  candidates.resize(static_cast<size_t>(num_nodes));
+  for (int l = 0; l < num_nodes; ++l) {
+    candidates[static_cast<size_t>(l)] = {(node_positions.row(l) - V.row(v)).squaredNorm(), l};
+  }
+  // Pairs compare by distance, then by node index: ties go to the smaller index.
+  std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
+  for (int j = 0; j < k; ++j) {
+    skinning.nodes(v, j) = candidates[static_cast<size_t>(j)].second;
+    skinning.weights(v, j) = two_sigma_squared > 0.0 ? std::exp(-candidates[static_cast<size_t>(j)].first / two_sigma_squared) : 0.0;
+  }
+  normalise_weights(skinning, v);
+}
+
+Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int k) {
+  Skinning skinning = detail::unfilled_skinning(V, node_positions, k);
+  const int num_vertices = static_cast<int>(V.rows());
 #pragma omp parallel
   {
-    std::vector<std::pair<double, int>> candidates(num_nodes);  // (squared distance, node)
+    std::vector<std::pair<double, int>> candidates;  // (squared distance, node)
 #pragma omp for schedule(static)
-    for (int v = 0; v < num_vertices; ++v) {
-      for (int l = 0; l < num_nodes; ++l) {
-        candidates[l] = {(node_positions.row(l) - V.row(v)).squaredNorm(), l};
-      }
-      // Pairs compare by distance, then by node index: ties go to the smaller index.
-      std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
-      for (int j = 0; j < k; ++j) {
-        skinning.nodes(v, j) = candidates[j].second;
-        skinning.weights(v, j) = two_sigma_squared > 0.0 ? std::exp(-candidates[j].first / two_sigma_squared) : 0.0;
-      }
-      detail::normalise_weights(skinning, v);
-    }
+    for (int v = 0; v < num_vertices; ++v) detail::fill_euclidean_row(skinning, V, node_positions, v, candidates);
   }
   return skinning;
 }

@@ -1,5 +1,8 @@
 #pragma once
-// One skinning row's weights made a partition of unity (engine/src/geometry/*skinning.cpp).
+// Skinning rows, shared by the Euclidean and the surface rule (engine/src/geometry/*skinning.cpp).
+#include <utility>
+#include <vector>
+
 #include "demea/geometry/skinning.hpp"
 
 namespace demea::detail {
@@ -16,5 +19,14 @@ inline void normalise_weights(Skinning& skinning, int v) {
     skinning.weights(v, 0) = 1.0;
   }
 }
+
+// A skinning of V to the nodes with compute_skinning's shape, k and sigma, its rows not yet
+// filled. Throws as compute_skinning does.
+Skinning unfilled_skinning(const Vertices& V, const Vertices& node_positions, int k);
+
+// Fills row v by compute_skinning's rule: the k nearest nodes by straight-line distance.
+// `candidates` is scratch space, kept between calls to save allocations.
+void fill_euclidean_row(Skinning& skinning, const Vertices& V, const Vertices& node_positions, int v,
+                        std::vector<std::pair<double, int>>& candidates);
 
 }  // namespace demea::detail

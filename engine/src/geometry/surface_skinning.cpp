@@ -35,16 +35,45 @@ double search_radius(const Vertices& nodes, int k) {
   return kSearchRadiusFactor * std::max(1.0, std::sqrt(static_cast<double>(k) / M_PI)) * median_node_spacing(nodes);
 }
 
-// Per vertex, the nodes reached along the surface within `radius`, (distance, node), unsorted.
-std::vector<std::vector<std::pair<double, int>>> nodes_along_surface(const SurfaceGraph& graph,
-                                                                      const Eigen::VectorXi& node_vertex, double radius) {
-  std::vector<std::vector<std::pair<double, int>>> reached(static_cast<size_t>(graph.num_vertices()));
+// Per vertex its k nearest nodes so far, (distance, node) in increasing order.
+class NearestNodes {
+ public:
+  NearestNodes(int vertices, int k)
+      : k_(k), entries_(static_cast<size_t>(vertices) * static_cast<size_t>(k)), counts_(static_cast<size_t>(vertices), 0) {}
+
+  // Takes (distance, node) into v's k nearest unless k nodes are already at most as far (a node
+  // offered after all others loses ties); returns whether it was taken.
+  bool offer(int v, double distance, int node) {
+    std::pair<double, int>* row = &entries_[static_cast<size_t>(v) * static_cast<size_t>(k_)];
+    int& count = counts_[static_cast<size_t>(v)];
+    if (count == k_ && row[k_ - 1].first <= distance) return false;
+    int slot = count < k_ ? count++ : k_ - 1;
+    row[slot] = {distance, node};
+    for (; slot > 0 && row[slot] < row[slot - 1]; --slot) std::swap(row[slot], row[slot - 1]);
+    return true;
+  }
+  int count(int v) const { return counts_[static_cast<size_t>(v)]; }
+  const std::pair<double, int>& entry(int v, int j) const {
+    return entries_[static_cast<size_t>(v) * static_cast<size_t>(k_) + static_cast<size_t>(j)];
+  }
+
+ private:
+  int k_;
+  std::vector<std::pair<double, int>> entries_;
+  std::vector<int> counts_;
+};
+
+// Per vertex the k nodes nearest along the surface within `radius` (ties: the smaller node). A
+// walk goes no further through a vertex that already has k nearer nodes (or as near, from earlier
+// walks): each vertex beyond it is then as near to those k as well, so the result is that of
+// full walks, at a fraction of their cost (full walks were half the template of a 1M-vertex scan).
+NearestNodes nearest_nodes_along_surface(const SurfaceGraph& graph, const Eigen::VectorXi& node_vertex, double radius,
+                                         int k) {
+  NearestNodes nearest(graph.num_vertices(), k);
   SurfaceWalker walker(graph);
   for (Eigen::Index l = 0; l < node_vertex.size(); ++l)
-    walker.walk(node_vertex[l], radius, [&](int v, double d) {
-      reached[static_cast<size_t>(v)].emplace_back(d, static_cast<int>(l));
-    });
-  return reached;
+    walker.walk(node_vertex[l], radius, [&](int v, double d) { return nearest.offer(v, d, static_cast<int>(l)); });
+  return nearest;
 }
 
 std::vector<char> vertices_in_faces(const Faces& F, Eigen::Index vertices) {
@@ -58,7 +87,7 @@ std::vector<char> vertices_in_faces(const Faces& F, Eigen::Index vertices) {
 
 Skinning compute_surface_skinning(const TriMesh& surface, const Eigen::VectorXi& representative,
                                   const Vertices& node_positions, const Eigen::VectorXi& node_vertex, int k) {
-  Skinning skinning = compute_skinning(surface.V, node_positions, k);  // validates; the fallback rows
+  Skinning skinning = detail::unfilled_skinning(surface.V, node_positions, k);
   skinning.kind = SkinningKind::Surface;
   k = skinning.k();
   const int n = surface.num_vertices();
@@ -66,14 +95,17 @@ Skinning compute_surface_skinning(const TriMesh& surface, const Eigen::VectorXi&
     throw Error("skinning", "the seam representatives or node vertices do not match the mesh and graph");
   const double two_sigma_squared = 2.0 * skinning.sigma * skinning.sigma;
   const SurfaceGraph graph = surface_graph(surface.V, surface.F);
-  auto reached = nodes_along_surface(graph, node_vertex, search_radius(node_positions, k));
+  const NearestNodes nearest = nearest_nodes_along_surface(graph, node_vertex, search_radius(node_positions, k), k);
+  std::vector<std::pair<double, int>> candidates;
   for (int v = 0; v < n; ++v) {
-    auto& found = reached[static_cast<size_t>(v)];
-    if (found.empty() || two_sigma_squared <= 0.0) continue;  // keeps the Euclidean row
-    const int take = std::min(k, static_cast<int>(found.size()));
-    std::partial_sort(found.begin(), found.begin() + take, found.end());
+    if (representative[v] != v) continue;  // copied below
+    const int take = nearest.count(v);
+    if (take == 0 || two_sigma_squared <= 0.0) {
+      detail::fill_euclidean_row(skinning, surface.V, node_positions, v, candidates);
+      continue;
+    }
     for (int j = 0; j < k; ++j) {
-      const auto& [d, node] = found[static_cast<size_t>(std::min(j, take - 1))];
+      const auto& [d, node] = nearest.entry(v, std::min(j, take - 1));
       skinning.nodes(v, j) = node;
       skinning.weights(v, j) = j < take ? std::exp(-d * d / two_sigma_squared) : 0.0;
     }
@@ -108,6 +140,7 @@ double skinning_leak_fraction(const TriMesh& surface, const Skinning& skinning, 
     walker.walk(node_vertex[l], kLeakDetour * farthest, [&](int v, double d) {
       along[static_cast<size_t>(v)] = d;
       reached.push_back(v);
+      return true;
     });
     for (const auto& [v, j] : moved[static_cast<size_t>(l)]) {
       const double straight = (surface.V.row(v) - node_positions.row(l)).norm();

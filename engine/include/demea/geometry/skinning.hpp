@@ -39,7 +39,8 @@ Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int
 // The same weights over distances along the surface of `surface` (the level-0 mesh with seams
 // joined: its faces index only representatives): per vertex the k nodes nearest along the mesh
 // edges, w = exp(-d^2 / (2 sigma^2)) with the Euclidean rule's sigma. Nodes are mesh vertices
-// (`node_vertex`). A seam duplicate copies its representative's row; a vertex no node reaches
+// (`node_vertex`). A seam duplicate copies its representative's row (representatives as
+// mesh_topology gives them: each represents itself); a vertex no node reaches
 // within the search radius (a loose vertex, a part without a node) falls back to the Euclidean
 // rule. Fewer than k reachable nodes leave the remaining entries at weight 0 on the nearest node.
 // Throws as compute_skinning does.

@@ -34,7 +34,9 @@ class SurfaceWalker {
         settled_(static_cast<size_t>(graph.num_vertices()), 0) {}
 
   // Calls visit(vertex, distance) once per vertex within `radius` of `source`, in increasing
-  // distance (ties: the lower vertex id), the source first.
+  // distance (ties: the lower vertex id), the source first. visit returns whether the walk goes on
+  // through the vertex: after false, the vertices beyond are reached only along paths that avoid
+  // it, so each gets the distance of its shortest such path, or no visit.
   template <class Visit>
   void walk(int source, double radius, Visit&& visit) {
     best_[static_cast<size_t>(source)] = 0.0;
@@ -45,7 +47,7 @@ class SurfaceWalker {
       queue_.pop();
       if (settled_[static_cast<size_t>(v)]) continue;
       settled_[static_cast<size_t>(v)] = 1;
-      visit(v, d);
+      if (!visit(v, d)) continue;
       for (int k = graph_.offsets[static_cast<size_t>(v)]; k < graph_.offsets[static_cast<size_t>(v) + 1]; ++k) {
         const int w = graph_.neighbours[static_cast<size_t>(k)];
         const double nd = d + graph_.lengths[static_cast<size_t>(k)];
