@@ -125,26 +125,34 @@ double skinning_leak_fraction(const TriMesh& surface, const Skinning& skinning, 
   if (skinning.nodes.rows() != n || node_vertex.size() != node_positions.rows()) return 0.0;
   const SurfaceGraph graph = surface_graph(surface.V, surface.F);
   const std::vector<char> in_face = vertices_in_faces(surface.F, n);
-  // Per node the vertices it moves, and a walk just long enough to judge every one of them.
+  // Per node the surface vertices it moves, and a walk that ends once it has judged them all.
   std::vector<std::vector<std::pair<int, int>>> moved(static_cast<size_t>(node_positions.rows()));  // (vertex, slot)
   for (int v = 0; v < n; ++v)
-    for (int j = 0; j < skinning.k(); ++j) moved[static_cast<size_t>(skinning.nodes(v, j))].emplace_back(v, j);
+    if (in_face[static_cast<size_t>(v)])
+      for (int j = 0; j < skinning.k(); ++j) moved[static_cast<size_t>(skinning.nodes(v, j))].emplace_back(v, j);
   std::vector<double> leaked(static_cast<size_t>(n), 0.0);
   // Distance along the surface from the current node, infinity where its walk did not reach.
   std::vector<double> along(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<char> awaited(static_cast<size_t>(n), 0);
   std::vector<int> reached;
   SurfaceWalker walker(graph);
   for (Eigen::Index l = 0; l < node_positions.rows(); ++l) {
     double farthest = 0.0;
-    for (const auto& [v, j] : moved[static_cast<size_t>(l)]) farthest = std::max(farthest, (surface.V.row(v) - node_positions.row(l)).norm());
+    int pending = 0;
+    for (const auto& [v, j] : moved[static_cast<size_t>(l)]) {
+      farthest = std::max(farthest, (surface.V.row(v) - node_positions.row(l)).norm());
+      if (!awaited[static_cast<size_t>(v)]) awaited[static_cast<size_t>(v)] = 1, ++pending;
+    }
     walker.walk(node_vertex[l], kLeakDetour * farthest, [&](int v, double d) {
       along[static_cast<size_t>(v)] = d;
       reached.push_back(v);
-      return true;
+      if (awaited[static_cast<size_t>(v)]) awaited[static_cast<size_t>(v)] = 0, --pending;
+      return pending > 0;
     });
     for (const auto& [v, j] : moved[static_cast<size_t>(l)]) {
       const double straight = (surface.V.row(v) - node_positions.row(l)).norm();
       if (!(along[static_cast<size_t>(v)] <= kLeakDetour * straight)) leaked[static_cast<size_t>(v)] += skinning.weights(v, j);
+      awaited[static_cast<size_t>(v)] = 0;
     }
     for (int v : reached) along[static_cast<size_t>(v)] = std::numeric_limits<double>::infinity();
     reached.clear();
