@@ -15,6 +15,62 @@ constexpr double kUnreached = std::numeric_limits<double>::infinity();
 using QueueEntry = std::pair<double, int>;  // (distance, vertex)
 using MinQueue = std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>>;
 
+// The vertex of a list farthest from the sites so far (ties: the earlier in the list), by the
+// maximum of each block of the list: a new site changes the distances of its own cell only, so
+// only the blocks that cell touches are scanned again (a scan of the whole list per site was 15%
+// of the template of a million-vertex scan). The list's vertices must be distinct.
+class FarthestInList {
+ public:
+  FarthestInList(const std::vector<int>& vertices, const std::vector<double>& distance)
+      : vertices_(vertices), distance_(distance), block_of_(distance.size(), -1),
+        farthest_in_block_((vertices.size() + kBlock - 1) / kBlock), stale_(farthest_in_block_.size(), 1) {
+    for (size_t p = 0; p < vertices.size(); ++p) block_of_[static_cast<size_t>(vertices[p])] = static_cast<int>(p / kBlock);
+    for (size_t b = 0; b < stale_.size(); ++b) stale_blocks_.push_back(static_cast<int>(b));
+  }
+
+  void changed(int vertex) {
+    const int b = block_of_[static_cast<size_t>(vertex)];
+    if (b >= 0) mark_stale(static_cast<size_t>(b));
+  }
+  void all_changed() {
+    for (size_t b = 0; b < stale_.size(); ++b) mark_stale(b);
+  }
+
+  int farthest() {
+    for (int b : stale_blocks_) rescan(static_cast<size_t>(b));
+    stale_blocks_.clear();
+    int best = farthest_in_block_.front();
+    for (int candidate : farthest_in_block_)
+      if (distance_[static_cast<size_t>(candidate)] > distance_[static_cast<size_t>(best)]) best = candidate;
+    return best;
+  }
+
+ private:
+  static constexpr size_t kBlock = 1024;
+
+  void mark_stale(size_t b) {
+    if (stale_[b]) return;
+    stale_[b] = 1;
+    stale_blocks_.push_back(static_cast<int>(b));
+  }
+
+  void rescan(size_t b) {
+    const size_t end = std::min(vertices_.size(), (b + 1) * kBlock);
+    int best = vertices_[b * kBlock];
+    for (size_t p = b * kBlock; p < end; ++p)
+      if (distance_[static_cast<size_t>(vertices_[p])] > distance_[static_cast<size_t>(best)]) best = vertices_[p];
+    farthest_in_block_[b] = best;
+    stale_[b] = 0;
+  }
+
+  const std::vector<int>& vertices_;
+  const std::vector<double>& distance_;
+  std::vector<int> block_of_;           // per graph vertex, -1 outside the list
+  std::vector<int> farthest_in_block_;  // a vertex id per block
+  std::vector<char> stale_;
+  std::vector<int> stale_blocks_;
+};
+
 }  // namespace
 
 SurfaceGraph surface_graph(const Vertices& V, const Faces& F) {
@@ -78,11 +134,13 @@ std::vector<int> farthest_point_sites(const SurfaceGraph& graph, const Vertices&
   const int n = graph.num_vertices();
   std::vector<double> distance(static_cast<size_t>(n), kUnreached);
   site_of.assign(static_cast<size_t>(n), -1);
+  FarthestInList farthest_vertex(vertices, distance);
   // Grows the sites' cells from `source` (site `site`): a vertex changes cell when it is nearer.
   auto grow = [&](int source, int site) {
     MinQueue queue;
     distance[static_cast<size_t>(source)] = 0.0;
     site_of[static_cast<size_t>(source)] = site;
+    farthest_vertex.changed(source);
     queue.push({0.0, source});
     while (!queue.empty()) {
       const auto [d, v] = queue.top();
@@ -94,18 +152,12 @@ std::vector<int> farthest_point_sites(const SurfaceGraph& graph, const Vertices&
         if (nd < distance[static_cast<size_t>(w)]) {
           distance[static_cast<size_t>(w)] = nd;
           site_of[static_cast<size_t>(w)] = site;
+          farthest_vertex.changed(w);
           queue.push({nd, w});
         }
       }
     }
   };
-  auto farthest = [&]() {
-    int best = vertices.front();
-    for (int v : vertices)
-      if (distance[static_cast<size_t>(v)] > distance[static_cast<size_t>(best)]) best = v;
-    return best;
-  };
-
   Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
   for (int v : vertices) centroid += V.row(v);
   centroid /= static_cast<double>(vertices.size());
@@ -113,13 +165,14 @@ std::vector<int> farthest_point_sites(const SurfaceGraph& graph, const Vertices&
   for (int v : vertices)
     if ((V.row(v) - centroid).squaredNorm() < (V.row(start) - centroid).squaredNorm()) start = v;
   grow(start, 0);
-  const int first = farthest();
+  const int first = farthest_vertex.farthest();
   std::fill(distance.begin(), distance.end(), kUnreached);
   std::fill(site_of.begin(), site_of.end(), -1);
+  farthest_vertex.all_changed();
 
   std::vector<int> sites;
   sites.reserve(static_cast<size_t>(count));
-  for (int next = first; static_cast<int>(sites.size()) < count; next = farthest()) {
+  for (int next = first; static_cast<int>(sites.size()) < count; next = farthest_vertex.farthest()) {
     // Vertices no site reaches yet (another part) are infinitely far, so every part gets a site
     // before any part gets a second.
     grow(next, static_cast<int>(sites.size()));

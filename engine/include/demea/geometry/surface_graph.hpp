@@ -79,10 +79,12 @@ struct NearestSources {
 };
 NearestSources nearest_sources(const SurfaceGraph& graph, const std::vector<int>& sources);
 
-// Farthest-point sampling by surface distance over `vertices` (one part or several): the first
-// site is the vertex farthest from the one nearest their centroid, every next site the vertex
-// farthest along the surface from all sites so far, where a vertex no site reaches counts as
-// infinitely far (ties: the earlier in `vertices`). Incremental Dijkstra, so each site only re-walks its own Voronoi cell.
+// Farthest-point sampling by surface distance over `vertices` (distinct ids; one part or
+// several): the first site is the vertex farthest from the one nearest their centroid, every next
+// site the vertex farthest along the surface from all sites so far, where a vertex no site reaches
+// counts as infinitely far (ties: the earlier in `vertices`). Incremental Dijkstra, so each site
+// only re-walks its own Voronoi cell, and only the blocks of `vertices` that cell touches are
+// searched again for the next site.
 // Returns `count` distinct vertex ids (count <= vertices.size()); `site_of[v]` (resized to the
 // graph's vertex count, -1 outside `vertices`) receives the index of v's nearest site, so that
 // sites whose cells share a mesh edge are neighbours. Throws demea::Error for count < 1.
