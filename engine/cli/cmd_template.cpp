@@ -2,6 +2,7 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <utility>
 
 #include "command.hpp"
 #include "demea/core/error.hpp"
@@ -35,10 +36,9 @@ nlohmann::json template_of(const std::string& path, TemplateOptions options, con
   options.source = path;
   // Loaded as every other command loads it (welded at load), so templates and datasets made from
   // the same file agree vertex for vertex; the welds made at load count as welded vertices.
-  LoadOptions as_stored;
-  as_stored.weld = false;
-  const int stored_vertices = load_mesh(path, as_stored).num_vertices();
-  const TriMesh mesh = load_mesh(path);
+  TriMesh stored = load_mesh(path, template_vertex_order());
+  const int stored_vertices = stored.num_vertices();
+  const TriMesh mesh = weld_as_loaded(std::move(stored), path);
   MeshTemplate& t = *built;
   // A bar for scans (a million vertices take about a minute); smaller meshes finish within seconds.
   std::unique_ptr<TerminalProgress> bar;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "demea/io/atomic_file.hpp"
@@ -112,12 +113,15 @@ TriMesh load_mesh(const std::string& path, const LoadOptions& options) {
 TriMesh detail::finish_loaded_mesh(TriMesh mesh, const std::string& path, const LoadOptions& options) {
   if (mesh.F.rows() == 0) throw Error(path, "file has no triangles (only points or lines?)");
   validate_mesh(mesh, path);
-  if (options.weld) {
-    const double diagonal = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
-    mesh = weld_vertices(mesh, options.weld_tolerance * diagonal);
-    if (mesh.F.rows() == 0) throw Error(path, "every triangle is degenerate");
-  }
-  return mesh;
+  return weld_as_loaded(std::move(mesh), path, options);
+}
+
+TriMesh weld_as_loaded(TriMesh unwelded, const std::string& path, const LoadOptions& options) {
+  if (!options.weld) return unwelded;
+  const double diagonal = (unwelded.V.colwise().maxCoeff() - unwelded.V.colwise().minCoeff()).norm();
+  TriMesh welded = weld_vertices(unwelded, options.weld_tolerance * diagonal);
+  if (welded.F.rows() == 0) throw Error(path, "every triangle is degenerate");
+  return welded;
 }
 
 void detail::write_obj(std::ostream& out, const TriMesh& mesh) {

@@ -33,6 +33,11 @@ inline LoadOptions template_vertex_order() {
 // of range.
 TriMesh load_mesh(const std::string& path, const LoadOptions& options = {});
 
+// What load_mesh(path, options) returns, made from what load_mesh(path, template_vertex_order())
+// returned for the same file, so that a command needing both reads the file once. Throws as
+// load_mesh does when welding leaves no triangle.
+TriMesh weld_as_loaded(TriMesh unwelded, const std::string& path, const LoadOptions& options = {});
+
 // Writes by the extension through the registered mesh writers (export_mesh in metres, Y up, so no
 // axis or unit change): OBJ or PLY (binary little-endian, float64 x/y/z, int32 indices), whose
 // coordinates load back bit-exactly in the same order (OBJ uses the shortest text that reads back
