@@ -30,6 +30,42 @@ struct Diagnostics {
   int fit_samples = 64;
 };
 
+// One bar over build_template's stages and then the command's own (saving, coverage, leaks), or
+// none (smaller meshes finish within seconds); Ctrl-C cancels at the next stage or the end.
+class StageBar {
+ public:
+  explicit StageBar(bool shown) : bar_(shown ? std::make_unique<TerminalProgress>("template") : nullptr) {}
+  StageBar(const StageBar&) = delete;  // the template's reports refer to this object
+  StageBar& operator=(const StageBar&) = delete;
+
+  Progress template_stages() {
+    if (!bar_) return {};
+    Progress part = bar_->progress();
+    part.report = [this, whole = bar_->progress()](long long done, long long total, const std::string& status) {
+      template_stages_ = total;
+      // The template's last report ("done") would end the bar while the command goes on.
+      if (done == total) return !whole.cancelled();
+      return whole.update(done, total + kOwnStages, status);
+    };
+    return part;
+  }
+  void stage(const char* name) {
+    if (bar_ && !bar_->progress().update(template_stages_ + own_done_++, template_stages_ + kOwnStages, name))
+      throw Cancelled();
+  }
+  void finish() {
+    if (!bar_) return;
+    if (bar_->progress().cancelled()) throw Cancelled();
+    bar_->finish();
+  }
+
+ private:
+  static constexpr int kOwnStages = 3;
+  std::unique_ptr<TerminalProgress> bar_;
+  long long template_stages_ = 0;
+  int own_done_ = 0;
+};
+
 nlohmann::json template_of(const std::string& path, TemplateOptions options, const std::string& out,
                            bool report_failure, MeshTemplate* built, const Diagnostics& diagnostics) {
   const auto start = std::chrono::steady_clock::now();
@@ -40,15 +76,10 @@ nlohmann::json template_of(const std::string& path, TemplateOptions options, con
   const int stored_vertices = stored.num_vertices();
   const TriMesh mesh = weld_as_loaded(std::move(stored), path);
   MeshTemplate& t = *built;
-  // A bar for scans (a million vertices take about a minute); smaller meshes finish within seconds.
-  std::unique_ptr<TerminalProgress> bar;
-  if (mesh.num_vertices() >= kBarFromVertices) {
-    bar = std::make_unique<TerminalProgress>("template");
-    options.progress = bar->progress();
-  }
+  StageBar bar(mesh.num_vertices() >= kBarFromVertices);
+  options.progress = bar.template_stages();
   try {
     t = build_template(mesh, options);
-    if (bar) bar->finish();
   } catch (const Error& e) {
     if (!report_failure) throw;
     nlohmann::json failure = mesh_topology(mesh).report();
@@ -56,11 +87,15 @@ nlohmann::json template_of(const std::string& path, TemplateOptions options, con
                     {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}});
     return failure;
   }
+  bar.stage("saving");
   if (!out.empty()) save_template(out, t);
+  bar.stage("coverage");
   nlohmann::json summary = template_summary(t);
   summary["welded_vertices"] = summary["welded_vertices"].get<int>() + stored_vertices - t.mesh.num_vertices();
   summary["mesh"] = path;
+  bar.stage("leaks");
   summary["skinning_leaks"] = skinning_leak_fraction(t.hierarchy.levels[0], t.skinning, t.graph.positions, t.graph.node_vertex);
+  bar.finish();
   if (!diagnostics.fit_dataset.empty()) {
     FitFloorOptions fit;
     fit.samples = diagnostics.fit_samples;
