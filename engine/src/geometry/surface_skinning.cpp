@@ -1,4 +1,5 @@
-// Skinning weights over distances along the surface, and the leak measure (demea/geometry/skinning.hpp).
+// Skinning weights over distances along the surface, the node spacing and the leak measure
+// (demea/geometry/skinning.hpp).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,18 +19,6 @@ namespace {
 // this many times further, so that k nodes are found wherever the surface allows.
 constexpr double kSearchRadiusFactor = 2.5;
 constexpr double kLeakWeight = 0.05, kLeakDetour = 2.5;
-
-// Median distance from a node to its nearest other node.
-double median_node_spacing(const Vertices& nodes) {
-  const Eigen::Index n = nodes.rows();
-  if (n < 2) return 0.0;
-  std::vector<double> nearest(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
-  for (Eigen::Index l = 0; l < n; ++l)
-    for (Eigen::Index m = 0; m < n; ++m)
-      if (m != l) nearest[static_cast<size_t>(l)] = std::min(nearest[static_cast<size_t>(l)], (nodes.row(l) - nodes.row(m)).norm());
-  std::nth_element(nearest.begin(), nearest.begin() + n / 2, nearest.end());
-  return nearest[static_cast<size_t>(n / 2)];
-}
 
 double search_radius(const Vertices& nodes, int k) {
   return kSearchRadiusFactor * std::max(1.0, std::sqrt(static_cast<double>(k) / M_PI)) * median_node_spacing(nodes);
@@ -84,6 +73,17 @@ std::vector<char> vertices_in_faces(const Faces& F, Eigen::Index vertices) {
 }
 
 }  // namespace
+
+double median_node_spacing(const Vertices& nodes) {
+  const Eigen::Index n = nodes.rows();
+  if (n < 2) return 0.0;
+  std::vector<double> nearest(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  for (Eigen::Index l = 0; l < n; ++l)
+    for (Eigen::Index m = 0; m < n; ++m)
+      if (m != l) nearest[static_cast<size_t>(l)] = std::min(nearest[static_cast<size_t>(l)], (nodes.row(l) - nodes.row(m)).norm());
+  std::nth_element(nearest.begin(), nearest.begin() + n / 2, nearest.end());
+  return nearest[static_cast<size_t>(n / 2)];
+}
 
 Skinning compute_surface_skinning(const TriMesh& surface, const Eigen::VectorXi& representative,
                                   const Vertices& node_positions, const Eigen::VectorXi& node_vertex, int k) {

@@ -10,6 +10,7 @@
 #include "demea/core/error.hpp"
 #include "demea/geometry/mesh_topology.hpp"
 #include "demea/geometry/point_grid.hpp"
+#include "demea/geometry/skinning.hpp"
 #include "demea/geometry/surface_graph.hpp"
 #include "template/graph_sites.hpp"
 
@@ -65,19 +66,6 @@ double median_surface_spacing(const SurfaceGraph& edges_of_mesh, const NearestSo
   return finite[finite.size() / 2];
 }
 
-double median_straight_spacing(const Vertices& positions) {
-  const auto nodes = static_cast<int>(positions.rows());
-  std::vector<double> nearest_other(static_cast<size_t>(nodes));
-  for (int l = 0; l < nodes; ++l) {
-    double best = std::numeric_limits<double>::infinity();
-    for (int m = 0; m < nodes; ++m)
-      if (m != l) best = std::min(best, (positions.row(l) - positions.row(m)).squaredNorm());
-    nearest_other[static_cast<size_t>(l)] = std::sqrt(best);
-  }
-  std::nth_element(nearest_other.begin(), nearest_other.begin() + nodes / 2, nearest_other.end());
-  return nearest_other[static_cast<size_t>(nodes / 2)];
-}
-
 }  // namespace
 
 GraphCoverage graph_coverage(const TriMesh& mesh, const EDGraph& graph) {
@@ -88,7 +76,7 @@ GraphCoverage graph_coverage(const TriMesh& mesh, const EDGraph& graph) {
   const NearestSources nearest =
       nearest_sources(edges_of_mesh, std::vector<int>(graph.node_vertex.data(), graph.node_vertex.data() + nodes));
   coverage.spacing = median_surface_spacing(edges_of_mesh, nearest, nodes);
-  if (!(coverage.spacing > 0)) coverage.spacing = median_straight_spacing(graph.positions);
+  if (!(coverage.spacing > 0)) coverage.spacing = median_node_spacing(graph.positions);
   if (!(coverage.spacing > 0)) return coverage;
   const PointGrid node_grid(graph.positions);
   std::vector<char> in_face(static_cast<size_t>(mesh.num_vertices()), 0);

@@ -36,6 +36,11 @@ int skinning_neighbours_for_level(int graph_level);
 // reproduce the template exactly for identity parameters.
 Skinning compute_skinning(const Vertices& V, const Vertices& node_positions, int k);
 
+// Median over the nodes of the straight-line distance to the nearest other node (0 for fewer
+// than two nodes): the scale of the surface skinning's search radius, and of the coverage where
+// no path along the surface joins two nodes.
+double median_node_spacing(const Vertices& nodes);
+
 // The same weights over distances along the surface of `surface` (the level-0 mesh with seams
 // joined: its faces index only representatives): per vertex the k nodes nearest along the mesh
 // edges, w = exp(-d^2 / (2 sigma^2)) with the Euclidean rule's sigma. Nodes are mesh vertices
