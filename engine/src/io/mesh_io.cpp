@@ -56,6 +56,7 @@ TriMesh weld_vertices(const TriMesh& mesh, double tolerance, Eigen::VectorXi* re
   Eigen::VectorXi old_to_new(n);
   std::vector<Eigen::Index> kept;  // old index of each new vertex
   std::unordered_map<Cell, std::vector<int>, CellHash> cells;
+  cells.reserve(static_cast<size_t>(n));
   const double squared_tolerance = tolerance * tolerance;
   // Cells twice the tolerance wide: a vertex within tolerance lies in the point's own cell or, per
   // axis, the neighbour on the side the point is nearer to, so 8 cells are searched, not 27 (the
