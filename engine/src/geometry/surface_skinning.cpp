@@ -55,7 +55,7 @@ class NearestNodes {
 // Per vertex the k nodes nearest along the surface within `radius` (ties: the smaller node). A
 // walk goes no further through a vertex that already has k nearer nodes (or as near, from earlier
 // walks): each vertex beyond it is then as near to those k as well, so the result is that of
-// full walks, at a fraction of their cost (full walks were half the template of a 1M-vertex scan).
+// full walks, at a fraction of their cost (the skinning was half the template of a 1M-vertex scan).
 NearestNodes nearest_nodes_along_surface(const SurfaceGraph& graph, const Eigen::VectorXi& node_vertex, double radius,
                                          int k) {
   NearestNodes nearest(graph.num_vertices(), k);
