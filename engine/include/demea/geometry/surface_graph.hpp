@@ -34,7 +34,9 @@ class SurfaceWalker {
         settled_(static_cast<size_t>(graph.num_vertices()), 0) {}
 
   // Calls visit(vertex, distance) once per vertex within `radius` of `source`, in increasing
-  // distance (ties: the lower vertex id), the source first.
+  // distance (ties: the lower vertex id), the source first. visit returns whether the walk goes on
+  // through the vertex: after false, the vertices beyond are reached only along paths that avoid
+  // it, so each gets the distance of its shortest such path, or no visit.
   template <class Visit>
   void walk(int source, double radius, Visit&& visit) {
     best_[static_cast<size_t>(source)] = 0.0;
@@ -45,7 +47,7 @@ class SurfaceWalker {
       queue_.pop();
       if (settled_[static_cast<size_t>(v)]) continue;
       settled_[static_cast<size_t>(v)] = 1;
-      visit(v, d);
+      if (!visit(v, d)) continue;
       for (int k = graph_.offsets[static_cast<size_t>(v)]; k < graph_.offsets[static_cast<size_t>(v) + 1]; ++k) {
         const int w = graph_.neighbours[static_cast<size_t>(k)];
         const double nd = d + graph_.lengths[static_cast<size_t>(k)];
@@ -77,10 +79,12 @@ struct NearestSources {
 };
 NearestSources nearest_sources(const SurfaceGraph& graph, const std::vector<int>& sources);
 
-// Farthest-point sampling by surface distance over `vertices` (one part or several): the first
-// site is the vertex farthest from the one nearest their centroid, every next site the vertex
-// farthest along the surface from all sites so far, where a vertex no site reaches counts as
-// infinitely far (ties: the earlier in `vertices`). Incremental Dijkstra, so each site only re-walks its own Voronoi cell.
+// Farthest-point sampling by surface distance over `vertices` (distinct ids; one part or
+// several): the first site is the vertex farthest from the one nearest their centroid, every next
+// site the vertex farthest along the surface from all sites so far, where a vertex no site reaches
+// counts as infinitely far (ties: the earlier in `vertices`). Incremental Dijkstra, so each site
+// only re-walks its own Voronoi cell, and only the blocks of `vertices` that cell touches are
+// searched again for the next site.
 // Returns `count` distinct vertex ids (count <= vertices.size()); `site_of[v]` (resized to the
 // graph's vertex count, -1 outside `vertices`) receives the index of v's nearest site, so that
 // sites whose cells share a mesh edge are neighbours. Throws demea::Error for count < 1.
