@@ -45,9 +45,11 @@ double median_node_spacing(const Vertices& nodes);
 // joined: its faces index only representatives): per vertex the k nodes nearest along the mesh
 // edges, w = exp(-d^2 / (2 sigma^2)) with the Euclidean rule's sigma. Nodes are mesh vertices
 // (`node_vertex`). A seam duplicate copies its representative's row (representatives as
-// mesh_topology gives them: each represents itself); a vertex no node reaches
-// within the search radius (a loose vertex, a part without a node) falls back to the Euclidean
-// rule. Fewer than k reachable nodes leave the remaining entries at weight 0 on the nearest node.
+// mesh_topology gives them: each represents itself). The search radius along the surface is
+// 2.5 max(1, sqrt(k / pi)) median_node_spacing(node_positions); ties go to the smaller node. A
+// vertex no node reaches within it (a loose vertex, a part without a node) falls back to the
+// Euclidean rule. Fewer than k reachable nodes leave the remaining entries at weight 0 on the
+// farthest node reached.
 // Throws as compute_skinning does.
 Skinning compute_surface_skinning(const TriMesh& surface, const Eigen::VectorXi& representative,
                                   const Vertices& node_positions, const Eigen::VectorXi& node_vertex, int k);
