@@ -247,7 +247,8 @@ void VtkGlWidget::onInteractorRender(vtkObject*, unsigned long, void*) { request
 void VtkGlWidget::requestRender() {
   if (render_queued_) return;
   render_queued_ = true;
-  // A posted call, not QWindow::requestUpdate(): that waits for Qt's 5 ms update timer.
+  // A posted call, not QWindow::requestUpdate(): that waits for Qt's update timer (5 ms unless
+  // QT_QPA_UPDATE_IDLE_TIME says otherwise).
   QMetaObject::invokeMethod(this, &VtkGlWidget::renderToScreen, Qt::QueuedConnection);
 }
 
