@@ -1,9 +1,11 @@
 // Network timings on a DFaust-sized template (6890 vertices, 431 graph nodes on level 2, latent 32):
 // one DEMEA and one CA training step on a batch of 8, the decoder for one latent, the gradient of
 // three graph-node positions (a scalar handle energy) with respect to the latent, and the full
-// 9 x 32 handle Jacobian (as Model::solve_handles computes it), each at 1 and 2 torch threads.
-// Goals: decoder < 1 ms, gradient < 2 ms. Afterwards the same DEMEA training step is timed in the
-// PyTorch twin tests/python/demea_twin.py on the same template, and the ratio printed.
+// 9 x 32 handle Jacobian (as Model::solve_handles computes it), each at 1 and 2 torch threads, the
+// DEMEA step and decoder also with LibTorch's dense products instead of oneDNN's (onednn:0).
+// Goals: decoder <= 0.5 ms, gradient < 2 ms. Afterwards the same DEMEA training step is timed in the
+// PyTorch twin tests/python/demea_twin.py on the same template, and the ratio printed (goal >= 5)
+// with the decoder's figures.
 #include <benchmark/benchmark.h>
 
 #include <ATen/ATen.h>
@@ -23,6 +25,7 @@
 #include "demea/core/process.hpp"
 #include "demea/template/template.hpp"
 #include "demea/nn/training.hpp"
+#include "nn/dense_product.hpp"
 #include "nn/network.hpp"
 #include "nn/training_steps.hpp"
 #include "test_meshes.hpp"
@@ -66,8 +69,15 @@ double timed_training_step(Autoencoder& network, demea::nn::AdamState& adam, con
   return demea::nn::training_step(network, adam, demea::nn::AdamSettings{}, batch, nullptr);
 }
 
-void BM_TrainingStep(benchmark::State& state, const std::string& model) {
+// range(0): torch threads; range(1), where given: 1 for oneDNN's dense products (the default),
+// 0 for LibTorch's (its BLAS), to compare the two in one run.
+void configure(const benchmark::State& state) {
   demea::set_compute_threads(static_cast<int>(state.range(0)));
+  demea::nn::use_onednn_products(state.range(1) != 0);
+}
+
+void BM_TrainingStep(benchmark::State& state, const std::string& model) {
+  configure(state);
   auto network = make_network(model);
   demea::nn::AdamState adam(*network);
   const auto batch = training_batch();
@@ -78,7 +88,7 @@ void BM_DemeaTrainingStep(benchmark::State& state) { BM_TrainingStep(state, "dem
 void BM_CaTrainingStep(benchmark::State& state) { BM_TrainingStep(state, "ca"); }
 
 void BM_DemeaDecoderForward(benchmark::State& state) {
-  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  configure(state);
   auto network = make_network("demea");
   const auto z = at::randn({1, 32});
   at::NoGradGuard no_grad;
@@ -91,7 +101,7 @@ void BM_DemeaDecoderForward(benchmark::State& state) {
 // The decoder without the EDL (graph-node positions only): the difference to the full decoder is
 // the cost of the embedded deformation layer.
 void BM_DemeaDecoderNodesOnly(benchmark::State& state) {
-  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  configure(state);
   auto network = make_network("demea");
   const auto z = at::randn({1, 32});
   at::NoGradGuard no_grad;
@@ -104,7 +114,7 @@ void BM_DemeaDecoderNodesOnly(benchmark::State& state) {
 // The Jacobian of 3 nodes x 3 coordinates with respect to the latent, as Model::solve_handles
 // computes it in each Levenberg-Marquardt iteration.
 void BM_DemeaHandleJacobian(benchmark::State& state) {
-  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  configure(state);
   auto network = make_network("demea");
   const auto start = at::randn({1, 32});
   const auto ids = at::tensor(std::vector<int64_t>{10, 200, 400}, at::kLong);
@@ -117,7 +127,7 @@ void BM_DemeaHandleJacobian(benchmark::State& state) {
 // The gradient of a scalar handle energy (squared distance of the 3 nodes to their targets) with
 // respect to the latent: one backward pass at batch 1, what a gradient-descent editor needs.
 void BM_DemeaHandleEnergyGradient(benchmark::State& state) {
-  demea::set_compute_threads(static_cast<int>(state.range(0)));
+  configure(state);
   auto network = make_network("demea");
   const auto start = at::randn({1, 32});
   const auto ids = at::tensor(std::vector<int64_t>{10, 200, 400}, at::kLong);
@@ -130,28 +140,52 @@ void BM_DemeaHandleEnergyGradient(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_DemeaTrainingStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_CaTrainingStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_DemeaDecoderForward)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DemeaHandleEnergyGradient)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DemeaDecoderNodesOnly)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DemeaHandleJacobian)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+const std::vector<std::vector<int64_t>> kThreadsAndProducts = {{1, 2}, {1, 0}};
+BENCHMARK(BM_DemeaTrainingStep)->ArgsProduct(kThreadsAndProducts)->ArgNames({"threads", "onednn"})
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_CaTrainingStep)->ArgsProduct({{1, 2}, {1}})->ArgNames({"threads", "onednn"})
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DemeaDecoderForward)->ArgsProduct(kThreadsAndProducts)->ArgNames({"threads", "onednn"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemeaHandleEnergyGradient)->ArgsProduct({{1, 2}, {1}})->ArgNames({"threads", "onednn"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemeaDecoderNodesOnly)->ArgsProduct({{1}, {1, 0}})->ArgNames({"threads", "onednn"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemeaHandleJacobian)->ArgsProduct({{1, 2}, {1}})->ArgNames({"threads", "onednn"})
+    ->Unit(benchmark::kMillisecond);
 
-// Median milliseconds of `steps` DEMEA training steps at one thread, after two warm-up steps.
-double demea_step_ms(int steps) {
+// Median milliseconds of `runs` calls of `work` at one thread, after two warm-up calls, with
+// oneDNN's dense products on or off.
+template <typename Work>
+double median_ms(int runs, bool onednn, Work work) {
   demea::set_compute_threads(1);
+  demea::nn::use_onednn_products(onednn);
+  for (int i = 0; i < 2; ++i) work();
+  std::vector<double> times;
+  for (int i = 0; i < runs; ++i) {
+    const auto begin = std::chrono::steady_clock::now();
+    work();
+    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+  }
+  demea::nn::use_onednn_products(true);
+  std::sort(times.begin(), times.end());
+  return times[times.size() / 2];
+}
+
+double demea_step_ms(int steps, bool onednn) {
   auto network = make_network("demea");
   demea::nn::AdamState adam(*network);
   const auto batch = training_batch();
-  for (int i = 0; i < 2; ++i) timed_training_step(network, adam, batch);
-  std::vector<double> times;
-  for (int i = 0; i < steps; ++i) {
-    const auto begin = std::chrono::steady_clock::now();
-    timed_training_step(network, adam, batch);
-    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
-  }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
+  return median_ms(steps, onednn, [&] { timed_training_step(network, adam, batch); });
+}
+
+double decoder_ms(int runs, bool onednn, bool nodes_only) {
+  auto network = make_network("demea");
+  const auto z = at::randn({1, 32});
+  at::NoGradGuard no_grad;
+  return median_ms(runs, onednn, [&] {
+    benchmark::DoNotOptimize((nodes_only ? network->decode_nodes(z) : network->decode(z).vertices).data_ptr<float>());
+  });
 }
 
 // Runs the PyTorch twin on the same template; returns its median step in ms, or NaN when it fails.
@@ -182,14 +216,17 @@ int main(int argc, char** argv) {
   const auto template_path = (std::filesystem::temp_directory_path() /
                               ("bench_nn_" + std::to_string(::getpid()) + ".demea-template")).string();
   demea::save_template(template_path, dfaust_template());
-  const double cpp_ms = demea_step_ms(20);
+  const double cpp_ms = demea_step_ms(20, true), libtorch_products_ms = demea_step_ms(20, false);
+  const double decoder = decoder_ms(500, true, false), nodes = decoder_ms(500, true, true);
   const double py_ms = python_step_ms(template_path);
   std::filesystem::remove(template_path);
   int64_t parameters = 0;
   for (const auto& p : make_network("demea")->parameters()) parameters += p.numel();
   std::printf("C++ DEMEA network: %lld parameters\n", static_cast<long long>(parameters));
-  std::printf("DEMEA training step, batch 8, 1 thread: C++ %.2f ms, PyTorch twin %.2f ms, "
-              "python_step_ms / cpp_step_ms = %.2f (goal >= 1.5)\n",
-              cpp_ms, py_ms, py_ms / cpp_ms);
+  std::printf("DEMEA training step, batch 8, 1 thread: C++ %.2f ms (with LibTorch's dense products %.2f ms), "
+              "PyTorch twin %.2f ms, python_step_ms / cpp_step_ms = %.2f (goal >= 5)\n",
+              cpp_ms, libtorch_products_ms, py_ms, py_ms / cpp_ms);
+  std::printf("DEMEA decoder, batch 1, 1 thread: %.3f ms, graph nodes only %.3f ms (goal <= 0.5 ms)\n",
+              decoder, nodes);
   return 0;
 }

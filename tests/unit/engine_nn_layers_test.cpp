@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "demea/core/error.hpp"
+#include "nn/dense_product.hpp"
 #include "nn/edl.hpp"
 #include "nn/layers.hpp"
 #include "nn/tensor_block_cache.hpp"
@@ -120,6 +121,44 @@ TEST(SpiralConv, RejectsOutOfRangeIndex) {
   Spirals s = path_spirals();
   s(2, 1) = 5;
   EXPECT_THROW(nn::SpiralConv(s, 1, 1), demea::Error);
+}
+
+// linear_map's oneDNN path against LibTorch's linear: values, the three gradients, and the graph
+// of the gradient (double backward), with and without a bias, for 2- and 3-dimensional inputs.
+TEST(LinearMap, TheOneDnnPathMatchesLibTorchsLinear) {
+  if (!nn::onednn_products_available()) GTEST_SKIP() << "this LibTorch exports no oneDNN sgemm";
+  torch::manual_seed(6);
+  for (const auto& shape : {std::vector<int64_t>{7, 5}, std::vector<int64_t>{3, 4, 5}}) {
+    for (bool with_bias : {true, false}) {
+      const auto x = at::randn(shape).requires_grad_(true);
+      const auto weight = at::randn({6, 5}).requires_grad_(true);
+      const auto bias = with_bias ? at::randn({6}).requires_grad_(true) : at::Tensor();
+      std::vector<at::Tensor> inputs{x, weight};
+      if (with_bias) inputs.push_back(bias);
+      auto out_shape = shape;
+      out_shape.back() = 6;
+      const auto weights = at::randn(out_shape);
+      const auto expected = at::linear(x, weight, bias);
+      const auto got = nn::linear_map(x, weight, bias);
+      ASSERT_EQ(got.sizes(), expected.sizes());
+      EXPECT_TRUE(at::allclose(got, expected, 1e-5, 1e-5));
+      const auto expected_grads = torch::autograd::grad({(expected * weights).sum()}, inputs, {}, true, true);
+      const auto got_grads = torch::autograd::grad({(got * weights).sum()}, inputs, {}, true, true);
+      for (size_t i = 0; i < inputs.size(); ++i)
+        EXPECT_TRUE(at::allclose(got_grads[i], expected_grads[i], 1e-5, 1e-5)) << "gradient " << i;
+      // The gradient's own gradient: the one in W depends on x.
+      const auto mix = at::randn({6, 5});
+      const auto expected_second = torch::autograd::grad({(expected_grads[1] * mix).sum()}, {x})[0];
+      const auto got_second = torch::autograd::grad({(got_grads[1] * mix).sum()}, {x})[0];
+      EXPECT_TRUE(at::allclose(got_second, expected_second, 1e-5, 1e-5));
+      at::NoGradGuard no_grad;
+      EXPECT_TRUE(at::allclose(nn::linear_map(x, weight, bias), expected, 1e-5, 1e-5));
+    }
+  }
+  const bool was = nn::use_onednn_products(false);  // switched off: LibTorch's linear itself
+  const auto x = at::randn({4, 5}), weight = at::randn({3, 5});
+  EXPECT_TRUE(at::equal(nn::linear_map(x, weight), at::linear(x, weight, {})));
+  nn::use_onednn_products(was);
 }
 
 TEST(ChebConv, MatchesDenseChebyshevReference) {

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "demea/core/error.hpp"
+#include "nn/dense_product.hpp"
 
 namespace demea::nn {
 
@@ -90,14 +91,13 @@ void SpiralConvImpl::resample_input(const SparseMatrix& resampling) {
 at::Tensor SpiralConvImpl::forward(const at::Tensor& x) {
   const auto batch = x.size(0), features = x.size(2);
   if (!resampled_) {
-    // One addmm (bias fused) on the rows of all batch items.
-    auto gathered = gather_.apply(x).view({batch * vertices_, length_ * features});
-    return at::addmm(linear->bias, gathered, linear->weight.t()).view({batch, vertices_, -1});
+    // One product (bias fused) on the rows of all batch items.
+    return linear_map(gather_.apply(x).view({batch, vertices_, length_ * features}), linear->weight, linear->bias);
   }
   // The weight [Fout, S * Fin] read as [Fout * S, Fin] (no copy) gives x_j W_s^T for every spiral
   // position at once, in column o * S + s; the transpose to rows (j, s) copies only the small result.
   const auto outputs = linear->weight.size(0);
-  auto coarse = at::matmul(x, linear->weight.view({outputs * length_, in_features_}).t())
+  auto coarse = linear_map(x, linear->weight.view({outputs * length_, in_features_}))
                     .view({batch, x.size(1), outputs, length_})
                     .transpose(2, 3)
                     .reshape({batch, x.size(1) * length_, outputs});
@@ -117,7 +117,7 @@ at::Tensor ChebConvImpl::forward(const at::Tensor& x) {
   if (order_ > 1) terms.push_back(laplacian_.apply(x));
   for (int k = 2; k < order_; ++k)
     terms.push_back(2 * laplacian_.apply(terms[k - 1]) - terms[k - 2]);
-  return linear->forward(at::cat(terms, 2));
+  return linear_map(at::cat(terms, 2), linear->weight, linear->bias);
 }
 
 PoolImpl::PoolImpl(const SparseMatrix& matrix) : matrix_(matrix) {}

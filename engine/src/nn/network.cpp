@@ -4,6 +4,7 @@
 #include <torch/autograd.h>
 
 #include "demea/core/error.hpp"
+#include "nn/dense_product.hpp"
 
 namespace demea::nn {
 
@@ -147,11 +148,11 @@ AutoencoderImpl::AutoencoderImpl(const MeshTemplate& t, const NetworkConfig& con
 at::Tensor AutoencoderImpl::encode(const at::Tensor& vertices) {
   auto x = (vertices - mean_) / scale_;
   if (encoder_) x = encoder_->forward(x);
-  return at::elu(encoder_fc_->forward(x.reshape({x.size(0), -1})));
+  return at::elu(linear_map(x.reshape({x.size(0), -1}), encoder_fc_->weight, encoder_fc_->bias));
 }
 
 at::Tensor AutoencoderImpl::decoder_raw(const at::Tensor& latent) {
-  auto x = decoder_fc_->forward(latent);
+  auto x = linear_map(latent, decoder_fc_->weight, decoder_fc_->bias);
   const int64_t rows = config_.uses_edl() ? nodes_ : vertices_;
   if (!decoder_) return x.view({latent.size(0), rows, -1});
   x = at::elu(x).view({latent.size(0), top_size_, -1});
