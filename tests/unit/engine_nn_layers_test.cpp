@@ -305,6 +305,23 @@ TEST(EulerRotation, IsOrthonormalAndFollowsZYXConvention) {
   EXPECT_TRUE(at::allclose(y, at::tensor({0.0, 0.0, 1.0}, at::kDouble), 1e-12, 1e-12));
 }
 
+// Without a gradient to record, the rotations and the EDL run as CPU loops: the same numbers as
+// the LibTorch operations that run when one is recorded.
+TEST(EmbeddedDeformation, TheLoopsWithoutGradientMatchTheRecordedOperations) {
+  const auto d = small_deformation();
+  auto edl = make_edl(d);
+  for (auto dtype : {at::kFloat, at::kDouble}) {
+    const auto angles = 2 * at::randn({2, edl->num_nodes(), 3}, dtype);
+    const auto t = 0.1 * at::randn({2, edl->num_nodes(), 3}, dtype);
+    const auto recorded_angles = angles.clone().requires_grad_(true);
+    const auto recorded_t = t.clone().requires_grad_(true);
+    const auto R = nn::euler_to_rotation(angles), recorded_R = nn::euler_to_rotation(recorded_angles);
+    EXPECT_TRUE(at::allclose(R, recorded_R.detach(), 1e-6, 1e-6));
+    const auto deformed = edl->forward(R, t), recorded = edl->forward(recorded_R, recorded_t);
+    EXPECT_TRUE(at::allclose(deformed, recorded.detach(), 1e-5, 1e-6));
+  }
+}
+
 // Quaternion and 6D outputs: zeros give the identity, any output a rotation (orthonormal, det +1),
 // and the 6D form of a rotation's first two columns gives that rotation back.
 TEST(DecodedRotation, QuaternionAnd6DGiveRotationsAndZeroIsTheIdentity) {

@@ -2,6 +2,8 @@
 
 #include <torch/autograd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "demea/core/error.hpp"
@@ -20,9 +22,44 @@ at::Tensor matrix_from_rows(const std::vector<at::Tensor>& entries, const at::Te
 
 at::Tensor unit(const at::Tensor& v) { return v / v.norm(2, -1, true).clamp_min(1e-8); }
 
+// Whether autograd will record an operation on t: otherwise the CPU kernels below replace chains
+// of small LibTorch operations. Measured reason: at batch 1 each operation costs a few
+// microseconds of dispatch, and the EDL's 40 took 0.12 ms of the 0.55 ms decoder.
+bool records_graph(const at::Tensor& t) { return at::GradMode::is_enabled() && t.requires_grad(); }
+
+bool runs_kernel(const at::Tensor& t) {
+  return !records_graph(t) && t.is_cpu() && (t.scalar_type() == at::kFloat || t.scalar_type() == at::kDouble);
+}
+
+// The matrices of euler_to_rotation below, row-major, for `count` contiguous angle triples.
+template <typename T>
+void euler_rotations(const T* angles, T* out, int64_t count) {
+  for (int64_t i = 0; i < count; ++i) {
+    const T* a = angles + 3 * i;
+    const T ca = std::cos(a[0]), sa = std::sin(a[0]), cb = std::cos(a[1]), sb = std::sin(a[1]);
+    const T cc = std::cos(a[2]), sc = std::sin(a[2]);
+    const T entries[9] = {cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa,  //
+                          sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa,  //
+                          -sb,     cb * sa,                cb * ca};
+    std::copy(entries, entries + 9, out + 9 * i);
+  }
+}
+
+at::Tensor euler_to_rotation_kernel(const at::Tensor& angles) {
+  const auto a = angles.contiguous();
+  auto shape = a.sizes().vec();
+  shape.push_back(3);
+  auto out = at::empty(shape, a.options());
+  AT_DISPATCH_FLOATING_TYPES(a.scalar_type(), "euler_rotations", [&] {
+    euler_rotations(a.data_ptr<scalar_t>(), out.data_ptr<scalar_t>(), a.numel() / 3);
+  });
+  return out;
+}
+
 }  // namespace
 
 at::Tensor euler_to_rotation(const at::Tensor& angles) {
+  if (runs_kernel(angles)) return euler_to_rotation_kernel(angles);
   auto ca = angles.select(-1, 0).cos(), sa = angles.select(-1, 0).sin();
   auto cb = angles.select(-1, 1).cos(), sb = angles.select(-1, 1).sin();
   auto cc = angles.select(-1, 2).cos(), sc = angles.select(-1, 2).sin();
@@ -98,6 +135,27 @@ void affine_backward(const T* grad, const T* p, T* grad_m, int64_t batch, int64_
   }
 }
 
+// A_l = [R_l - I | t_l - (R_l - I) g_l] (3 x 4 row-major) per node: R [B, L, 9], t [B, L, 3]
+// contiguous, g [L, 3].
+template <typename T>
+void node_affine_maps(const T* rotations, const T* translations, const T* g, T* out, int64_t batch, int64_t nodes) {
+  for (int64_t item = 0; item < batch * nodes; ++item) {
+    const T* r = rotations + 9 * item;
+    const T* t = translations + 3 * item;
+    const T* p = g + 3 * (item % nodes);
+    T* a = out + 12 * item;
+    for (int row = 0; row < 3; ++row) {
+      T shift = t[row];
+      for (int col = 0; col < 3; ++col) {
+        const T linear = r[3 * row + col] - (row == col ? T(1) : T(0));
+        a[4 * row + col] = linear;
+        shift -= linear * p[col];
+      }
+      a[4 * row + 3] = shift;
+    }
+  }
+}
+
 struct AffinePerVertex : torch::autograd::Function<AffinePerVertex> {
   static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& blended,
                             const at::Tensor& positions) {
@@ -165,13 +223,27 @@ EmbeddedDeformationImpl::EmbeddedDeformationImpl(const Vertices& template_vertic
   isolated_ = register_buffer("isolated", isolated);
 }
 
-at::Tensor EmbeddedDeformationImpl::forward(const at::Tensor& rotations, const at::Tensor& translations) {
+at::Tensor EmbeddedDeformationImpl::node_maps(const at::Tensor& rotations, const at::Tensor& translations) const {
   const auto batch = rotations.size(0), nodes = rotations.size(1);
-  const auto g = nodes_.to(rotations.scalar_type()), p = template_.to(rotations.scalar_type());
+  const auto g = nodes_.to(rotations.scalar_type());
+  if (runs_kernel(rotations) && runs_kernel(translations) && translations.scalar_type() == rotations.scalar_type()) {
+    const auto r = rotations.contiguous(), t = translations.contiguous(), positions = g.contiguous();
+    auto out = at::empty({batch, nodes, 12}, r.options());
+    AT_DISPATCH_FLOATING_TYPES(r.scalar_type(), "node_affine_maps", [&] {
+      node_affine_maps(r.data_ptr<scalar_t>(), t.data_ptr<scalar_t>(), positions.data_ptr<scalar_t>(),
+                       out.data_ptr<scalar_t>(), batch, nodes);
+    });
+    return out;
+  }
   auto linear = rotations - at::eye(3, rotations.options());                          // R - I
   auto shift = translations - at::matmul(linear, g.unsqueeze(-1)).squeeze(-1);       // t - (R - I) g
-  auto per_node = at::cat({linear, shift.unsqueeze(-1)}, -1).view({batch, nodes, 12});  // A
-  auto blended = weights_.apply(per_node);                                           // M = W A
+  return at::cat({linear, shift.unsqueeze(-1)}, -1).view({batch, nodes, 12});       // A
+}
+
+at::Tensor EmbeddedDeformationImpl::forward(const at::Tensor& rotations, const at::Tensor& translations) {
+  const auto batch = rotations.size(0);
+  const auto p = template_.to(rotations.scalar_type());
+  auto blended = weights_.apply(node_maps(rotations, translations));                 // M = W A
   return AffinePerVertex::apply(blended.reshape({batch, -1, 12}), p);
 }
 

@@ -52,6 +52,10 @@ class EmbeddedDeformationImpl : public torch::nn::Module {
   const at::Tensor& node_positions() const { return nodes_; }
 
  private:
+  // The 12 numbers of A_l per node (see above): rotations [B, L, 3, 3], translations [B, L, 3] ->
+  // [B, L, 12]; one CPU loop when no gradient is recorded.
+  at::Tensor node_maps(const at::Tensor& rotations, const at::Tensor& translations) const;
+
   SparseOperator weights_;  // W, [N, L]
   at::Tensor template_;   // [N, 3]
   at::Tensor nodes_;      // g, [L, 3]
