@@ -198,12 +198,13 @@ TEST(Pool, AppliesSparseMatrixPerBatch) {
 }
 
 // Tensors off the CPU (CUDA) take LibTorch's gather and scatter-add instead of the CPU kernel:
-// the same product, checked here on the CPU, with empty rows and several widths.
+// the same product, checked here on the CPU, with empty rows and several widths (the kernel has
+// fixed-width forms for 3, 12 and 16 to 128).
 TEST(SparseOperator, TheAnyDevicePathMatchesTheCpuKernel) {
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(5, 4);
   M(0, 0) = 1, M(0, 3) = -2, M(2, 1) = 0.5, M(3, 2) = 0.25, M(3, 3) = 0.75, M(4, 0) = 3;  // row 1 empty
   const nn::SparseOperator op(dense_to_sparse(M));
-  for (int64_t features : {3, 12, 5}) {
+  for (int64_t features : {3, 12, 5, 16, 32, 64, 128}) {
     for (auto dtype : {at::kFloat, at::kDouble}) {
       const auto x = at::randn({2, 4, features}, dtype);
       EXPECT_TRUE(at::allclose(op.apply_any_device(x), op.apply(x), 1e-6, 1e-6)) << features;

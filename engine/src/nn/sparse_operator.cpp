@@ -4,6 +4,7 @@
 #include <torch/autograd.h>
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 
 #include "demea/core/error.hpp"
@@ -61,6 +62,51 @@ void multiply_row_runtime(const int32_t* columns, const T* values, int64_t begin
     sum.noalias() += values[j] * Eigen::Map<const Row>(x + static_cast<int64_t>(columns[j]) * features, features);
 }
 
+// Rows [begin, end) of the batch-flattened product for a multiple of 8 features, in GCC's vector
+// extension (32-byte vectors: AVX2 registers in the clone below; Eigen's packets would follow the
+// build's SSE2 baseline whatever the function's target). The sums stay in registers.
+template <typename T, int kFeatures>
+[[gnu::always_inline]] inline void multiply_wide_rows(const int64_t* offsets, const int32_t* columns,
+                                                      const T* values, const T* x, T* y, int64_t begin,
+                                                      int64_t end, int64_t rows, int64_t cols) {
+  using Vector [[gnu::vector_size(32)]] = T;
+  constexpr int kLanes = static_cast<int>(32 / sizeof(T)), kVectors = kFeatures / kLanes;
+  for (int64_t item = begin; item < end; ++item) {
+    const int64_t r = item % rows;
+    const T* xb = x + item / rows * cols * kFeatures;
+    Vector sum[kVectors];
+#pragma GCC unroll 16
+    for (int v = 0; v < kVectors; ++v) sum[v] = Vector{};
+    for (int64_t j = offsets[r]; j < offsets[r + 1]; ++j) {
+      const T value = values[j];
+      const T* row = xb + static_cast<int64_t>(columns[j]) * kFeatures;
+#pragma GCC unroll 16
+      for (int v = 0; v < kVectors; ++v) {
+        Vector in;
+        std::memcpy(&in, row + v * kLanes, sizeof in);
+        sum[v] += value * in;
+      }
+    }
+    std::memcpy(y + item * kFeatures, sum, sizeof sum);
+  }
+}
+
+// Measured reason: the spiral gathers and the upsampling's combinations (16 to 128 features) took
+// 30% of the batch-1 decoder in SSE2; with AVX2 and FMA, where the CPU has them, the decoder went
+// from 0.46 to 0.41 ms and the DEMEA training step from 15 to 13.4 ms.
+template <typename T, int kFeatures>
+__attribute__((target("avx2,fma"))) void multiply_wide_rows_avx2(const int64_t* offsets, const int32_t* columns,
+                                                                const T* values, const T* x, T* y,
+                                                                int64_t begin, int64_t end, int64_t rows,
+                                                                int64_t cols) {
+  multiply_wide_rows<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
+}
+
+bool has_avx2() {
+  static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return supported;
+}
+
 template <typename T, int kFeatures>
 void multiply_rows(const SparseOperator::Rows& m, const T* values, const T* x, T* y, int64_t batch,
                    int64_t rows, int64_t cols, int64_t runtime_features) {
@@ -72,6 +118,13 @@ void multiply_rows(const SparseOperator::Rows& m, const T* values, const T* x, T
   const int64_t per_row = std::max<int64_t>(1, features * m.columns.numel() / std::max<int64_t>(1, rows));
   const int64_t grain = std::max<int64_t>(1, 65536 / per_row);
   at::parallel_for(0, batch * rows, grain, [&](int64_t begin, int64_t end) {
+    if constexpr (kFeatures > 0 && kFeatures % 8 == 0) {
+      if (has_avx2())
+        multiply_wide_rows_avx2<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
+      else
+        multiply_wide_rows<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
+      return;
+    }
     for (int64_t item = begin; item < end; ++item) {
       const int64_t b = item / rows, r = item % rows;
       const T* xb = x + b * cols * features;
@@ -90,6 +143,14 @@ void multiply_typed(const SparseOperator::Rows& m, const T* values, const T* x, 
     multiply_rows<T, 3>(m, values, x, y, batch, rows, cols, features);
   else if (features == 12)
     multiply_rows<T, 12>(m, values, x, y, batch, rows, cols, features);
+  else if (features == 16)
+    multiply_rows<T, 16>(m, values, x, y, batch, rows, cols, features);
+  else if (features == 32)
+    multiply_rows<T, 32>(m, values, x, y, batch, rows, cols, features);
+  else if (features == 64)
+    multiply_rows<T, 64>(m, values, x, y, batch, rows, cols, features);
+  else if (features == 128)
+    multiply_rows<T, 128>(m, values, x, y, batch, rows, cols, features);
   else
     multiply_rows<T, 0>(m, values, x, y, batch, rows, cols, features);
 }
