@@ -94,6 +94,7 @@ template <typename T, int kFeatures>
 // Measured reason: the spiral gathers and the upsampling's combinations (16 to 128 features) took
 // 30% of the batch-1 decoder in SSE2; with AVX2 and FMA, where the CPU has them, the decoder went
 // from 0.46 to 0.41 ms and the DEMEA training step from 15 to 13.4 ms.
+#if defined(__x86_64__)
 template <typename T, int kFeatures>
 __attribute__((target("avx2,fma"))) void multiply_wide_rows_avx2(const int64_t* offsets, const int32_t* columns,
                                                                 const T* values, const T* x, T* y,
@@ -101,10 +102,16 @@ __attribute__((target("avx2,fma"))) void multiply_wide_rows_avx2(const int64_t* 
                                                                 int64_t cols) {
   multiply_wide_rows<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
 }
+#endif
 
-bool has_avx2() {
-  static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return supported;
+template <typename T, int kFeatures>
+void multiply_wide_rows_dispatched(const int64_t* offsets, const int32_t* columns, const T* values, const T* x,
+                                   T* y, int64_t begin, int64_t end, int64_t rows, int64_t cols) {
+#if defined(__x86_64__)
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (avx2) return multiply_wide_rows_avx2<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
+#endif
+  multiply_wide_rows<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
 }
 
 template <typename T, int kFeatures>
@@ -119,10 +126,7 @@ void multiply_rows(const SparseOperator::Rows& m, const T* values, const T* x, T
   const int64_t grain = std::max<int64_t>(1, 65536 / per_row);
   at::parallel_for(0, batch * rows, grain, [&](int64_t begin, int64_t end) {
     if constexpr (kFeatures > 0 && kFeatures % 8 == 0) {
-      if (has_avx2())
-        multiply_wide_rows_avx2<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
-      else
-        multiply_wide_rows<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
+      multiply_wide_rows_dispatched<T, kFeatures>(offsets, columns, values, x, y, begin, end, rows, cols);
       return;
     }
     for (int64_t item = begin; item < end; ++item) {
