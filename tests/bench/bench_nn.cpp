@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -154,32 +155,50 @@ BENCHMARK(BM_DemeaDecoderNodesOnly)->ArgsProduct({{1}, {1, 0}})->ArgNames({"thre
 BENCHMARK(BM_DemeaHandleJacobian)->ArgsProduct({{1, 2}, {1}})->ArgNames({"threads", "onednn"})
     ->Unit(benchmark::kMillisecond);
 
-// Median milliseconds of `runs` calls of `work` at one thread, after two warm-up calls, with
-// oneDNN's dense products on or off.
+// Medians of wall-clock and process CPU milliseconds (the CPU time is steadier on a shared
+// machine; at one thread the two agree on an idle one).
+struct Timing {
+  double wall_ms, cpu_ms;
+};
+
+double cpu_now_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+// `runs` calls of `work` at one thread after two warm-up calls, with oneDNN's dense products on
+// or off.
 template <typename Work>
-double median_ms(int runs, bool onednn, Work work) {
+Timing median_ms(int runs, bool onednn, Work work) {
   demea::set_compute_threads(1);
   demea::nn::use_onednn_products(onednn);
   for (int i = 0; i < 2; ++i) work();
-  std::vector<double> times;
+  std::vector<double> wall, cpu;
   for (int i = 0; i < runs; ++i) {
     const auto begin = std::chrono::steady_clock::now();
+    const double cpu_begin = cpu_now_ms();
     work();
-    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+    cpu.push_back(cpu_now_ms() - cpu_begin);
+    wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
   }
   demea::nn::use_onednn_products(true);
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
+  return {median(wall), median(cpu)};
 }
 
-double demea_step_ms(int steps, bool onednn) {
+Timing demea_step_ms(int steps, bool onednn) {
   auto network = make_network("demea");
   demea::nn::AdamState adam(*network);
   const auto batch = training_batch();
   return median_ms(steps, onednn, [&] { timed_training_step(network, adam, batch); });
 }
 
-double decoder_ms(int runs, bool onednn, bool nodes_only) {
+Timing decoder_ms(int runs, bool onednn, bool nodes_only) {
   auto network = make_network("demea");
   const auto z = at::randn({1, 32});
   at::NoGradGuard no_grad;
@@ -188,20 +207,22 @@ double decoder_ms(int runs, bool onednn, bool nodes_only) {
   });
 }
 
-// Runs the PyTorch twin on the same template; returns its median step in ms, or NaN when it fails.
-double python_step_ms(const std::string& template_path) {
+// Runs the PyTorch twin on the same template; returns its median step in ms, NaN when it fails.
+Timing python_step_ms(const std::string& template_path) {
   const std::string script = std::string(DEMEA_SOURCE_DIR) + "/tests/python/demea_twin.py";
   const std::string command = "/usr/bin/python3 '" + script + "' '" + template_path + "' 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return std::nan("");
-  double ms = std::nan("");
+  const Timing failed{std::nan(""), std::nan("")};
+  if (!pipe) return failed;
+  Timing ms = failed;
   char line[4096];
   while (std::fgets(line, sizeof line, pipe)) {
     std::cout << "  twin: " << line;
     double value = 0;
-    if (std::sscanf(line, "step_ms %lf", &value) == 1) ms = value;
+    if (std::sscanf(line, "step_ms %lf", &value) == 1) ms.wall_ms = value;
+    if (std::sscanf(line, "step_cpu_ms %lf", &value) == 1) ms.cpu_ms = value;
   }
-  return pclose(pipe) == 0 ? ms : std::nan("");
+  return pclose(pipe) == 0 ? ms : failed;
 }
 
 }  // namespace
@@ -216,17 +237,20 @@ int main(int argc, char** argv) {
   const auto template_path = (std::filesystem::temp_directory_path() /
                               ("bench_nn_" + std::to_string(::getpid()) + ".demea-template")).string();
   demea::save_template(template_path, dfaust_template());
-  const double cpp_ms = demea_step_ms(20, true), libtorch_products_ms = demea_step_ms(20, false);
-  const double decoder = decoder_ms(500, true, false), nodes = decoder_ms(500, true, true);
-  const double py_ms = python_step_ms(template_path);
+  const Timing cpp = demea_step_ms(20, true), libtorch_products = demea_step_ms(20, false);
+  const Timing decoder = decoder_ms(500, true, false), nodes = decoder_ms(500, true, true);
+  const Timing py = python_step_ms(template_path);
   std::filesystem::remove(template_path);
   int64_t parameters = 0;
   for (const auto& p : make_network("demea")->parameters()) parameters += p.numel();
   std::printf("C++ DEMEA network: %lld parameters\n", static_cast<long long>(parameters));
   std::printf("DEMEA training step, batch 8, 1 thread: C++ %.2f ms (with LibTorch's dense products %.2f ms), "
               "PyTorch twin %.2f ms, python_step_ms / cpp_step_ms = %.2f (goal >= 5)\n",
-              cpp_ms, libtorch_products_ms, py_ms, py_ms / cpp_ms);
-  std::printf("DEMEA decoder, batch 1, 1 thread: %.3f ms, graph nodes only %.3f ms (goal <= 0.5 ms)\n",
-              decoder, nodes);
+              cpp.wall_ms, libtorch_products.wall_ms, py.wall_ms, py.wall_ms / cpp.wall_ms);
+  std::printf("  in CPU time: C++ %.2f ms (%.2f ms), PyTorch twin %.2f ms, ratio %.2f\n", cpp.cpu_ms,
+              libtorch_products.cpu_ms, py.cpu_ms, py.cpu_ms / cpp.cpu_ms);
+  std::printf("DEMEA decoder, batch 1, 1 thread: %.3f ms, graph nodes only %.3f ms (goal <= 0.5 ms); "
+              "in CPU time %.3f ms, %.3f ms\n",
+              decoder.wall_ms, nodes.wall_ms, decoder.cpu_ms, nodes.cpu_ms);
   return 0;
 }

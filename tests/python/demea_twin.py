@@ -3,8 +3,8 @@
 the EDL as one sparse product, the same widths) for timing one training step against the C++ one.
 
 usage: demea_twin.py TEMPLATE [THREADS]   (TEMPLATE as written by tests/bench/bench_nn)
-Prints "step_ms <median milliseconds of one Adam step on a batch of 8>".
-"""
+Prints "step_ms <median milliseconds of one Adam step on a batch of 8>" and "step_cpu_ms <the
+same in the process's CPU time>" (steadier than wall time on a shared machine)."""
 import json
 import statistics
 import struct
@@ -185,13 +185,15 @@ def main():
 
     for _ in range(2):
         step()
-    times = []
+    times, cpu_times = [], []
     for _ in range(20):
-        begin = time.perf_counter()
+        begin, cpu_begin = time.perf_counter(), time.process_time()
         step()
         times.append(1000 * (time.perf_counter() - begin))
+        cpu_times.append(1000 * (time.process_time() - cpu_begin))
     print(f"torch {torch.__version__}, {threads} thread(s), {sum(p.numel() for p in net.parameters())} parameters")
     print(f"step_ms {statistics.median(times):.3f}")
+    print(f"step_cpu_ms {statistics.median(cpu_times):.3f}")
 
 
 if __name__ == "__main__":
