@@ -43,9 +43,9 @@ void multiply(bool transpose_a, bool transpose_b, int64_t m, int64_t n, int64_t 
 
 bool takes_fast_path(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias) {
   const auto is_cpu_float = [](const at::Tensor& t) { return t.is_cpu() && t.scalar_type() == at::kFloat; };
-  return onednn_enabled && onednn_sgemm() && is_cpu_float(x) && is_cpu_float(weight) &&
-         (!bias.defined() || (is_cpu_float(bias) && bias.numel() == weight.size(0))) && weight.dim() == 2 &&
-         x.dim() >= 1 && x.size(-1) == weight.size(1) && x.numel() > 0 && weight.numel() > 0;
+  return onednn_enabled && onednn_sgemm() && is_cpu_float(x) && is_cpu_float(weight) && weight.dim() == 2 &&
+         (!bias.defined() || (is_cpu_float(bias) && bias.numel() == weight.size(0))) && x.dim() >= 1 &&
+         x.size(-1) == weight.size(1) && x.numel() > 0 && weight.numel() > 0;
 }
 
 // x [..., K] and weight [N, K] contiguous float -> x W^T + b; an empty bias stands for none.

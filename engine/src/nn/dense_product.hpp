@@ -4,10 +4,10 @@
 
 namespace demea::nn {
 
-// y = x W^T + b: x [..., K], weight [N, K], bias [N] or undefined -> [..., N], a fresh tensor (not
-// a view). Differentiable in all three, twice too (Model::handle_jacobian's forward mode). Float
-// tensors on the CPU go through oneDNN's sgemm when the process has it; anything else, or with
-// the fast path switched off, through LibTorch's addmm / matmul.
+// y = x W^T + b: x [..., K], weight [N, K], bias [N] or undefined -> [..., N]. Differentiable in
+// all three, twice too (Model::handle_jacobian's forward mode). Float tensors on the CPU go through
+// oneDNN's sgemm when the process has it; anything else, or with the fast path switched off,
+// through LibTorch's linear.
 at::Tensor linear_map(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias = {});
 
 // Switches the oneDNN path on or off for the whole process (on by default where available), so
