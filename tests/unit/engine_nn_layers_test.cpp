@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "demea/core/error.hpp"
+#include "nn/dense_product.hpp"
 #include "nn/edl.hpp"
 #include "nn/layers.hpp"
 #include "nn/tensor_block_cache.hpp"
@@ -122,6 +123,44 @@ TEST(SpiralConv, RejectsOutOfRangeIndex) {
   EXPECT_THROW(nn::SpiralConv(s, 1, 1), demea::Error);
 }
 
+// linear_map's oneDNN path against LibTorch's linear: values, the three gradients, and the graph
+// of the gradient (double backward), with and without a bias, for 2- and 3-dimensional inputs.
+TEST(LinearMap, TheOneDnnPathMatchesLibTorchsLinear) {
+  if (!nn::onednn_products_available()) GTEST_SKIP() << "this LibTorch exports no oneDNN sgemm";
+  torch::manual_seed(6);
+  for (const auto& shape : {std::vector<int64_t>{7, 5}, std::vector<int64_t>{3, 4, 5}}) {
+    for (bool with_bias : {true, false}) {
+      const auto x = at::randn(shape).requires_grad_(true);
+      const auto weight = at::randn({6, 5}).requires_grad_(true);
+      const auto bias = with_bias ? at::randn({6}).requires_grad_(true) : at::Tensor();
+      std::vector<at::Tensor> inputs{x, weight};
+      if (with_bias) inputs.push_back(bias);
+      auto out_shape = shape;
+      out_shape.back() = 6;
+      const auto weights = at::randn(out_shape);
+      const auto expected = at::linear(x, weight, bias);
+      const auto got = nn::linear_map(x, weight, bias);
+      ASSERT_EQ(got.sizes(), expected.sizes());
+      EXPECT_TRUE(at::allclose(got, expected, 1e-5, 1e-5));
+      const auto expected_grads = torch::autograd::grad({(expected * weights).sum()}, inputs, {}, true, true);
+      const auto got_grads = torch::autograd::grad({(got * weights).sum()}, inputs, {}, true, true);
+      for (size_t i = 0; i < inputs.size(); ++i)
+        EXPECT_TRUE(at::allclose(got_grads[i], expected_grads[i], 1e-5, 1e-5)) << "gradient " << i;
+      // The gradient's own gradient: the one in W depends on x.
+      const auto mix = at::randn({6, 5});
+      const auto expected_second = torch::autograd::grad({(expected_grads[1] * mix).sum()}, {x})[0];
+      const auto got_second = torch::autograd::grad({(got_grads[1] * mix).sum()}, {x})[0];
+      EXPECT_TRUE(at::allclose(got_second, expected_second, 1e-5, 1e-5));
+      at::NoGradGuard no_grad;
+      EXPECT_TRUE(at::allclose(nn::linear_map(x, weight, bias), expected, 1e-5, 1e-5));
+    }
+  }
+  const bool was = nn::use_onednn_products(false);  // switched off: LibTorch's linear itself
+  const auto x = at::randn({4, 5}), weight = at::randn({3, 5});
+  EXPECT_TRUE(at::equal(nn::linear_map(x, weight), at::linear(x, weight, {})));
+  nn::use_onednn_products(was);
+}
+
 TEST(ChebConv, MatchesDenseChebyshevReference) {
   torch::manual_seed(5);
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(5, 5);
@@ -159,12 +198,13 @@ TEST(Pool, AppliesSparseMatrixPerBatch) {
 }
 
 // Tensors off the CPU (CUDA) take LibTorch's gather and scatter-add instead of the CPU kernel:
-// the same product, checked here on the CPU, with empty rows and several widths.
+// the same product, checked here on the CPU, with empty rows and several widths (the kernel has
+// fixed-width forms for 3, 12 and 16 to 128).
 TEST(SparseOperator, TheAnyDevicePathMatchesTheCpuKernel) {
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(5, 4);
   M(0, 0) = 1, M(0, 3) = -2, M(2, 1) = 0.5, M(3, 2) = 0.25, M(3, 3) = 0.75, M(4, 0) = 3;  // row 1 empty
   const nn::SparseOperator op(dense_to_sparse(M));
-  for (int64_t features : {3, 12, 5}) {
+  for (int64_t features : {3, 12, 5, 16, 32, 64, 128}) {
     for (auto dtype : {at::kFloat, at::kDouble}) {
       const auto x = at::randn({2, 4, features}, dtype);
       EXPECT_TRUE(at::allclose(op.apply_any_device(x), op.apply(x), 1e-6, 1e-6)) << features;
@@ -264,6 +304,23 @@ TEST(EulerRotation, IsOrthonormalAndFollowsZYXConvention) {
   // Rx(a) rotates y towards z.
   auto y = at::mv(axis(0, M_PI / 2), at::tensor({0.0, 1.0, 0.0}, at::kDouble));
   EXPECT_TRUE(at::allclose(y, at::tensor({0.0, 0.0, 1.0}, at::kDouble), 1e-12, 1e-12));
+}
+
+// Without a gradient to record, the rotations and the EDL run as CPU loops: the same numbers as
+// the LibTorch operations that run when one is recorded.
+TEST(EmbeddedDeformation, TheLoopsWithoutGradientMatchTheRecordedOperations) {
+  const auto d = small_deformation();
+  auto edl = make_edl(d);
+  for (auto dtype : {at::kFloat, at::kDouble}) {
+    const auto angles = 2 * at::randn({2, edl->num_nodes(), 3}, dtype);
+    const auto t = 0.1 * at::randn({2, edl->num_nodes(), 3}, dtype);
+    const auto recorded_angles = angles.clone().requires_grad_(true);
+    const auto recorded_t = t.clone().requires_grad_(true);
+    const auto R = nn::euler_to_rotation(angles), recorded_R = nn::euler_to_rotation(recorded_angles);
+    EXPECT_TRUE(at::allclose(R, recorded_R.detach(), 1e-6, 1e-6));
+    const auto deformed = edl->forward(R, t), recorded = edl->forward(recorded_R, recorded_t);
+    EXPECT_TRUE(at::allclose(deformed, recorded.detach(), 1e-5, 1e-6));
+  }
 }
 
 // Quaternion and 6D outputs: zeros give the identity, any output a rotation (orthonormal, det +1),
