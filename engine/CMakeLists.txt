@@ -41,7 +41,7 @@ if(DEMEA_NN_SOURCES)
   add_library(demea_nn STATIC ${DEMEA_NN_SOURCES})
   target_include_directories(demea_nn PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   # Torch stays PRIVATE: nothing outside engine/src/nn ever sees its headers.
-  target_link_libraries(demea_nn PUBLIC demea_core PRIVATE ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
+  target_link_libraries(demea_nn PUBLIC demea_core PRIVATE ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
   # Distributed training: LibTorch's c10d Gloo backend, whose header is empty without the define
   # and includes Gloo's headers (Debian's libgloo-dev; the code itself is in libtorch_cpu).
   find_path(GLOO_INCLUDE_DIR gloo/config.h)

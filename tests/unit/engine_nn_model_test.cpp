@@ -7,12 +7,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <omp.h>
+#include <thread>
 
 #include "demea/data/dataset.hpp"
 #include "demea/core/error.hpp"
 #include "demea/geometry/metrics.hpp"
 #include "demea/nn/model.hpp"
 #include "demea/nn/training.hpp"
+#include "core/openmp_threads.hpp"
 #include "nn/bundle.hpp"
 #include "nn/training_steps.hpp"
 #include "small_training.hpp"
@@ -33,6 +36,24 @@ at::Tensor batch_of(const std::vector<int>& ks) {
 nn::Autoencoder make_network(const NetworkConfig& c) {
   torch::manual_seed(11);
   return nn::Autoencoder(small_template(), c, small_template().mesh.V, 0.5);
+}
+
+// Model::decode's scope: one OpenMP thread for the calling thread while it lasts, the caller's
+// count afterwards, and other threads' counts untouched meanwhile.
+TEST(OneOpenMpThread, HoldsForTheCallingThreadAndItsScopeOnly) {
+  const auto fresh_thread_count = [] {
+    int count = 0;
+    std::thread([&count] { count = omp_get_max_threads(); }).join();
+    return count;
+  };
+  const int before = fresh_thread_count();
+  omp_set_num_threads(3);
+  {
+    demea::OneOpenMpThread one;
+    EXPECT_EQ(omp_get_max_threads(), 1);
+    EXPECT_EQ(fresh_thread_count(), before);
+  }
+  EXPECT_EQ(omp_get_max_threads(), 3);
 }
 
 TEST(NetworkConfig, WidthsFitTheLevelsOfTheTemplate) {

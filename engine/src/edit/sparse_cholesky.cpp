@@ -4,6 +4,8 @@
 
 #include <Eigen/CholmodSupport>
 
+#include "core/openmp_threads.hpp"
+
 namespace demea::edit {
 
 namespace {
@@ -18,19 +20,14 @@ namespace {
 // the few milliseconds of a factorisation).
 class SingleBlasThread {
  public:
-  SingleBlasThread() : threads_(omp_get_max_threads()), levels_(omp_get_max_active_levels()) {
-    omp_set_num_threads(1);
-    omp_set_max_active_levels(0);
-  }
-  ~SingleBlasThread() {
-    omp_set_max_active_levels(levels_);
-    omp_set_num_threads(threads_);
-  }
+  SingleBlasThread() : levels_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
+  ~SingleBlasThread() { omp_set_max_active_levels(levels_); }
   SingleBlasThread(const SingleBlasThread&) = delete;
   SingleBlasThread& operator=(const SingleBlasThread&) = delete;
 
  private:
-  int threads_, levels_;
+  OneOpenMpThread one_thread_;  // set first, restored last
+  int levels_;
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "demea/edit/learned.hpp"
 #include "demea/core/error.hpp"
+#include "core/openmp_threads.hpp"
 #include "demea/io/tensor_file.hpp"
 #include "nn/bundle.hpp"
 
@@ -51,7 +52,13 @@ const LatentStats& Model::latent_stats() const { return impl_->bundle.content.la
 int Model::latent_size() const { return impl_->bundle.content.network.latent; }
 bool Model::has_ed_graph() const { return impl_->bundle.content.network.uses_edl(); }
 
-Vertices Model::decode(const std::vector<float>& latent) const { return decode_batch({latent}).front(); }
+Vertices Model::decode(const std::vector<float>& latent) const {
+  // One latent decodes on one OpenMP thread: at two the batch-1 decoder measured 0.94x of one at
+  // best (bench_nn), and 20-40 times slower while other threads kept the cores busy, its workers
+  // spin-waiting (demea-studio --bench on the hand under load: decode 22.6 ms, 0.35 ms on one).
+  OneOpenMpThread one_thread;
+  return decode_batch({latent}).front();
+}
 
 std::vector<Vertices> Model::decode_batch(const std::vector<std::vector<float>>& latents) const {
   if (latents.empty()) return {};
