@@ -40,7 +40,7 @@ nn::Autoencoder make_network(const NetworkConfig& c) {
 
 // Model::decode's scope: one OpenMP thread for the calling thread while it lasts, the caller's
 // count afterwards, and other threads' counts untouched meanwhile.
-TEST(OneOpenMpThread, HoldsForTheCallingThreadAndItsScopeOnly) {
+TEST(OpenMpThreads, HoldsForTheCallingThreadAndItsScopeOnly) {
   const auto fresh_thread_count = [] {
     int count = 0;
     std::thread([&count] { count = omp_get_max_threads(); }).join();
@@ -49,7 +49,7 @@ TEST(OneOpenMpThread, HoldsForTheCallingThreadAndItsScopeOnly) {
   const int before = fresh_thread_count();
   omp_set_num_threads(3);
   {
-    demea::OneOpenMpThread one;
+    demea::OpenMpThreads one(1);
     EXPECT_EQ(omp_get_max_threads(), 1);
     EXPECT_EQ(fresh_thread_count(), before);
   }

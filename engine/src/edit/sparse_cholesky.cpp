@@ -26,7 +26,7 @@ class SingleBlasThread {
   SingleBlasThread& operator=(const SingleBlasThread&) = delete;
 
  private:
-  OneOpenMpThread one_thread_;  // set first, restored last
+  OpenMpThreads one_thread_{1};  // set first, restored last
   int levels_;
 };
 

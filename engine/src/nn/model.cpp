@@ -11,6 +11,7 @@
 #include "demea/core/error.hpp"
 #include "core/openmp_threads.hpp"
 #include "demea/io/tensor_file.hpp"
+#include "nn/batch_shards.hpp"
 #include "nn/bundle.hpp"
 
 namespace demea {
@@ -56,14 +57,16 @@ Vertices Model::decode(const std::vector<float>& latent) const {
   // One latent decodes on one OpenMP thread: at two the batch-1 decoder measured 0.94x of one at
   // best (bench_nn), and 20-40 times slower while other threads kept the cores busy, its workers
   // spin-waiting (demea-studio --bench on the hand under load: decode 22.6 ms, 0.35 ms on one).
-  OneOpenMpThread one_thread;
+  OpenMpThreads one_thread(1);
   return decode_batch({latent}).front();
 }
 
 std::vector<Vertices> Model::decode_batch(const std::vector<std::vector<float>>& latents) const {
   if (latents.empty()) return {};
   at::NoGradGuard no_grad;
-  auto out = impl_->bundle.network->decode(impl_->latent_tensor(latents)).vertices;
+  auto& network = impl_->bundle.network;
+  auto out = nn::map_shards(impl_->latent_tensor(latents),
+                            [&](const at::Tensor& part) { return network->decode(part).vertices; });
   std::vector<Vertices> meshes;
   for (int64_t b = 0; b < out.size(0); ++b) meshes.push_back(nn::to_vertices(out[b]));
   return meshes;

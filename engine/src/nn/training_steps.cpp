@@ -1,8 +1,12 @@
 #include "nn/training_steps.hpp"
 
 #include <c10/util/Exception.h>
+#include <torch/autograd.h>
 
 #include <algorithm>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -14,9 +18,60 @@
 #include "demea/geometry/metrics.hpp"
 #include "demea/nn/model.hpp"
 #include "demea/nn/training.hpp"
+#include "nn/batch_shards.hpp"
 #include "nn/distributed.hpp"
 
 namespace demea::nn {
+
+namespace {
+
+struct AdamFactors {
+  float beta1, keep1, beta2, keep2, root_correction2, epsilon, rate;
+};
+
+// Elements [from, n) of one parameter's update.
+void adam_update_tail(float* p, float* m, float* v, const float* g, int64_t from, int64_t n, const AdamFactors& f) {
+  for (int64_t j = from; j < n; ++j) {
+    m[j] = f.beta1 * m[j] + f.keep1 * g[j];
+    v[j] = f.beta2 * v[j] + f.keep2 * g[j] * g[j];
+    p[j] -= f.rate * m[j] / (std::sqrt(v[j]) / f.root_correction2 + f.epsilon);
+  }
+}
+
+#if defined(__x86_64__)
+// Eight elements at a time; returns where the scalar tail starts. The scalar loop does not
+// vectorise (std::sqrt may set errno); with this the 1-thread step went from 14.1 to 13.2 ms.
+__attribute__((target("avx2"))) int64_t adam_update_avx2(float* p, float* m, float* v, const float* g, int64_t n,
+                                                         const AdamFactors& f) {
+  const __m256 beta1 = _mm256_set1_ps(f.beta1), keep1 = _mm256_set1_ps(f.keep1);
+  const __m256 beta2 = _mm256_set1_ps(f.beta2), keep2 = _mm256_set1_ps(f.keep2);
+  const __m256 root_c2 = _mm256_set1_ps(f.root_correction2), epsilon = _mm256_set1_ps(f.epsilon);
+  const __m256 rate = _mm256_set1_ps(f.rate);
+  int64_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m256 gj = _mm256_loadu_ps(g + j);
+    const __m256 mj = _mm256_add_ps(_mm256_mul_ps(beta1, _mm256_loadu_ps(m + j)), _mm256_mul_ps(keep1, gj));
+    const __m256 vj =
+        _mm256_add_ps(_mm256_mul_ps(beta2, _mm256_loadu_ps(v + j)), _mm256_mul_ps(_mm256_mul_ps(keep2, gj), gj));
+    const __m256 denominator = _mm256_add_ps(_mm256_div_ps(_mm256_sqrt_ps(vj), root_c2), epsilon);
+    _mm256_storeu_ps(m + j, mj);
+    _mm256_storeu_ps(v + j, vj);
+    _mm256_storeu_ps(p + j, _mm256_sub_ps(_mm256_loadu_ps(p + j), _mm256_div_ps(_mm256_mul_ps(rate, mj), denominator)));
+  }
+  return j;
+}
+#endif
+
+void adam_update(float* p, float* m, float* v, const float* g, int64_t n, const AdamFactors& f) {
+  int64_t done = 0;
+#if defined(__x86_64__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) done = adam_update_avx2(p, m, v, g, n, f);
+#endif
+  adam_update_tail(p, m, v, g, done, n, f);
+}
+
+}  // namespace
 
 AdamState::AdamState(torch::nn::Module& network) {
   for (const auto& item : network.named_parameters()) {
@@ -27,20 +82,33 @@ AdamState::AdamState(torch::nn::Module& network) {
 }
 
 void AdamState::step(torch::nn::Module& network, const AdamSettings& s) {
-  at::NoGradGuard no_grad;
-  ++steps;
-  const double correction1 = 1 - std::pow(s.beta1, static_cast<double>(steps));
-  const double correction2 = 1 - std::pow(s.beta2, static_cast<double>(steps));
+  begin_step();
   auto parameters = network.parameters();
-  for (size_t i = 0; i < parameters.size(); ++i) {
-    auto& p = parameters[i];
-    if (!p.grad().defined()) continue;
-    const auto& g = p.grad();
-    first_moment[i].mul_(s.beta1).add_(g, 1 - s.beta1);
-    second_moment[i].mul_(s.beta2).addcmul_(g, g, 1 - s.beta2);
-    auto denominator = (second_moment[i].sqrt() / std::sqrt(correction2)).add_(s.epsilon);
-    p.addcdiv_(first_moment[i], denominator, -s.learning_rate / correction1);
+  for (size_t i = 0; i < parameters.size(); ++i) update(i, parameters[i], s);
+}
+
+void AdamState::update(size_t i, at::Tensor& p, const AdamSettings& s) {
+  if (!p.grad().defined()) return;
+  at::NoGradGuard no_grad;
+  const double correction1 = 1 - std::pow(s.beta1, static_cast<double>(steps));
+  const double root_correction2 = std::sqrt(1 - std::pow(s.beta2, static_cast<double>(steps)));
+  const double step_size = s.learning_rate / correction1;
+  const auto& g = p.grad();
+  auto &m = first_moment[i], &v = second_moment[i];
+  const auto plain = [](const at::Tensor& t) { return t.is_cpu() && t.scalar_type() == at::kFloat && t.is_contiguous(); };
+  if (!(plain(p) && plain(g) && plain(m) && plain(v))) {
+    m.mul_(s.beta1).add_(g, 1 - s.beta1);
+    v.mul_(s.beta2).addcmul_(g, g, 1 - s.beta2);
+    auto denominator = (v.sqrt() / root_correction2).add_(s.epsilon);
+    p.addcdiv_(m, denominator, -step_size);
+    return;
   }
+  // The same arithmetic in one pass over the four arrays instead of six passes of tensor ops.
+  const AdamFactors f{static_cast<float>(s.beta1),       static_cast<float>(1 - s.beta1),
+                      static_cast<float>(s.beta2),       static_cast<float>(1 - s.beta2),
+                      static_cast<float>(root_correction2), static_cast<float>(s.epsilon),
+                      static_cast<float>(step_size)};
+  adam_update(p.data_ptr<float>(), m.data_ptr<float>(), v.data_ptr<float>(), g.data_ptr<float>(), p.numel(), f);
 }
 
 LatentAccumulator::LatentAccumulator(int size)
@@ -110,25 +178,75 @@ void AdamState::to(const at::Device& device) {
   for (auto& v : second_moment) v = v.to(device);
 }
 
+namespace {
+
+// The step's samples split over the compute threads; one shard on a GPU, or with several ranks
+// (GradientAverager sums the gradients while backward runs, and each rank has its cores already).
+std::vector<BatchShard> step_shards(const at::Tensor& batch, GradientAverager* averager) {
+  if (averager || !batch.is_cpu()) return {BatchShard{0, batch.size(0), at::get_num_threads()}};
+  return split_batch(batch.size(0), at::get_num_threads());
+}
+
+}  // namespace
+
 double training_step(Autoencoder& network, AdamState& adam, const AdamSettings& settings,
                      const at::Tensor& samples, LatentAccumulator* latents, GradientAverager* averager,
                      double weight) {
   const auto batch = samples.to(device_of(network));
-  auto z = network->encode(batch);
-  auto decoded = network->decode(z, true);
-  auto loss = network->loss(decoded, batch);
-  network->zero_grad();
-  if (averager) averager->begin(weight);
-  loss.backward();
-  if (averager) averager->finish();
-  adam.step(*network, settings);
-  if (latents) latents->add(z);
-  return loss.item<double>();
+  const auto shards = step_shards(batch, averager);
+  if (shards.size() == 1) {
+    auto z = network->encode(batch);
+    auto decoded = network->decode(z, true);
+    auto loss = network->loss(decoded, batch);
+    network->zero_grad();
+    if (averager) averager->begin(weight);
+    loss.backward();
+    if (averager) averager->finish();
+    adam.step(*network, settings);
+    if (latents) latents->add(z);
+    return loss.item<double>();
+  }
+  // Each shard's loss is its mean weighted by its share of the batch, so the shards' gradients
+  // sum to the gradient of the whole batch's mean loss.
+  auto parameters = network->parameters();
+  std::vector<std::vector<at::Tensor>> gradients(shards.size());
+  std::vector<at::Tensor> codes(shards.size());
+  std::vector<double> losses(shards.size());
+  run_shards(shards, [&](size_t k) {
+    const auto part = batch.narrow(0, shards[k].first, shards[k].size);
+    auto z = network->encode(part);
+    const double share = static_cast<double>(shards[k].size) / static_cast<double>(batch.size(0));
+    auto loss = network->loss(network->decode(z, true), part) * share;
+    gradients[k] = torch::autograd::grad({loss}, parameters, {}, false, false, /*allow_unused=*/true);
+    codes[k] = z.detach();
+    losses[k] = loss.item<double>();
+  });
+  // The sums and Adam's updates on the same threads, parameters shared out by size.
+  std::vector<int64_t> sizes;
+  for (const auto& p : parameters) sizes.push_back(p.numel());
+  const auto groups = split_by_weight(sizes, shards.size());
+  adam.begin_step();
+  run_shards(shards, [&](size_t k) {
+    at::NoGradGuard no_grad;
+    for (size_t i : groups[k]) {
+      at::Tensor sum;
+      for (const auto& shard : gradients)
+        if (shard[i].defined()) sum = sum.defined() ? sum.add_(shard[i]) : shard[i];
+      parameters[i].mutable_grad() = sum;
+      adam.update(i, parameters[i], settings);
+    }
+  });
+  if (latents) latents->add(at::cat(codes));
+  double loss = 0;
+  for (double part : losses) loss += part;
+  return loss;
 }
 
 at::Tensor reconstruct(Autoencoder& network, const at::Tensor& samples) {
   at::NoGradGuard no_grad;
-  return network->decode(network->encode(samples.to(device_of(network)))).vertices.cpu();
+  return map_shards(samples.to(device_of(network)),
+                    [&](const at::Tensor& part) { return network->decode(network->encode(part)).vertices; })
+      .cpu();
 }
 
 namespace {

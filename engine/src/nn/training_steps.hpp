@@ -21,7 +21,12 @@ struct AdamSettings {
 struct AdamState {
   AdamState() = default;
   explicit AdamState(torch::nn::Module& network);
+  // One step of every parameter with a gradient: begin_step, then update for each.
   void step(torch::nn::Module& network, const AdamSettings& settings);
+  void begin_step() { ++steps; }
+  // Parameter i (in network.parameters() order) by its .grad(), with the corrections of the
+  // current step; updates of different parameters may run on different threads.
+  void update(size_t i, at::Tensor& parameter, const AdamSettings& settings);
   void to(const at::Device& device);  // the moments follow the network's parameters
 
   int64_t steps = 0;
