@@ -1,11 +1,11 @@
 // Network timings on a DFaust-sized template (6890 vertices, 431 graph nodes on level 2, latent 32):
-// one DEMEA and one CA training step on a batch of 8, the decoder for one latent, the gradient of
-// three graph-node positions (a scalar handle energy) with respect to the latent, and the full
+// one DEMEA and one CA training step on a batch of 8, the decoder for one latent and for 8, the
+// gradient of three graph-node positions (a scalar handle energy) with respect to the latent, the
 // 9 x 32 handle Jacobian (as Model::solve_handles computes it), each at 1 and 2 torch threads, the
 // DEMEA step and decoder also with LibTorch's dense products instead of oneDNN's (onednn:0).
 // Goals: decoder <= 0.5 ms, gradient < 2 ms. Afterwards the same DEMEA training step is timed in the
 // PyTorch twin tests/python/demea_twin.py on the same template, and the ratio printed (goal >= 5)
-// with the decoder's figures.
+// with the decoder's figures and the 2-thread speed-ups (goal >= 1.7x).
 #include <benchmark/benchmark.h>
 
 #include <ATen/ATen.h>
@@ -26,6 +26,7 @@
 #include "demea/core/process.hpp"
 #include "demea/template/template.hpp"
 #include "demea/nn/training.hpp"
+#include "nn/batch_shards.hpp"
 #include "nn/dense_product.hpp"
 #include "nn/network.hpp"
 #include "nn/training_steps.hpp"
@@ -88,13 +89,20 @@ void BM_TrainingStep(benchmark::State& state, const std::string& model) {
 void BM_DemeaTrainingStep(benchmark::State& state) { BM_TrainingStep(state, "demea"); }
 void BM_CaTrainingStep(benchmark::State& state) { BM_TrainingStep(state, "ca"); }
 
+// The vertices of `latents` as demea::Model::decode_batch decodes them (a batch split over the
+// compute threads).
+at::Tensor decoded_vertices(Autoencoder& network, const at::Tensor& latents) {
+  return demea::nn::map_shards(latents, [&](const at::Tensor& part) { return network->decode(part).vertices; });
+}
+
+// range(2): the number of latents decoded at once.
 void BM_DemeaDecoderForward(benchmark::State& state) {
   configure(state);
   auto network = make_network("demea");
-  const auto z = at::randn({1, 32});
+  const auto z = at::randn({state.range(2), 32});
   at::NoGradGuard no_grad;
   for (auto _ : state) {
-    auto vertices = network->decode(z).vertices;
+    auto vertices = decoded_vertices(network, z);
     benchmark::DoNotOptimize(vertices.data_ptr<float>());
   }
 }
@@ -146,7 +154,7 @@ BENCHMARK(BM_DemeaTrainingStep)->ArgsProduct(kThreadsAndProducts)->ArgNames({"th
     ->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_CaTrainingStep)->ArgsProduct({{1, 2}, {1}})->ArgNames({"threads", "onednn"})
     ->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_DemeaDecoderForward)->ArgsProduct(kThreadsAndProducts)->ArgNames({"threads", "onednn"})
+BENCHMARK(BM_DemeaDecoderForward)->ArgsProduct({{1, 2}, {1, 0}, {1, 8}})->ArgNames({"threads", "onednn", "batch"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DemeaHandleEnergyGradient)->ArgsProduct({{1, 2}, {1}})->ArgNames({"threads", "onednn"})
     ->Unit(benchmark::kMillisecond);
@@ -172,11 +180,11 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-// `runs` calls of `work` at one thread after two warm-up calls, with oneDNN's dense products on
-// or off.
+// `runs` calls of `work` at `threads` compute threads after two warm-up calls, with oneDNN's
+// dense products on or off.
 template <typename Work>
-Timing median_ms(int runs, bool onednn, Work work) {
-  demea::set_compute_threads(1);
+Timing median_ms(int runs, bool onednn, Work work, int threads = 1) {
+  demea::set_compute_threads(threads);
   demea::nn::use_onednn_products(onednn);
   for (int i = 0; i < 2; ++i) work();
   std::vector<double> wall, cpu;
@@ -188,23 +196,24 @@ Timing median_ms(int runs, bool onednn, Work work) {
     wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
   }
   demea::nn::use_onednn_products(true);
+  demea::set_compute_threads(1);
   return {median(wall), median(cpu)};
 }
 
-Timing demea_step_ms(int steps, bool onednn) {
+Timing demea_step_ms(int steps, bool onednn, int threads = 1) {
   auto network = make_network("demea");
   demea::nn::AdamState adam(*network);
   const auto batch = training_batch();
-  return median_ms(steps, onednn, [&] { timed_training_step(network, adam, batch); });
+  return median_ms(steps, onednn, [&] { timed_training_step(network, adam, batch); }, threads);
 }
 
-Timing decoder_ms(int runs, bool onednn, bool nodes_only) {
+Timing decoder_ms(int runs, bool onednn, bool nodes_only, int threads = 1, int64_t latents = 1) {
   auto network = make_network("demea");
-  const auto z = at::randn({1, 32});
+  const auto z = at::randn({latents, 32});
   at::NoGradGuard no_grad;
   return median_ms(runs, onednn, [&] {
-    benchmark::DoNotOptimize((nodes_only ? network->decode_nodes(z) : network->decode(z).vertices).data_ptr<float>());
-  });
+    benchmark::DoNotOptimize((nodes_only ? network->decode_nodes(z) : decoded_vertices(network, z)).data_ptr<float>());
+  }, threads);
 }
 
 // Runs the PyTorch twin on the same template; returns its median step in ms, NaN when it fails.
@@ -239,6 +248,9 @@ int main(int argc, char** argv) {
   demea::save_template(template_path, dfaust_template());
   const Timing cpp = demea_step_ms(20, true), libtorch_products = demea_step_ms(20, false);
   const Timing decoder = decoder_ms(500, true, false), nodes = decoder_ms(500, true, true);
+  const Timing step2 = demea_step_ms(40, true, 2);
+  const Timing batch8 = decoder_ms(100, true, false, 1, 8), batch8_2 = decoder_ms(100, true, false, 2, 8);
+  const Timing decoder2 = decoder_ms(500, true, false, 2);
   const Timing py = python_step_ms(template_path);
   std::filesystem::remove(template_path);
   int64_t parameters = 0;
@@ -252,5 +264,9 @@ int main(int argc, char** argv) {
   std::printf("DEMEA decoder, batch 1, 1 thread: %.3f ms, graph nodes only %.3f ms (goal <= 0.5 ms); "
               "in CPU time %.3f ms, %.3f ms\n",
               decoder.wall_ms, nodes.wall_ms, decoder.cpu_ms, nodes.cpu_ms);
+  std::printf("2 threads against 1 (goal >= 1.7x): training step, batch 8: %.2f -> %.2f ms = %.2fx; "
+              "decoder, batch 8: %.2f -> %.2f ms = %.2fx; decoder, batch 1: %.3f -> %.3f ms = %.2fx\n",
+              cpp.wall_ms, step2.wall_ms, cpp.wall_ms / step2.wall_ms, batch8.wall_ms, batch8_2.wall_ms,
+              batch8.wall_ms / batch8_2.wall_ms, decoder.wall_ms, decoder2.wall_ms, decoder.wall_ms / decoder2.wall_ms);
   return 0;
 }

@@ -31,7 +31,7 @@ namespace {
 
 const QString kSkinnedAsset = "/usr/share/assimp/models/X/BCN_Epileptic.X";
 const QString kAssetWithoutBones = "/usr/share/assimp/models/BLEND/HUMAN.blend";
-constexpr int kBuildTimeoutMs = 120000;
+const int kBuildTimeoutMs = scaled_wait_ms(120000);
 
 CharacterBuildRequest small_request(const QString& asset, const QString& bundle, int epochs) {
   CharacterBuildRequest request;

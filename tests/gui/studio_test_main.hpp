@@ -3,6 +3,7 @@
 // the application exists), Studio's application and resources, then the QtTest object.
 #include <QSurfaceFormat>
 #include <QtTest>
+#include <cstdlib>
 #include <functional>
 
 #include "studio_application.hpp"
@@ -10,6 +11,15 @@
 #include "vtk_gl_widget.hpp"
 
 namespace demea::studio {
+
+// A wait's limit in milliseconds times DEMEA_TEST_TIME_SCALE, which the asan and tsan test presets
+// set: their -O0 builds run a real training many times slower. The limit only guards against a
+// hang; no test measures speed with it.
+inline int scaled_wait_ms(int ms) {
+  const char* text = std::getenv("DEMEA_TEST_TIME_SCALE");
+  const int scale = text ? std::atoi(text) : 1;
+  return scale > 1 ? ms * scale : ms;
+}
 
 // `before_tests` runs once the application exists; a non-negative result is the exit code
 // instead of running the tests (a child process of a test, for example).

@@ -135,7 +135,12 @@ at::Tensor map_shards(const at::Tensor& batch, const std::function<at::Tensor(co
   const auto shards = split_batch(batch.size(0), at::get_num_threads());
   std::vector<at::Tensor> parts(shards.size());
   run_shards(shards, [&](size_t k) { parts[k] = f(batch.narrow(0, shards[k].first, shards[k].size)); });
-  return parts.size() == 1 ? parts.front() : at::cat(parts);
+  if (parts.size() == 1) return parts.front();
+  // On one thread: a join split over the caller's OpenMP team leaves that team's worker
+  // spin-waiting while the next call's shards run (measured: batch-8 decoding at 2 threads 0.95x
+  // of one with the split join).
+  OpenMpThreads one_thread(1);
+  return at::cat(parts);
 }
 
 }  // namespace demea::nn
