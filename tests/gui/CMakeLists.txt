@@ -7,6 +7,16 @@ add_compile_options(${DEMEA_TSAN_OPTIONS})  # preset tsan
 add_link_options(${DEMEA_STUDIO_LINK_OPTIONS})  # see gui/CMakeLists.txt
 add_compile_options(${DEMEA_STUDIO_COMPILE_OPTIONS})
 
+# Sanitized builds (ASan at -O0, TSan) run the real trainings many times slower, so their time
+# limits, ctest's and the tests' own waits (DEMEA_TEST_TIME_SCALE), are scaled. The limits only
+# guard against hangs; no GUI test measures speed with them.
+if(DEMEA_SANITIZE OR DEMEA_SANITIZE_THREAD)
+  set(time_scale 8)
+else()
+  set(time_scale 1)
+endif()
+math(EXPR gui_timeout "300 * ${time_scale}")
+
 # demea_add_gui_test(name SOURCES ... [FIXTURE f] [ENVIRONMENT VAR=value ...]): one QtTest program
 # over demea_studio_app, run under xvfb-run with software OpenGL.
 function(demea_add_gui_test name)
@@ -18,7 +28,7 @@ function(demea_add_gui_test name)
   vtk_module_autoinit(TARGETS ${name} MODULES ${VTK_LIBRARIES})
   add_test(NAME ${name} COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:${name}>)
   set(environment QT_QPA_PLATFORM=xcb LIBGL_ALWAYS_SOFTWARE=1 ${T_ENVIRONMENT})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${environment}")
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${gui_timeout} ENVIRONMENT "${environment}")
   if(T_FIXTURE)
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED ${T_FIXTURE})
   endif()
@@ -33,12 +43,12 @@ demea_strict_warnings(gui_studio_test)
 vtk_module_autoinit(TARGETS gui_studio_test MODULES ${VTK_LIBRARIES})
 add_test(NAME gui_studio_test
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_studio_test>)
-set_tests_properties(gui_studio_test PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+set_tests_properties(gui_studio_test PROPERTIES TIMEOUT ${gui_timeout} ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 
 add_test(NAME gui_studio_selftest
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:demea-studio>
                  --selftest ${CMAKE_CURRENT_BINARY_DIR}/selftest)
-set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+set_tests_properties(gui_studio_selftest PROPERTIES TIMEOUT ${gui_timeout} ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 # The soak (issue 17) scaled down: after the warm-up 300 slider moves, 30 handle drags and 10 bundle
 # open/close cycles (about 1.5 min), each sample once Studio's idle memory release has run; a leak of
 # 128 KiB or more per operation (a decoded mesh with its VTK arrays, a model) lifts the floor of the
@@ -65,7 +75,7 @@ if(STUDIO_WITH_MODEL)
   set(monkey_dir ${CMAKE_CURRENT_BINARY_DIR}/monkey)
   add_test(NAME gui_studio_monkey
            COMMAND sh -c "rm -rf '${monkey_dir}' && exec '${XVFB_RUN}' -a -s '-screen 0 1920x1080x24' '$<TARGET_FILE:demea-studio>' --monkey 300 --seed 1 --monkey-dir '${monkey_dir}' --soak-limit 262144")
-  set_tests_properties(gui_studio_monkey PROPERTIES TIMEOUT 300 ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+  set_tests_properties(gui_studio_monkey PROPERTIES TIMEOUT ${gui_timeout} ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
   # Crash recovery: the monkey killed with SIGKILL 10 times at random moments; each next start
   # must restore what the killed one held within its last 10 seconds.
   find_package(Python3 COMPONENTS Interpreter)
@@ -84,7 +94,7 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   set(tiny_dir ${CMAKE_CURRENT_BINARY_DIR}/tiny)
   add_test(NAME gui_tiny_bundle
            COMMAND sh -c "rm -rf '${tiny_dir}' && '$<TARGET_FILE:demea>' data hand --count 120 --seed 3 --out '${tiny_dir}/hand' && '$<TARGET_FILE:demea>' train --data '${tiny_dir}/hand' --template '${tiny_dir}/hand/template.ply' --model demea --latent 8 --epochs 1 --threads 1 --max-samples 40 --seed 1 --out '${tiny_dir}/hand-demea-8.demea'")
-  set_tests_properties(gui_tiny_bundle PROPERTIES FIXTURES_SETUP tiny_bundle TIMEOUT 300)
+  set_tests_properties(gui_tiny_bundle PROPERTIES FIXTURES_SETUP tiny_bundle TIMEOUT ${gui_timeout})
   set(tiny_environment DEMEA_TEST_BUNDLE=${tiny_dir}/hand-demea-8.demea DEMEA_TEST_DATA=${tiny_dir}/hand)
   demea_add_gui_test(gui_panels_test SOURCES panels_test.cpp FIXTURE tiny_bundle ENVIRONMENT ${tiny_environment})
   # The Latent map dock (issue 16) on the same bundle, and its hover frame time over 50,000 points.
@@ -93,7 +103,7 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   # ResNet-18 of width 16 depth-to-mesh model at 32 pixels, 3 epochs at learning rate 1e-3 behind the tiny bundle (seconds).
   add_test(NAME gui_tiny_image_bundle
            COMMAND sh -c "rm -rf '${tiny_dir}/hand-depth' '${tiny_dir}/hand-d2m.demea' && '$<TARGET_FILE:demea>' data render '${tiny_dir}/hand' --modality depth --size 32 --max-samples 6 --seed 2 --out '${tiny_dir}/hand-depth' && '$<TARGET_FILE:demea>' train-image --bundle '${tiny_dir}/hand-demea-8.demea' --images '${tiny_dir}/hand-depth' --modality depth --backbone resnet18 --width 16 --size 32 --epochs 3 --learning-rate 1e-3 --threads 1 --out '${tiny_dir}/hand-d2m.demea'")
-  set_tests_properties(gui_tiny_image_bundle PROPERTIES FIXTURES_SETUP tiny_image_bundle FIXTURES_REQUIRED tiny_bundle TIMEOUT 300)
+  set_tests_properties(gui_tiny_image_bundle PROPERTIES FIXTURES_SETUP tiny_image_bundle FIXTURES_REQUIRED tiny_bundle TIMEOUT ${gui_timeout})
   demea_add_gui_test(gui_image_view_test SOURCES image_view_test.cpp FIXTURE tiny_image_bundle
                      ENVIRONMENT ${tiny_environment} DEMEA_TEST_IMAGE_BUNDLE=${tiny_dir}/hand-d2m.demea
                      DEMEA_TEST_IMAGES=${tiny_dir}/hand-depth)
@@ -108,7 +118,7 @@ if(STUDIO_WITH_MODEL)
   vtk_module_autoinit(TARGETS gui_editing_test MODULES ${VTK_LIBRARIES})
   add_test(NAME gui_editing_test
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_editing_test>)
-  set_tests_properties(gui_editing_test PROPERTIES TIMEOUT 300
+  set_tests_properties(gui_editing_test PROPERTIES TIMEOUT ${gui_timeout}
     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 endif()
 
@@ -122,8 +132,8 @@ if(STUDIO_WITH_MODEL)
   vtk_module_autoinit(TARGETS gui_character_test MODULES ${VTK_LIBRARIES})
   add_test(NAME gui_character_test
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_character_test>)
-  set_tests_properties(gui_character_test PROPERTIES TIMEOUT 300
-    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+  set_tests_properties(gui_character_test PROPERTIES TIMEOUT ${gui_timeout}
+    ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_TIME_SCALE=${time_scale}")
 endif()
 
 # A model whose test set is missing (issue 13): the fixture trains a small bundle, then moves its
@@ -132,7 +142,7 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   set(regen_dir ${CMAKE_CURRENT_BINARY_DIR}/regeneration)
   add_test(NAME gui_regeneration_bundle
            COMMAND sh -c "rm -rf '${regen_dir}' && '$<TARGET_FILE:demea>' data hand --count 60 --seed 5 --identities 2 --out '${regen_dir}/hand' && '$<TARGET_FILE:demea>' train --data '${regen_dir}/hand' --template '${regen_dir}/hand/template.ply' --model demea --latent 8 --epochs 1 --threads 1 --max-samples 20 --seed 1 --out '${regen_dir}/hand-demea-8.demea' && mv '${regen_dir}/hand' '${regen_dir}/original'")
-  set_tests_properties(gui_regeneration_bundle PROPERTIES FIXTURES_SETUP regeneration_bundle TIMEOUT 300)
+  set_tests_properties(gui_regeneration_bundle PROPERTIES FIXTURES_SETUP regeneration_bundle TIMEOUT ${gui_timeout})
   add_executable(gui_dataset_regeneration_test dataset_regeneration_test.cpp)
   set_target_properties(gui_dataset_regeneration_test PROPERTIES AUTOMOC ON)
   target_link_libraries(gui_dataset_regeneration_test PRIVATE demea_studio_app Qt6::Test)
@@ -140,7 +150,7 @@ if(TARGET demea AND STUDIO_WITH_MODEL)
   vtk_module_autoinit(TARGETS gui_dataset_regeneration_test MODULES ${VTK_LIBRARIES})
   add_test(NAME gui_dataset_regeneration_test
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" $<TARGET_FILE:gui_dataset_regeneration_test>)
-  set_tests_properties(gui_dataset_regeneration_test PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED regeneration_bundle
+  set_tests_properties(gui_dataset_regeneration_test PROPERTIES TIMEOUT ${gui_timeout} FIXTURES_REQUIRED regeneration_bundle
     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;DEMEA_TEST_BUNDLE=${regen_dir}/hand-demea-8.demea;DEMEA_TEST_ORIGINAL_DATA=${regen_dir}/original")
 endif()
 
@@ -150,7 +160,7 @@ add_executable(gui_session_file_test session_file_test.cpp)
 target_include_directories(gui_session_file_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(gui_session_file_test PRIVATE demea_studio_app GTest::gtest GTest::gtest_main)
 demea_strict_warnings(gui_session_file_test)
-gtest_discover_tests(gui_session_file_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(gui_session_file_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${gui_timeout})
 
 # Studio on a full disk (issue 17): an export and a session save past RLIMIT_FSIZE show a dialog,
 # keep the previous files, and the window goes on working.

@@ -12,9 +12,9 @@
 
 namespace demea::studio {
 
-// A wait's limit in milliseconds times DEMEA_TEST_TIME_SCALE, which the asan and tsan test presets
-// set: their -O0 builds run a real training many times slower. The limit only guards against a
-// hang; no test measures speed with it.
+// A wait's limit in milliseconds times DEMEA_TEST_TIME_SCALE, which tests/gui/CMakeLists.txt sets
+// for the sanitized builds (they run a real training many times slower). The limit only guards
+// against a hang; no test measures speed with it.
 inline int scaled_wait_ms(int ms) {
   const char* text = std::getenv("DEMEA_TEST_TIME_SCALE");
   const int scale = text ? std::atoi(text) : 1;
