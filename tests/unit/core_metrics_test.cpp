@@ -1,9 +1,11 @@
 // Error metrics and mesh basics against hand-computed numbers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <initializer_list>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -117,6 +119,25 @@ TEST(Artifacts, ASpikeShowsInTheHighPercentilesNotInTheMean) {
   EXPECT_EQ(demea::quantile({1, 2, 3, 4, 5}, 0.5), 3.0);
   EXPECT_DOUBLE_EQ(demea::quantile({1, 2, 3, 4, std::nan("")}, 0.99), 3.97);
   EXPECT_EQ(demea::quantile({}, 0.5), 0.0);
+}
+
+// quantile selects two order statistics; the figures must be those of the sorted values.
+TEST(Quantile, EqualsTheInterpolationBetweenSortedValues) {
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> value(0, 40);  // many ties
+  for (size_t n : {1u, 2u, 3u, 10u, 101u, 5000u}) {
+    std::vector<double> values(n);
+    for (auto& v : values) v = value(random) / 8.0;
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    for (double q : {0.0, 0.25, 0.5, 0.95, 0.99, 1.0}) {
+      const double position = q * static_cast<double>(n - 1);
+      const auto below = static_cast<size_t>(std::floor(position));
+      const size_t above = std::min(n - 1, below + 1);
+      const double expected = sorted[below] + (position - static_cast<double>(below)) * (sorted[above] - sorted[below]);
+      EXPECT_EQ(demea::quantile(values, q), expected) << "n " << n << " q " << q;
+    }
+  }
 }
 
 TEST(FacesWithin, KeepsOnlyTrianglesWhoseCornersAllLieInTheRegion) {

@@ -51,8 +51,11 @@ Eigen::VectorXd per_vertex_error(const Vertices& a, const Vertices& b) {
 }
 
 Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference, const Faces& F) {
+  return edge_length_distortion(predicted, reference, unique_edges(F));
+}
+
+Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference, const Edges& edges) {
   require_same_shape(predicted, reference, "edge length distortion");
-  const auto edges = unique_edges(F);
   Eigen::VectorXd distortion(edges.rows());
   for (Eigen::Index e = 0; e < edges.rows(); ++e) {
     const int i = edges(e, 0), j = edges(e, 1);
@@ -89,11 +92,14 @@ Eigen::VectorXd face_normal_deviation(const Vertices& predicted, const Vertices&
 double quantile(std::vector<double> values, double q) {
   values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return std::isnan(v); }), values.end());
   if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
   const double position = std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1);
   const auto below = static_cast<size_t>(std::floor(position));
-  const size_t above = std::min(values.size() - 1, below + 1);
-  return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
+  // Two order statistics by selection, not a sort: the pooled test figures select among 18M values.
+  const auto at_below = values.begin() + static_cast<std::ptrdiff_t>(below);
+  std::nth_element(values.begin(), at_below, values.end());
+  const double lower = *at_below;
+  const double upper = below + 1 < values.size() ? *std::min_element(at_below + 1, values.end()) : lower;
+  return lower + (position - static_cast<double>(below)) * (upper - lower);
 }
 
 Eigen::VectorXd vertex_edge_distortion(const Vertices& predicted, const Vertices& reference, const Faces& F) {
@@ -145,8 +151,10 @@ Faces faces_within(const Faces& F, const std::vector<int>& region) {
   return out;
 }
 
+ArtifactPool::ArtifactPool(Faces F) : F_(std::move(F)), mesh_edges_(unique_edges(F_)) {}
+
 ArtifactStats ArtifactPool::add(const Vertices& predicted, const Vertices& reference) {
-  const Eigen::VectorXd d = edge_length_distortion(predicted, reference, F_);
+  const Eigen::VectorXd d = edge_length_distortion(predicted, reference, mesh_edges_);
   const Eigen::VectorXd n = face_normal_deviation(predicted, reference, F_);
   edges_.insert(edges_.end(), d.data(), d.data() + d.size());
   normals_.insert(normals_.end(), n.data(), n.data() + n.size());

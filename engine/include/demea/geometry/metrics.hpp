@@ -20,6 +20,9 @@ Eigen::VectorXd per_vertex_error(const Vertices& a, const Vertices& b);
 // Relative edge-length distortion per edge of F: | |e_pred| - |e_ref| | / |e_ref|.
 Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference,
                                        const Faces& F);
+// The same over given edges (unique_edges(F), in its order), for many meshes of one template.
+using Edges = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
+Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference, const Edges& edges);
 
 // Angle in degrees between each face's normal on `predicted` and on `reference`; NaN for a face
 // that is degenerate (zero area) on either mesh.
@@ -50,7 +53,7 @@ Faces faces_within(const Faces& F, const std::vector<int>& region);
 // face of every sample added, so one bad sample among many still shows in the maximum.
 class ArtifactPool {
  public:
-  explicit ArtifactPool(Faces F) : F_(std::move(F)) {}
+  explicit ArtifactPool(Faces F);
   // Adds one reconstruction and returns its own figures.
   ArtifactStats add(const Vertices& predicted, const Vertices& reference);
   ArtifactStats pooled() const;
@@ -59,6 +62,7 @@ class ArtifactPool {
 
  private:
   Faces F_;
+  Edges mesh_edges_;  // unique_edges(F_), found once
   std::vector<double> edges_, normals_;
 };
 
