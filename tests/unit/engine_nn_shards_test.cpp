@@ -6,7 +6,12 @@
 #include <omp.h>
 #include <torch/utils.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
+#include <csignal>
 #include <stdexcept>
 #include <thread>
 
@@ -93,6 +98,29 @@ TEST(BatchShards, AShardsExceptionReachesTheCaller) {
                               }),
                std::runtime_error);
   EXPECT_EQ(ran.load(), 3);  // the others ran to their end
+}
+
+// The shard threads of the parent are not in a forked child: it must start its own, not wait for them.
+TEST(BatchShards, AForkedChildRunsItsShardsOnThreadsOfItsOwn) {
+  nn::run_shards(nn::split_batch(2, 2), [](size_t) {});  // the parent's threads exist
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::atomic<int> ran{0};
+    nn::run_shards(nn::split_batch(2, 2), [&](size_t) { ++ran; });
+    ::_exit(ran == 2 ? 0 : 1);
+  }
+  int status = 0;
+  for (int waited_ms = 0; ::waitpid(child, &status, WNOHANG) == 0; waited_ms += 10) {
+    if (waited_ms > 30000) {
+      ::kill(child, SIGKILL);
+      ::waitpid(child, &status, 0);
+      FAIL() << "the child hung in run_shards";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 // Two shards of an uneven batch of 5 against one: same losses, same weights after Adam's steps.

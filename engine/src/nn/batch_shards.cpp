@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <exception>
 #include <mutex>
+#include <pthread.h>
 #include <thread>
 
 #include "core/openmp_threads.hpp"
@@ -24,9 +25,12 @@ thread_local bool inside_shard = false;
 // step took 39 ms instead of 13.6 (bench_nn). Each of these threads does that once, at its start.
 class ShardThreads {
  public:
+  // Never destroyed: its threads wait until the process ends. A forked child has none of them
+  // (and maybe a mutex held by a thread it lacks), so it starts a set of its own.
   static ShardThreads& instance() {
-    static auto* threads = new ShardThreads;  // never destroyed: its threads wait until the process ends
-    return *threads;
+    static const bool registered = pthread_atfork(nullptr, nullptr, [] { current() = new ShardThreads; }) == 0;
+    (void)registered;
+    return *current();
   }
 
   // Runs task(0) on the calling thread and task(k) for k in [1, count) on the kept threads, and
@@ -53,6 +57,11 @@ class ShardThreads {
   }
 
  private:
+  static ShardThreads*& current() {
+    static ShardThreads* threads = new ShardThreads;
+    return threads;
+  }
+
   void serve(size_t shard) {
     at::internal::lazy_init_num_threads();
     uint64_t seen = 0;
