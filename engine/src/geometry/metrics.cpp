@@ -54,7 +54,8 @@ Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices
   return edge_length_distortion(predicted, reference, unique_edges(F));
 }
 
-Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference, const Edges& edges) {
+Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference,
+                                       const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges) {
   require_same_shape(predicted, reference, "edge length distortion");
   Eigen::VectorXd distortion(edges.rows());
   for (Eigen::Index e = 0; e < edges.rows(); ++e) {
@@ -104,7 +105,7 @@ double quantile(std::vector<double> values, double q) {
 
 Eigen::VectorXd vertex_edge_distortion(const Vertices& predicted, const Vertices& reference, const Faces& F) {
   const auto edges = unique_edges(F);
-  const Eigen::VectorXd per_edge = edge_length_distortion(predicted, reference, F);
+  const Eigen::VectorXd per_edge = edge_length_distortion(predicted, reference, edges);
   Eigen::VectorXd out = Eigen::VectorXd::Zero(reference.rows());
   for (Eigen::Index e = 0; e < edges.rows(); ++e)
     for (int end = 0; end < 2; ++end) out[edges(e, end)] = std::max(out[edges(e, end)], per_edge[e]);

@@ -4,13 +4,13 @@
 #include <torch/autograd.h>
 
 #include <algorithm>
-#if defined(__x86_64__)
-#include <immintrin.h>
-#endif
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <random>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "demea/io/atomic_file.hpp"
 #include "demea/core/error.hpp"

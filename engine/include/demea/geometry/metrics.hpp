@@ -21,8 +21,8 @@ Eigen::VectorXd per_vertex_error(const Vertices& a, const Vertices& b);
 Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference,
                                        const Faces& F);
 // The same over given edges (unique_edges(F), in its order), for many meshes of one template.
-using Edges = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
-Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference, const Edges& edges);
+Eigen::VectorXd edge_length_distortion(const Vertices& predicted, const Vertices& reference,
+                                       const Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>& edges);
 
 // Angle in degrees between each face's normal on `predicted` and on `reference`; NaN for a face
 // that is degenerate (zero area) on either mesh.
@@ -62,7 +62,7 @@ class ArtifactPool {
 
  private:
   Faces F_;
-  Edges mesh_edges_;  // unique_edges(F_), found once
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> mesh_edges_;  // unique_edges(F_), found once
   std::vector<double> edges_, normals_;
 };
 
